@@ -1,0 +1,52 @@
+//! [`FireClock`]: how many fixed steps of `Δt` the simulation takes each frame.
+
+use crate::settings::ActiveFireSettings;
+use bevy::prelude::*;
+
+/// Keeps the simulation in step with game time at a fixed `Δt`, independent of frame rate.
+///
+/// Each frame adds the frame's delta to an accumulator and takes as many whole steps as it
+/// holds, at most [`FireSettings::max_substeps`](crate::FireSettings::max_substeps); a backlog
+/// beyond that is dropped, so one slow frame cannot make the next one slower.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct FireClock {
+    accumulator: f32,
+    steps_this_frame: u32,
+    total_steps: u64,
+}
+
+impl FireClock {
+    /// Steps every volume takes this frame.
+    pub fn steps_this_frame(&self) -> u32 {
+        self.steps_this_frame
+    }
+
+    /// Steps taken since the app started.
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
+    }
+
+    /// Adds `dt` seconds of game time and works out this frame's steps of `time_step`.
+    pub fn advance(&mut self, dt: f32, time_step: f32, max_substeps: u32) {
+        self.accumulator += dt;
+        // The tolerance keeps a frame of exactly `time_step` from rounding down to no step.
+        let due = (self.accumulator / time_step + 1e-4).floor() as u32;
+        if due > max_substeps {
+            self.steps_this_frame = max_substeps;
+            self.accumulator = 0.0;
+        } else {
+            self.steps_this_frame = due;
+            self.accumulator = (self.accumulator - due as f32 * time_step).max(0.0);
+        }
+        self.total_steps += self.steps_this_frame as u64;
+    }
+}
+
+/// Advances [`FireClock`] by this frame's virtual time.
+pub fn advance_fire_clock(
+    time: Res<Time>,
+    settings: Res<ActiveFireSettings>,
+    mut clock: ResMut<FireClock>,
+) {
+    clock.advance(time.delta_secs(), settings.time_step, settings.max_substeps);
+}

@@ -1,0 +1,164 @@
+//! Real-time fire for [Bevy](https://bevy.org), simulated with Smoothed Particle Hydrodynamics.
+//!
+//! The method is that of "Interactive Particle-Based Fire Simulation in Real-Time" (Bookout):
+//! air is a set of SPH particles with position, velocity and temperature; heat sources set the
+//! temperature of the air inside them, hot air rises by thermal buoyancy, heat diffuses to the
+//! neighbours, and particles above a temperature threshold are the flame. This crate follows
+//! that paper and goes past it where its conclusion asks: a uniform-grid neighbour search
+//! with periodic support across the faces, a pluggable kernel, absolute-temperature buoyancy,
+//! an unconditionally stable viscosity step, and cooling and drag so a closed box reaches a
+//! steady flame.
+//!
+//! # Quick start
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_sph_fire::prelude::*;
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, TransformPlugin, FirePlugin::default()));
+//! let bench = TestBench::Bench2;
+//! let (wick, wick_size) = bench.heat_source();
+//! app.world_mut().spawn(FireVolume::for_bench(bench));
+//! app.world_mut().spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
+//! // A window opens: a gust to the right that builds over half a second.
+//! app.world_mut()
+//!     .write_message(WindGust::new(Vec3::X, 20.0).with_envelope(0.5, 1.0, 1.0));
+//! app.update();
+//! ```
+//!
+//! # What runs where
+//!
+//! The simulation runs in the systems of [`FireSystems`], in `PostUpdate` after transform
+//! propagation by default. Today it runs on the CPU in the main world ([`cpu`]), using the
+//! reference solver of [`sim`]; GPU compute is the next backend and will live in `render`.
+
+pub mod clock;
+pub mod cpu;
+pub mod heat;
+pub mod settings;
+pub mod sim;
+pub mod volume;
+pub mod wind;
+
+pub use clock::FireClock;
+pub use heat::HeatSource;
+pub use settings::{ActiveFireSettings, ConfigError, ConfigProblem, FireSettings, TestBench};
+pub use volume::{FireStats, FireVolume, VolumeBoundary};
+pub use wind::{Wind, WindGust};
+
+use bevy::app::PostUpdate;
+use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
+use bevy::prelude::*;
+use bevy::transform::TransformSystems;
+
+/// The types a game needs, for `use bevy_sph_fire::prelude::*`.
+pub mod prelude {
+    pub use crate::{
+        FirePlugin, FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench,
+        VolumeBoundary, Wind, WindGust,
+    };
+}
+
+/// The phases of the fire simulation, run in order each frame in [`FirePlugin`]'s schedule
+/// (`PostUpdate` by default, after transform propagation). Order game systems against them:
+/// write [`WindGust`]s and move heat sources before [`FireSystems::Configure`], read
+/// [`FireStats`] after [`FireSystems::Stats`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FireSystems {
+    /// Validates changed [`FireSettings`], folds [`WindGust`]s into [`Wind`] and advances the
+    /// [`FireClock`].
+    Configure,
+    /// Creates and frees volumes' particles and steps the simulation.
+    Simulate,
+    /// Writes every volume's [`FireStats`].
+    Stats,
+}
+
+/// Adds SPH fire to an app. See the [crate docs](crate) for an example.
+///
+/// ```
+/// # use bevy::prelude::*;
+/// # use bevy_sph_fire::prelude::*;
+/// let plugin = FirePlugin::default().with_settings(TestBench::Bench1.settings());
+/// ```
+#[derive(Clone, Debug)]
+pub struct FirePlugin {
+    settings: FireSettings,
+    schedule: InternedScheduleLabel,
+}
+
+impl Default for FirePlugin {
+    fn default() -> Self {
+        Self {
+            settings: FireSettings::default(),
+            schedule: PostUpdate.intern(),
+        }
+    }
+}
+
+impl FirePlugin {
+    /// Starts with these settings (inserted as the [`FireSettings`] resource unless the app
+    /// already has one). They are validated on the first frame like any later change.
+    pub fn with_settings(mut self, settings: FireSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Runs the simulation in another schedule. It must run after transform propagation for
+    /// heat sources to follow their entities without a frame's lag.
+    pub fn in_schedule(mut self, schedule: impl ScheduleLabel) -> Self {
+        self.schedule = schedule.intern();
+        self
+    }
+}
+
+impl Plugin for FirePlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<FireSettings>()
+            .register_type::<FireVolume>()
+            .register_type::<FireStats>()
+            .register_type::<HeatSource>()
+            .register_type::<Wind>()
+            .add_message::<WindGust>()
+            .init_resource::<Wind>()
+            .init_resource::<ActiveFireSettings>()
+            .init_resource::<FireClock>();
+        if !app.world().contains_resource::<FireSettings>() {
+            app.insert_resource(self.settings.clone());
+        }
+        app.configure_sets(
+            self.schedule,
+            (
+                FireSystems::Configure,
+                FireSystems::Simulate,
+                FireSystems::Stats,
+            )
+                .chain()
+                .after(TransformSystems::Propagate),
+        )
+        .add_systems(
+            self.schedule,
+            (
+                (settings::apply_fire_settings, clock::advance_fire_clock).chain(),
+                wind::update_wind,
+                heat::warn_invalid_heat_sources,
+            )
+                .in_set(FireSystems::Configure),
+        )
+        .add_systems(
+            self.schedule,
+            (
+                cpu::remove_cpu_simulations,
+                cpu::create_cpu_simulations,
+                cpu::step_cpu_simulations,
+            )
+                .chain()
+                .in_set(FireSystems::Simulate),
+        )
+        .add_systems(
+            self.schedule,
+            cpu::update_fire_stats.in_set(FireSystems::Stats),
+        );
+    }
+}

@@ -1,0 +1,394 @@
+//! [`FireSettings`]: every simulation constant of the paper's §3.5 and those it leaves
+//! implicit, the presets of its Table 1, and their validation.
+
+use crate::sim::SphParams;
+use crate::sim::equations::{self, ABSOLUTE_ZERO_CELSIUS};
+use crate::sim::kernel::CubicSpline;
+use bevy::prelude::*;
+use std::fmt;
+
+/// The constants of the fire simulation, shared by every [`FireVolume`](crate::FireVolume).
+///
+/// Insert or change this resource at any time: the plugin validates it when it changes,
+/// and if the new values are impossible it logs a [`ConfigError`] once and keeps
+/// simulating with the last good settings (see [`ActiveFireSettings`]).
+///
+/// Lengths are in the volume's local units, times in seconds, temperatures in °C. The default
+/// is [`TestBench::Bench2`], the paper's best-looking parameters.
+#[derive(Resource, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Resource, Default, Debug, PartialEq)]
+pub struct FireSettings {
+    /// Number of particles a volume made with [`FireVolume::for_settings`](crate::FireVolume::for_settings)
+    /// holds (§3.5 "number of particles").
+    pub particle_count: u32,
+    /// Particle mass `m` (eqs. 6–14). The paper notes that `m = 0` breaks the simulation.
+    pub particle_mass: f32,
+    /// Particle diameter `D`, which sets the CFL speed limit `0.4 D / Δt` (eq. 15).
+    pub particle_diameter: f32,
+    /// Pressure stiffness `k` (eq. 9).
+    pub pressure_stiffness: f32,
+    /// Kinematic viscosity `ν` (eqs. 5, 11).
+    pub viscosity: f32,
+    /// Thermal diffusion coefficient `α` (eq. 12): the fraction of the way each particle's
+    /// temperature moves to its neighbourhood's mean per step, so it lies in `[0, 1]`.
+    pub thermal_diffusion: f32,
+    /// Reference (rest) density `ρ_0` (eq. 9). Volumes are filled at this density.
+    pub rest_density: f32,
+    /// Ambient temperature `T_0`, °C (eq. 13).
+    pub ambient_temperature: f32,
+    /// Constant external acceleration `a_ext` (eq. 14), in world space. The [`Wind`](crate::Wind)
+    /// resource adds to it.
+    pub external_acceleration: Vec3,
+    /// Gravity `g` of the buoyancy term (eq. 13), in world space.
+    pub gravity: Vec3,
+    /// Kernel smoothing length `s`; the kernel support is `2s` (eq. 2).
+    pub smoothing_length: f32,
+    /// Simulated time per step `Δt`.
+    pub time_step: f32,
+    /// Most steps taken in one frame. The simulation keeps pace with game time in steps of
+    /// `Δt`; after a slow frame it takes at most this many and drops the rest of the backlog,
+    /// so a slow frame cannot make the next one slower.
+    pub max_substeps: u32,
+    /// Temperature a [`HeatSource`](crate::HeatSource) sets, °C, unless the source overrides it
+    /// (the paper uses 2000 °C).
+    pub heat_source_temperature: f32,
+    /// Particles hotter than this, °C, are flame (the paper uses 800 °C).
+    pub flame_threshold: f32,
+    /// Rate (1/s) at which particles lose heat to the surroundings, relaxing to `T_0`. Not in
+    /// the paper: without it a closed periodic box only ever gains heat from its sources.
+    pub cooling_rate: f32,
+    /// Rate (1/s) at which air velocity relaxes to rest, the drag of the still room around the
+    /// volume. Not in the paper: without it a periodic box keeps every bit of momentum a gust
+    /// gives it and the flame never straightens. A steady wind `a` gives air speed `a / drag`.
+    pub air_drag: f32,
+}
+
+impl Default for FireSettings {
+    fn default() -> Self {
+        TestBench::Bench2.settings()
+    }
+}
+
+/// Why a [`FireSettings`] field was rejected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConfigProblem {
+    /// The value is NaN or infinite.
+    NotFinite,
+    /// The value must be greater than zero.
+    NotPositive,
+    /// The value must not be negative.
+    Negative,
+    /// A temperature at or below absolute zero (−273.15 °C); eq. (13) divides by it.
+    AtOrBelowAbsoluteZero,
+    /// The value must lie in the closed range.
+    OutOfRange {
+        /// Smallest allowed value.
+        min: f32,
+        /// Largest allowed value.
+        max: f32,
+    },
+}
+
+/// A rejected value in [`FireSettings`] or another piece of game-facing configuration
+/// ([`FireVolume`](crate::FireVolume), [`HeatSource`](crate::HeatSource),
+/// [`WindGust`](crate::WindGust)): which type and field, its value, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    /// The type the value belongs to, e.g. `"FireSettings"`.
+    pub owner: &'static str,
+    /// The field's name, with `.x`/`.y`/`.z` for a vector component.
+    pub field: &'static str,
+    /// The rejected value.
+    pub value: f32,
+    /// What is wrong with it.
+    pub problem: ConfigProblem,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (owner, field, value) = (self.owner, self.field, self.value);
+        match self.problem {
+            ConfigProblem::NotFinite => write!(f, "{owner}.{field} must be finite (got {value})"),
+            ConfigProblem::NotPositive => {
+                write!(f, "{owner}.{field} must be greater than zero (got {value})")
+            }
+            ConfigProblem::Negative => write!(f, "{owner}.{field} must not be negative (got {value})"),
+            ConfigProblem::AtOrBelowAbsoluteZero => write!(
+                f,
+                "{owner}.{field} must be above absolute zero, {ABSOLUTE_ZERO_CELSIUS} °C \
+                 (got {value} °C); the buoyancy term divides by it"
+            ),
+            ConfigProblem::OutOfRange { min, max } => {
+                write!(f, "{owner}.{field} must lie in [{min}, {max}] (got {value})")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Checks one value against a rule, naming the owner and field on failure.
+pub(crate) fn check(
+    owner: &'static str,
+    field: &'static str,
+    value: f32,
+    rule: Rule,
+) -> Result<(), ConfigError> {
+    let problem = if !value.is_finite() {
+        Some(ConfigProblem::NotFinite)
+    } else {
+        match rule {
+            Rule::Finite => None,
+            Rule::Positive => (value <= 0.0).then_some(ConfigProblem::NotPositive),
+            Rule::NonNegative => (value < 0.0).then_some(ConfigProblem::Negative),
+            Rule::AboveAbsoluteZero => {
+                (value <= ABSOLUTE_ZERO_CELSIUS).then_some(ConfigProblem::AtOrBelowAbsoluteZero)
+            }
+            Rule::Range(min, max) => {
+                (!(min..=max).contains(&value)).then_some(ConfigProblem::OutOfRange { min, max })
+            }
+        }
+    };
+    match problem {
+        Some(problem) => Err(ConfigError {
+            owner,
+            field,
+            value,
+            problem,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// What [`check`] requires of a value (every rule also requires it to be finite).
+#[derive(Clone, Copy)]
+pub(crate) enum Rule {
+    Finite,
+    Positive,
+    NonNegative,
+    AboveAbsoluteZero,
+    Range(f32, f32),
+}
+
+/// Checks that every component of a vector is finite.
+pub(crate) fn check_vec(
+    owner: &'static str,
+    fields: [&'static str; 3],
+    value: Vec3,
+) -> Result<(), ConfigError> {
+    for (field, v) in fields.into_iter().zip(value.to_array()) {
+        check(owner, field, v, Rule::Finite)?;
+    }
+    Ok(())
+}
+
+const OWNER: &str = "FireSettings";
+
+impl FireSettings {
+    /// Checks that every value is one the simulation can run with, returning the first field
+    /// that is not.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(OWNER, "particle_count", self.particle_count as f32, Rule::Positive)?;
+        check(OWNER, "particle_mass", self.particle_mass, Rule::Positive)?;
+        check(OWNER, "particle_diameter", self.particle_diameter, Rule::Positive)?;
+        check(OWNER, "pressure_stiffness", self.pressure_stiffness, Rule::NonNegative)?;
+        check(OWNER, "viscosity", self.viscosity, Rule::NonNegative)?;
+        check(OWNER, "thermal_diffusion", self.thermal_diffusion, Rule::Range(0.0, 1.0))?;
+        check(OWNER, "rest_density", self.rest_density, Rule::Positive)?;
+        check(OWNER, "ambient_temperature", self.ambient_temperature, Rule::AboveAbsoluteZero)?;
+        check_vec(
+            OWNER,
+            ["external_acceleration.x", "external_acceleration.y", "external_acceleration.z"],
+            self.external_acceleration,
+        )?;
+        check_vec(OWNER, ["gravity.x", "gravity.y", "gravity.z"], self.gravity)?;
+        check(OWNER, "smoothing_length", self.smoothing_length, Rule::Positive)?;
+        check(OWNER, "time_step", self.time_step, Rule::Positive)?;
+        check(OWNER, "max_substeps", self.max_substeps as f32, Rule::Positive)?;
+        check(OWNER, "heat_source_temperature", self.heat_source_temperature, Rule::AboveAbsoluteZero)?;
+        check(OWNER, "flame_threshold", self.flame_threshold, Rule::AboveAbsoluteZero)?;
+        check(OWNER, "cooling_rate", self.cooling_rate, Rule::NonNegative)?;
+        check(OWNER, "air_drag", self.air_drag, Rule::NonNegative)?;
+        Ok(())
+    }
+
+    /// The lattice spacing at which particles of mass `m` make the rest density `ρ_0`:
+    /// `(m / ρ_0)^(1/3)`.
+    pub fn rest_spacing(&self) -> f32 {
+        (self.particle_mass / self.rest_density).cbrt()
+    }
+
+    /// The CFL speed limit of eq. (15), `0.4 D / Δt`.
+    pub fn max_speed(&self) -> f32 {
+        equations::max_speed(self.particle_diameter, self.time_step)
+    }
+
+    /// The kernel's support radius `2s`.
+    pub fn kernel_support(&self) -> f32 {
+        2.0 * self.smoothing_length
+    }
+
+    /// The kernel of eq. (2) with this smoothing length.
+    pub fn kernel(&self) -> CubicSpline {
+        CubicSpline::new(self.smoothing_length)
+    }
+
+    /// The per-step constants for a volume whose local frame sees gravity `gravity` and the
+    /// total external acceleration `external` (both already rotated into that frame).
+    pub fn sph_params(&self, gravity: Vec3, external: Vec3) -> SphParams {
+        SphParams {
+            mass: self.particle_mass,
+            rest_density: self.rest_density,
+            stiffness: self.pressure_stiffness,
+            viscosity: self.viscosity,
+            thermal_diffusion: self.thermal_diffusion,
+            ambient_temperature: self.ambient_temperature,
+            gravity,
+            external_acceleration: external,
+            time_step: self.time_step,
+            max_speed: self.max_speed(),
+            cooling_rate: self.cooling_rate,
+            air_drag: self.air_drag,
+        }
+    }
+}
+
+/// The paper's Table 1 test benches.
+///
+/// Table 1 gives `N, m, ν, k, ρ_0, T_0, α, Δt, D`; the paper leaves the smoothing length,
+/// domain and heat source unstated, and its `D = 0.001` with eq. (15) caps speed at
+/// `0.4·0.001/0.03 ≈ 0.013` units/s, at which a flame would take half a minute to rise one
+/// particle spacing. What each preset chooses instead, the same for every bench:
+///
+/// - `D` = the rest spacing `(m/ρ_0)^(1/3)`, the diameter a particle actually has at rest;
+///   bench 2's speed limit is then `0.4·0.397/0.03 ≈ 5.3` units/s.
+/// - `s` = 1.2 × the rest spacing: about 50 neighbours in the support `2s`, the usual SPH
+///   choice, and a lattice density within a few per cent of `ρ_0`.
+/// - heat source 2000 °C and flame threshold 800 °C, as in §4.
+/// - cooling 0.5/s and air drag 1.5/s (not in the paper; see the fields' docs).
+/// - a domain twice as tall as it is wide that holds `N` particles at `ρ_0` (see
+///   [`TestBench::volume_size`]), and a heat source low in it (see [`TestBench::heat_source`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
+pub enum TestBench {
+    /// Plain SPH, slow: too slow to carry heat into a column of flame (paper §4.1).
+    Bench1,
+    /// The paper's best parameters: a candle-shaped flame (§4.2).
+    Bench2,
+    /// Very low mass, `m = 0.02` (§4.3, Figure 6).
+    Bench3,
+    /// High pressure stiffness, `k = 80`: particles jitter (§4.3).
+    Bench4,
+    /// High reference density, `ρ_0 = 80` (§4.3, Figure 7).
+    Bench5,
+}
+
+impl TestBench {
+    /// All five benches, in order.
+    pub const ALL: [TestBench; 5] = [
+        TestBench::Bench1,
+        TestBench::Bench2,
+        TestBench::Bench3,
+        TestBench::Bench4,
+        TestBench::Bench5,
+    ];
+
+    /// Table 1's row for this bench, completed as the type's docs describe.
+    pub fn settings(self) -> FireSettings {
+        // (N, m, ν, k, ρ0, T0, α, Δt) from Table 1.
+        let (n, m, nu, k, rho0, t0, alpha, dt) = match self {
+            TestBench::Bench1 => (2000, 1.0, 15.0, 10.0, 8.0, 25.0, 0.1, 0.025),
+            TestBench::Bench2 => (3000, 0.5, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
+            TestBench::Bench3 => (3000, 0.02, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
+            TestBench::Bench4 => (3000, 0.5, 80.0, 80.0, 8.0, 25.0, 0.1, 0.03),
+            TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
+        };
+        let spacing = (m / rho0 as f32).cbrt();
+        FireSettings {
+            particle_count: n,
+            particle_mass: m,
+            particle_diameter: spacing,
+            pressure_stiffness: k,
+            viscosity: nu,
+            thermal_diffusion: alpha,
+            rest_density: rho0,
+            ambient_temperature: t0,
+            external_acceleration: Vec3::ZERO,
+            gravity: Vec3::new(0.0, -9.81, 0.0),
+            smoothing_length: 1.2 * spacing,
+            time_step: dt,
+            max_substeps: 4,
+            heat_source_temperature: 2000.0,
+            flame_threshold: 800.0,
+            cooling_rate: 0.5,
+            air_drag: 1.5,
+        }
+    }
+
+    /// The bench's domain: a box with height twice its width that holds
+    /// [`FireSettings::particle_count`] particles at the rest density.
+    pub fn volume_size(self) -> Vec3 {
+        let s = self.settings();
+        let volume = s.particle_count as f32 * s.particle_mass / s.rest_density;
+        let width = (volume / 2.0).cbrt();
+        Vec3::new(width, 2.0 * width, width)
+    }
+
+    /// The bench's heat source, in the volume's frame: its centre and full extents. A wick
+    /// two spacings wide and one and a half tall, a fifth of the height above the floor.
+    pub fn heat_source(self) -> (Vec3, Vec3) {
+        let spacing = self.settings().rest_spacing();
+        let height = self.volume_size().y;
+        (
+            Vec3::new(0.0, -0.3 * height, 0.0),
+            Vec3::new(2.0, 1.5, 2.0) * spacing,
+        )
+    }
+}
+
+/// The settings the simulation is running with: the last [`FireSettings`] that passed
+/// [`FireSettings::validate`], and the error that rejected the latest change, if it was.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct ActiveFireSettings {
+    settings: FireSettings,
+    last_error: Option<ConfigError>,
+}
+
+impl ActiveFireSettings {
+    /// The settings in use.
+    pub fn settings(&self) -> &FireSettings {
+        &self.settings
+    }
+
+    /// Why the most recent change to [`FireSettings`] was rejected; `None` once a valid change
+    /// has been applied.
+    pub fn last_error(&self) -> Option<&ConfigError> {
+        self.last_error.as_ref()
+    }
+}
+
+impl std::ops::Deref for ActiveFireSettings {
+    type Target = FireSettings;
+
+    fn deref(&self) -> &FireSettings {
+        &self.settings
+    }
+}
+
+/// Validates [`FireSettings`] whenever it changes (and when first added), and makes it the
+/// [`ActiveFireSettings`] if it is valid; otherwise logs the error once and keeps the last good
+/// settings running.
+pub fn apply_fire_settings(settings: Res<FireSettings>, mut active: ResMut<ActiveFireSettings>) {
+    if !settings.is_changed() {
+        return;
+    }
+    match settings.validate() {
+        Ok(()) => {
+            active.settings = settings.clone();
+            active.last_error = None;
+        }
+        Err(error) => {
+            error!("{error}; the fire keeps its previous settings");
+            active.last_error = Some(error);
+        }
+    }
+}

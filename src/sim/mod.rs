@@ -1,0 +1,390 @@
+//! The CPU reference SPH solver: the paper's Algorithm 1 over [`glam`], with no Bevy or
+//! render types.
+//!
+//! It is the ground truth the GPU path is tested against and the backend that runs when an
+//! app has no renderer. [`FireSolver`] owns one volume's particles and steps them;
+//! [`SphParams`] is everything a step reads; [`equations`] holds one function per equation
+//! of the paper, [`kernel`] the smoothing kernels and [`grid`] the neighbour search.
+
+pub mod equations;
+pub mod grid;
+pub mod kernel;
+
+use glam::{Affine3A, Vec3};
+use grid::{Domain, NeighborList, UniformGrid};
+use kernel::SmoothingKernel;
+
+/// The constants one step of the solver reads, in the volume's local frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphParams {
+    /// Particle mass `m`.
+    pub mass: f32,
+    /// Reference density `ρ_0` of eq. (9).
+    pub rest_density: f32,
+    /// Pressure stiffness `k` of eq. (9).
+    pub stiffness: f32,
+    /// Kinematic viscosity `ν` of eq. (5).
+    pub viscosity: f32,
+    /// Thermal diffusion coefficient `α` of eq. (12), per step.
+    pub thermal_diffusion: f32,
+    /// Ambient temperature `T_0`, °C.
+    pub ambient_temperature: f32,
+    /// Gravity `g` of eq. (13).
+    pub gravity: Vec3,
+    /// External acceleration `a_ext` of eq. (14): the settings' constant plus the wind.
+    pub external_acceleration: Vec3,
+    /// Time step `Δt`.
+    pub time_step: f32,
+    /// Speed limit `u_max`, eq. (15).
+    pub max_speed: f32,
+    /// Rate (1/s) at which temperature relaxes to ambient, the heat the air loses to its
+    /// surroundings. Not in the paper; 0 turns it off.
+    pub cooling_rate: f32,
+    /// Rate (1/s) at which velocity relaxes to still air, the drag of the room around the
+    /// volume. Not in the paper; 0 turns it off.
+    pub air_drag: f32,
+}
+
+/// A box heat source in the volume's frame (paper §3.3): particles inside it take its
+/// temperature at the start of every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeatBox {
+    /// Maps volume-local positions into the box's frame, where the box is centred on the
+    /// origin and axis-aligned.
+    pub volume_to_box: Affine3A,
+    /// Half the box's extents in its own frame.
+    pub half_extents: Vec3,
+    /// The temperature it sets, °C.
+    pub temperature: f32,
+}
+
+impl HeatBox {
+    /// Whether a volume-local position lies inside the box.
+    pub fn contains(&self, p: Vec3) -> bool {
+        self.volume_to_box
+            .transform_point3(p)
+            .abs()
+            .cmple(self.half_extents)
+            .all()
+    }
+}
+
+/// How the solver finds neighbours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NeighborSearch {
+    /// Uniform grid with cell edge = kernel support, O(n).
+    #[default]
+    Grid,
+    /// The paper's all-pairs loop, O(n²).
+    AllPairs,
+}
+
+/// The state of every particle of one volume, one array per field.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles {
+    /// Positions `x`, volume-local, inside the domain.
+    pub positions: Vec<Vec3>,
+    /// Velocities `u`.
+    pub velocities: Vec<Vec3>,
+    /// Temperatures `T`, °C.
+    pub temperatures: Vec<f32>,
+    /// Densities `ρ` of the last step, eq. (8).
+    pub densities: Vec<f32>,
+    /// Pressures `p` of the last step, eq. (9).
+    pub pressures: Vec<f32>,
+    /// Accelerations `du/dt` of the last step, eq. (14) (viscosity included).
+    pub accelerations: Vec<Vec3>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Particles at rest at the given positions and temperature.
+    pub fn at_rest(positions: Vec<Vec3>, temperature: f32) -> Self {
+        let n = positions.len();
+        Self {
+            positions,
+            velocities: vec![Vec3::ZERO; n],
+            temperatures: vec![temperature; n],
+            densities: vec![0.0; n],
+            pressures: vec![0.0; n],
+            accelerations: vec![Vec3::ZERO; n],
+        }
+    }
+}
+
+/// Positions on a cubic lattice filling `domain`, as close to `spacing` apart as whole cells
+/// allow (so periodic faces tile without a seam), with at most `budget` particles.
+///
+/// Returns the positions and the spacing actually used per axis; where the budget is too small
+/// for `spacing`, the lattice is coarsened uniformly until it fits. A tiny deterministic
+/// jitter (1 % of the spacing) breaks the lattice's perfect symmetry, as real air has none.
+pub fn lattice_fill(domain: &Domain, spacing: f32, budget: usize) -> (Vec<Vec3>, Vec3) {
+    let mut target = spacing;
+    let counts = loop {
+        let c = (domain.size / target).round().max(Vec3::ONE).as_uvec3();
+        if (c.element_product() as usize) <= budget.max(1) {
+            break c;
+        }
+        target *= 1.01;
+    };
+    let step = domain.size / counts.as_vec3();
+    let origin = -domain.size * 0.5 + step * 0.5;
+    let mut positions = Vec::with_capacity(counts.element_product() as usize);
+    for z in 0..counts.z {
+        for y in 0..counts.y {
+            for x in 0..counts.x {
+                let index = positions.len() as u32;
+                let cell = glam::UVec3::new(x, y, z).as_vec3();
+                let p = origin + cell * step + jitter(index) * (0.01 * step);
+                positions.push(domain.wrap_position(p));
+            }
+        }
+    }
+    (positions, step)
+}
+
+/// A repeatable pseudo-random vector in `[-1, 1]³` (integer hash, no RNG state).
+fn jitter(index: u32) -> Vec3 {
+    let hash = |mut x: u32| {
+        x ^= x >> 16;
+        x = x.wrapping_mul(0x7feb_352d);
+        x ^= x >> 15;
+        x = x.wrapping_mul(0x846c_a68b);
+        x ^= x >> 16;
+        x as f32 / u32::MAX as f32 * 2.0 - 1.0
+    };
+    Vec3::new(
+        hash(index.wrapping_mul(3)),
+        hash(index.wrapping_mul(3) + 1),
+        hash(index.wrapping_mul(3) + 2),
+    )
+}
+
+/// One volume's particles and the scratch space to step them.
+#[derive(Clone, Debug)]
+pub struct FireSolver {
+    domain: Domain,
+    particles: Particles,
+    search: NeighborSearch,
+    grid: Option<UniformGrid>,
+    neighbors: NeighborList,
+    next_velocities: Vec<Vec3>,
+    next_temperatures: Vec<f32>,
+}
+
+impl FireSolver {
+    /// A solver over `domain` starting from `particles`.
+    pub fn new(domain: Domain, particles: Particles) -> Self {
+        Self {
+            domain,
+            particles,
+            search: NeighborSearch::Grid,
+            grid: None,
+            neighbors: NeighborList::default(),
+            next_velocities: Vec::new(),
+            next_temperatures: Vec::new(),
+        }
+    }
+
+    /// Chooses the neighbour search (the grid by default).
+    pub fn with_search(mut self, search: NeighborSearch) -> Self {
+        self.search = search;
+        self
+    }
+
+    /// The simulated box.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    /// The particles, as of the end of the last step.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Mutable access to the particles, for tools and tests that set up a state by hand.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    /// The neighbour list of the last step.
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.neighbors
+    }
+
+    /// Mean neighbours per particle in the last step, the particle itself not counted.
+    pub fn mean_neighbors(&self) -> f32 {
+        let n = self.neighbors.len();
+        if n == 0 {
+            return 0.0;
+        }
+        (self.neighbors.total() - n) as f32 / n as f32
+    }
+
+    /// Finds every particle's neighbours within the kernel's support.
+    pub fn find_neighbors(&mut self, support: f32) {
+        let positions = &self.particles.positions;
+        match self.search {
+            NeighborSearch::AllPairs => {
+                grid::all_pairs(&self.domain, positions, support, &mut self.neighbors)
+            }
+            NeighborSearch::Grid => {
+                let grid = match &mut self.grid {
+                    Some(grid) if grid.cells() == UniformGrid::new(self.domain, support).cells() => grid,
+                    slot => slot.insert(UniformGrid::new(self.domain, support)),
+                };
+                grid.build(positions);
+                grid.neighbors(positions, support, &mut self.neighbors);
+            }
+        }
+    }
+
+    /// Sets the temperature of every particle inside a heat source (paper §3.3).
+    pub fn apply_heat(&mut self, heat: &[HeatBox]) {
+        for (p, t) in self
+            .particles
+            .positions
+            .iter()
+            .zip(&mut self.particles.temperatures)
+        {
+            if let Some(source) = heat.iter().rev().find(|h| h.contains(*p)) {
+                *t = source.temperature;
+            }
+        }
+    }
+
+    /// Eqs. (8)–(9) for every particle. Needs [`FireSolver::find_neighbors`] first.
+    pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
+        let p = &mut self.particles;
+        for i in 0..p.positions.len() {
+            let rho = equations::density(params.mass, kernel, self.neighbors.of(i));
+            p.densities[i] = rho;
+            p.pressures[i] = equations::pressure(params.stiffness, rho, params.rest_density);
+        }
+    }
+
+    /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
+    /// diffusion (12) and cooling, acceleration (14) with viscosity (11), drag, the CFL clamp (15)
+    /// and integration (1), with periodic wrap-around.
+    pub fn step(&mut self, params: &SphParams, kernel: &impl SmoothingKernel, heat: &[HeatBox]) {
+        self.apply_heat(heat);
+        self.find_neighbors(kernel.support());
+        self.compute_density_pressure(params, kernel);
+
+        let dt = params.time_step;
+        let p = &mut self.particles;
+        let n = p.positions.len();
+        self.next_velocities.resize(n, Vec3::ZERO);
+        self.next_temperatures.resize(n, 0.0);
+        let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
+        let drag = 1.0 / (1.0 + params.air_drag * dt);
+        for i in 0..n {
+            let neighbors = self.neighbors.of(i);
+            let rho = p.densities[i];
+            let heat_change = equations::temperature_change(
+                params.thermal_diffusion,
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                rho,
+                &p.temperatures,
+            );
+            let t_new = params.ambient_temperature
+                + (p.temperatures[i] + heat_change - params.ambient_temperature) * cooling;
+
+            let viscous = equations::viscous_velocity(
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                &p.densities,
+                &p.velocities,
+                dt * params.viscosity,
+            );
+            let acceleration = (viscous - p.velocities[i]) / dt
+                + equations::pressure_acceleration(
+                    params.mass,
+                    kernel,
+                    i,
+                    neighbors,
+                    &p.densities,
+                    &p.pressures,
+                )
+                + equations::buoyancy_acceleration(
+                    params.gravity,
+                    params.mass,
+                    params.ambient_temperature,
+                    t_new,
+                )
+                + params.external_acceleration;
+            p.accelerations[i] = acceleration;
+            let u = (p.velocities[i] + acceleration * dt) * drag;
+            self.next_velocities[i] = equations::clamp_speed(u, params.max_speed);
+            self.next_temperatures[i] = t_new;
+        }
+        std::mem::swap(&mut p.velocities, &mut self.next_velocities);
+        std::mem::swap(&mut p.temperatures, &mut self.next_temperatures);
+        for (x, u) in p.positions.iter_mut().zip(&p.velocities) {
+            *x = self.domain.wrap_position(*x + *u * dt);
+        }
+    }
+}
+
+/// The flame particles of a volume, summarised: what [`FireStats`](crate::FireStats) reports,
+/// in the volume's local frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlameSummary {
+    /// Particles hotter than the threshold.
+    pub count: u32,
+    /// Their mean position (zero when there are none).
+    pub centroid: Vec3,
+    /// Lower corner of their bounding box (zero when there are none).
+    pub min: Vec3,
+    /// Upper corner of their bounding box (zero when there are none).
+    pub max: Vec3,
+    /// Highest temperature of any particle, flame or not.
+    pub max_temperature: f32,
+}
+
+/// Summarises the particles hotter than `threshold`.
+///
+/// Positions are taken as stored, so a flame that straddles a periodic face is summarised as
+/// two pieces on opposite sides of the box.
+pub fn summarize_flame(particles: &Particles, threshold: f32) -> FlameSummary {
+    let mut summary = FlameSummary {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+        max_temperature: f32::NEG_INFINITY,
+        ..Default::default()
+    };
+    let mut sum = Vec3::ZERO;
+    for (&p, &t) in particles.positions.iter().zip(&particles.temperatures) {
+        summary.max_temperature = summary.max_temperature.max(t);
+        if t > threshold {
+            summary.count += 1;
+            sum += p;
+            summary.min = summary.min.min(p);
+            summary.max = summary.max.max(p);
+        }
+    }
+    if summary.count == 0 {
+        summary.min = Vec3::ZERO;
+        summary.max = Vec3::ZERO;
+    } else {
+        summary.centroid = sum / summary.count as f32;
+    }
+    if particles.is_empty() {
+        summary.max_temperature = 0.0;
+    }
+    summary
+}

@@ -1,0 +1,159 @@
+//! [`Wind`], the external acceleration game code drives, and [`WindGust`], the message that
+//! adds a passing gust to it.
+
+use crate::settings::{ConfigError, Rule, check, check_vec};
+use bevy::prelude::*;
+
+/// The air's external acceleration (the paper's `a_ext`, eq. 14), in world space, shared by
+/// every volume on top of [`FireSettings::external_acceleration`](crate::FireSettings::external_acceleration).
+///
+/// Set [`base`](Wind::base) for a steady draught; send [`WindGust`] messages for passing
+/// gusts. The plugin folds the active gusts in every frame, in [`FireSystems::Configure`](crate::FireSystems::Configure).
+/// With [`FireSettings::air_drag`](crate::FireSettings::air_drag) `d`, a steady acceleration `a`
+/// moves the air at `a / d`.
+#[derive(Resource, Reflect, Clone, Debug, Default, PartialEq)]
+#[reflect(Resource, Debug, Default)]
+pub struct Wind {
+    /// Steady acceleration, units/s².
+    pub base: Vec3,
+    gusts: Vec3,
+    #[reflect(ignore)]
+    active: Vec<ActiveGust>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct ActiveGust {
+    gust: WindGust,
+    elapsed: f32,
+}
+
+impl Wind {
+    /// A steady wind.
+    pub fn steady(base: Vec3) -> Self {
+        Self {
+            base,
+            ..default()
+        }
+    }
+
+    /// The acceleration from gusts alone, as of this frame.
+    pub fn gusts(&self) -> Vec3 {
+        self.gusts
+    }
+
+    /// The total acceleration the air feels this frame: base plus gusts.
+    pub fn acceleration(&self) -> Vec3 {
+        self.base + self.gusts
+    }
+
+    /// Number of gusts still blowing.
+    pub fn active_gusts(&self) -> usize {
+        self.active.len()
+    }
+
+    /// Advances the active gusts by `dt`, starts `new` ones (at elapsed 0, so their envelope
+    /// this frame is its start), drops those that are over and sums the rest.
+    pub fn advance(&mut self, dt: f32, new: impl IntoIterator<Item = WindGust>) {
+        for g in &mut self.active {
+            g.elapsed += dt;
+        }
+        self.active.retain(|g| g.elapsed < g.gust.duration());
+        self.active.extend(new.into_iter().map(|gust| ActiveGust { gust, elapsed: 0.0 }));
+        self.gusts = self
+            .active
+            .iter()
+            .map(|g| g.gust.acceleration_at(g.elapsed))
+            .sum();
+    }
+}
+
+/// A passing gust of wind, sent by game code when something moves air: a window opens, a door
+/// slams, a fireball goes past.
+///
+/// Its strength ramps linearly from zero over `rise` seconds, holds for `hold`, and falls back
+/// to zero over `fall`. Gusts add up with each other and with [`Wind::base`].
+#[derive(Message, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Debug, PartialEq)]
+pub struct WindGust {
+    /// Direction the air is pushed, world space (normalised when used; zero means no push).
+    pub direction: Vec3,
+    /// Peak acceleration, units/s².
+    pub strength: f32,
+    /// Seconds from zero to peak.
+    pub rise: f32,
+    /// Seconds at peak.
+    pub hold: f32,
+    /// Seconds from peak back to zero.
+    pub fall: f32,
+}
+
+impl WindGust {
+    /// A gust with a 0.25 s rise, 1 s hold and 0.5 s fall.
+    pub fn new(direction: Vec3, strength: f32) -> Self {
+        Self {
+            direction,
+            strength,
+            rise: 0.25,
+            hold: 1.0,
+            fall: 0.5,
+        }
+    }
+
+    /// Sets the rise, hold and fall times, in seconds.
+    pub fn with_envelope(mut self, rise: f32, hold: f32, fall: f32) -> Self {
+        self.rise = rise;
+        self.hold = hold;
+        self.fall = fall;
+        self
+    }
+
+    /// Total time it blows.
+    pub fn duration(&self) -> f32 {
+        self.rise + self.hold + self.fall
+    }
+
+    /// Fraction of peak strength `t` seconds after it starts.
+    pub fn envelope(&self, t: f32) -> f32 {
+        if t < 0.0 || t >= self.duration() {
+            0.0
+        } else if t < self.rise {
+            t / self.rise
+        } else if t <= self.rise + self.hold {
+            1.0
+        } else {
+            1.0 - (t - self.rise - self.hold) / self.fall
+        }
+    }
+
+    /// Acceleration `t` seconds after it starts.
+    pub fn acceleration_at(&self, t: f32) -> Vec3 {
+        self.direction.normalize_or_zero() * self.strength * self.envelope(t)
+    }
+
+    /// Checks that every value is finite and no time is negative.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        const OWNER: &str = "WindGust";
+        check_vec(OWNER, ["direction.x", "direction.y", "direction.z"], self.direction)?;
+        check(OWNER, "strength", self.strength, Rule::Finite)?;
+        check(OWNER, "rise", self.rise, Rule::NonNegative)?;
+        check(OWNER, "hold", self.hold, Rule::NonNegative)?;
+        check(OWNER, "fall", self.fall, Rule::NonNegative)
+    }
+}
+
+/// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`].
+/// An invalid gust is logged and ignored.
+pub fn update_wind(time: Res<Time>, mut gusts: MessageReader<WindGust>, mut wind: ResMut<Wind>) {
+    let new: Vec<WindGust> = gusts
+        .read()
+        .filter(|gust| match gust.validate() {
+            Ok(()) => true,
+            Err(error) => {
+                warn!("{error}; the gust is ignored");
+                false
+            }
+        })
+        .copied()
+        .collect();
+    wind.advance(time.delta_secs(), new);
+}
