@@ -27,6 +27,11 @@ pub struct FireSettings {
     pub particle_diameter: f32,
     /// Pressure stiffness `k` (eq. 9).
     pub pressure_stiffness: f32,
+    /// Pressure added to eq. (9) everywhere. Not in the paper: with eq. (9) alone, air below
+    /// rest density is under tension, particles clump, and the hole a rising flame leaves in
+    /// its heat source never refills, so the flame goes out. A positive background pressure
+    /// keeps every pair pushing apart, so air flows back into the source.
+    pub background_pressure: f32,
     /// Kinematic viscosity `ν` (eqs. 5, 11).
     pub viscosity: f32,
     /// Thermal diffusion coefficient `α` (eq. 12): the fraction of the way each particle's
@@ -192,6 +197,7 @@ impl FireSettings {
         check(OWNER, "particle_mass", self.particle_mass, Rule::Positive)?;
         check(OWNER, "particle_diameter", self.particle_diameter, Rule::Positive)?;
         check(OWNER, "pressure_stiffness", self.pressure_stiffness, Rule::NonNegative)?;
+        check(OWNER, "background_pressure", self.background_pressure, Rule::NonNegative)?;
         check(OWNER, "viscosity", self.viscosity, Rule::NonNegative)?;
         check(OWNER, "thermal_diffusion", self.thermal_diffusion, Rule::Range(0.0, 1.0))?;
         check(OWNER, "rest_density", self.rest_density, Rule::Positive)?;
@@ -240,6 +246,7 @@ impl FireSettings {
             mass: self.particle_mass,
             rest_density: self.rest_density,
             stiffness: self.pressure_stiffness,
+            background_pressure: self.background_pressure,
             viscosity: self.viscosity,
             thermal_diffusion: self.thermal_diffusion,
             ambient_temperature: self.ambient_temperature,
@@ -265,7 +272,8 @@ impl FireSettings {
 /// - `s` = 1.2 × the rest spacing: about 50 neighbours in the support `2s`, the usual SPH
 ///   choice, and a lattice density within a few per cent of `ρ_0`.
 /// - heat source 2000 °C and flame threshold 800 °C, as in §4.
-/// - cooling 0.5/s and air drag 1.5/s (not in the paper; see the fields' docs).
+/// - background pressure `k ρ_0 / 2`, cooling 1/s and air drag 1.5/s (not in the paper; see
+///   the fields' docs).
 /// - a domain twice as tall as it is wide that holds `N` particles at `ρ_0` (see
 ///   [`TestBench::volume_size`]), and a heat source low in it (see [`TestBench::heat_source`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
@@ -308,6 +316,7 @@ impl TestBench {
             particle_mass: m,
             particle_diameter: spacing,
             pressure_stiffness: k,
+            background_pressure: 0.5 * k * rho0,
             viscosity: nu,
             thermal_diffusion: alpha,
             rest_density: rho0,
@@ -319,7 +328,7 @@ impl TestBench {
             max_substeps: 4,
             heat_source_temperature: 2000.0,
             flame_threshold: 800.0,
-            cooling_rate: 0.5,
+            cooling_rate: 1.0,
             air_drag: 1.5,
         }
     }
@@ -334,13 +343,13 @@ impl TestBench {
     }
 
     /// The bench's heat source, in the volume's frame: its centre and full extents. A wick
-    /// two spacings wide and one and a half tall, a fifth of the height above the floor.
+    /// three rest spacings on a side (about 27 particles), a fifth of the height above the floor.
     pub fn heat_source(self) -> (Vec3, Vec3) {
         let spacing = self.settings().rest_spacing();
         let height = self.volume_size().y;
         (
             Vec3::new(0.0, -0.3 * height, 0.0),
-            Vec3::new(2.0, 1.5, 2.0) * spacing,
+            Vec3::splat(3.0) * spacing,
         )
     }
 }

@@ -7,7 +7,7 @@
 //! particles sticking to the box). [`all_pairs`] is the paper's own O(n²) loop, kept as the
 //! baseline that tests and benchmarks compare the grid against.
 
-use glam::{IVec3, UVec3, Vec3};
+use glam::{IVec3, UVec3, Vec3, Vec3A};
 
 /// The axis-aligned box a volume simulates, centred on the origin of the volume's local space.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,10 +33,13 @@ impl Domain {
     }
 
     /// The minimum-image offset `a − b`: the shortest vector between the two points or any of
-    /// their periodic images.
+    /// their periodic images. Both points must lie inside the box (as wrapped positions do).
     pub fn offset(&self, a: Vec3, b: Vec3) -> Vec3 {
+        // One conditional fold per axis: `round` is a slow library call on baseline x86-64.
         let d = a - b;
-        d - self.size * (d / self.size).round()
+        let half = self.size * 0.5;
+        let d = Vec3::select(d.cmpgt(half), d - self.size, d);
+        Vec3::select(d.cmplt(-half), d + self.size, d)
     }
 }
 
@@ -102,6 +105,8 @@ pub struct UniformGrid {
     /// sum of the cell counts).
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    /// Positions in cell order, so a cell's candidates are read contiguously.
+    sorted_positions: Vec<Vec3A>,
     cell_of_particle: Vec<u32>,
 }
 
@@ -118,6 +123,7 @@ impl UniformGrid {
             cell_size: domain.size / cells.as_vec3(),
             cell_start: Vec::new(),
             sorted: Vec::new(),
+            sorted_positions: Vec::new(),
             cell_of_particle: Vec::new(),
         }
     }
@@ -160,6 +166,9 @@ impl UniformGrid {
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
+        self.sorted_positions.clear();
+        self.sorted_positions
+            .extend(self.sorted.iter().map(|&i| Vec3A::from(positions[i as usize])));
     }
 
     /// Particle indices in cell `index`, after [`UniformGrid::build`].
@@ -189,9 +198,11 @@ impl UniformGrid {
                     }
                 }
             }
+            let p = Vec3A::from(p);
             for &cell in &visit {
-                for &j in self.cell_particles(cell) {
-                    push_if_near(&self.domain, p, j, positions, support, out);
+                let range = self.cell_start[cell as usize] as usize..self.cell_start[cell as usize + 1] as usize;
+                for (&j, &q) in self.sorted[range.clone()].iter().zip(&self.sorted_positions[range]) {
+                    push_if_near(&self.domain, p, j, q, support, out);
                 }
             }
             out.end_row();
@@ -199,21 +210,22 @@ impl UniformGrid {
     }
 }
 
-fn push_if_near(
-    domain: &Domain,
-    p: Vec3,
-    j: u32,
-    positions: &[Vec3],
-    support: f32,
-    out: &mut NeighborList,
-) {
-    let offset = domain.offset(p, positions[j as usize]);
-    let distance = offset.length();
-    if distance < support {
+/// Records `j` (at position `q`) as a neighbour of the particle at `p` if it is within
+/// `support`. The hot loop of every neighbour search, hence SIMD vectors and no square root
+/// for the misses.
+#[inline]
+fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborList) {
+    let size = Vec3A::from(domain.size);
+    let half = size * 0.5;
+    let d = p - q;
+    let d = Vec3A::select(d.cmpgt(half), d - size, d);
+    let offset = Vec3A::select(d.cmplt(-half), d + size, d);
+    let d2 = offset.length_squared();
+    if d2 < support * support {
         out.entries.push(Neighbor {
             index: j,
-            offset,
-            distance,
+            offset: offset.into(),
+            distance: d2.sqrt(),
         });
     }
 }
@@ -223,9 +235,85 @@ fn push_if_near(
 pub fn all_pairs(domain: &Domain, positions: &[Vec3], support: f32, out: &mut NeighborList) {
     out.clear();
     for &p in positions {
-        for j in 0..positions.len() as u32 {
-            push_if_near(domain, p, j, positions, support, out);
+        for (j, &q) in positions.iter().enumerate() {
+            push_if_near(domain, p.into(), j as u32, q.into(), support, out);
         }
         out.end_row();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    fn pseudo_random_positions(domain: &Domain, n: usize, seed: u32) -> Vec<Vec3> {
+        let mut state = seed.wrapping_mul(747_796_405).wrapping_add(1);
+        let mut next = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        };
+        (0..n)
+            .map(|_| (Vec3::new(next(), next(), next()) - 0.5) * domain.size)
+            .map(|p| domain.wrap_position(p))
+            .collect()
+    }
+
+    fn pair_set(list: &NeighborList) -> BTreeSet<(usize, u32)> {
+        (0..list.len())
+            .flat_map(|i| list.of(i).iter().map(move |n| (i, n.index)))
+            .collect()
+    }
+
+    #[test]
+    fn grid_finds_exactly_the_all_pairs_neighbours() {
+        for (size, support) in [
+            (Vec3::new(3.0, 5.0, 2.0), 0.45),
+            (Vec3::splat(2.0), 0.7),   // two cells per axis: scanned whole
+            (Vec3::new(1.0, 4.0, 1.0), 0.5), // two cells on x and z
+        ] {
+            let domain = Domain::periodic(size);
+            let positions = pseudo_random_positions(&domain, 600, 7);
+            let mut grid = UniformGrid::new(domain, support);
+            grid.build(&positions);
+            let (mut by_grid, mut by_pairs) = (NeighborList::default(), NeighborList::default());
+            grid.neighbors(&positions, support, &mut by_grid);
+            all_pairs(&domain, &positions, support, &mut by_pairs);
+            assert_eq!(pair_set(&by_grid), pair_set(&by_pairs), "size {size}, support {support}");
+            assert_eq!(by_grid.total(), by_pairs.total(), "no pair found twice");
+        }
+    }
+
+    #[test]
+    fn periodic_lookup_wraps_around_faces_and_corners() {
+        let domain = Domain::periodic(Vec3::splat(4.0));
+        let positions = vec![
+            Vec3::new(-1.95, 0.0, 0.0),  // near the −x face
+            Vec3::new(1.95, 0.0, 0.0),   // near the +x face: 0.1 away through the face
+            Vec3::new(-1.9, -1.9, -1.9), // corner
+            Vec3::new(1.9, 1.9, 1.9),    // opposite corner: √3·0.2 away
+            Vec3::new(0.0, 0.0, 0.0),    // far from everything
+        ];
+        let mut grid = UniformGrid::new(domain, 0.5);
+        grid.build(&positions);
+        let mut list = NeighborList::default();
+        grid.neighbors(&positions, 0.5, &mut list);
+        let of = |i: usize| list.of(i).iter().map(|n| n.index).collect::<BTreeSet<_>>();
+        assert_eq!(of(0), BTreeSet::from([0, 1]));
+        assert_eq!(of(2), BTreeSet::from([2, 3]));
+        assert_eq!(of(4), BTreeSet::from([4]));
+        let across = list.of(0).iter().find(|n| n.index == 1).unwrap();
+        // x_0 − x_1 through the −x face: particle 0 sits just past particle 1.
+        assert!((across.offset - Vec3::new(0.1, 0.0, 0.0)).length() < 1e-5);
+        assert!((across.distance - 0.1).abs() < 1e-5);
+    }
+
+    #[test]
+    fn wrap_position_keeps_points_in_the_box() {
+        let domain = Domain::periodic(Vec3::new(2.0, 3.0, 4.0));
+        assert_eq!(domain.wrap_position(Vec3::new(1.5, 0.0, 0.0)), Vec3::new(-0.5, 0.0, 0.0));
+        assert_eq!(domain.wrap_position(Vec3::new(0.0, -1.75, 0.0)), Vec3::new(0.0, 1.25, 0.0));
+        let p = domain.wrap_position(Vec3::new(1.0, 1.5, 2.0));
+        assert_eq!(p, Vec3::new(-1.0, -1.5, -2.0), "upper faces fold onto lower ones");
     }
 }

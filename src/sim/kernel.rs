@@ -118,3 +118,116 @@ impl SmoothingKernel for CubicSpline {
             }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const S: f32 = 0.7;
+
+    /// Integrates `f(r)` over 3D space as `∫ 4π r² f(r) dr` (Simpson's rule in f64).
+    fn radial_integral(f: impl Fn(f32) -> f32, r_max: f32) -> f64 {
+        let n = 20_000;
+        let h = r_max as f64 / n as f64;
+        (0..=n)
+            .map(|i| {
+                let r = i as f64 * h;
+                let weight = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                weight * 4.0 * std::f64::consts::PI * r * r * f(r as f32) as f64
+            })
+            .sum::<f64>()
+            * h
+            / 3.0
+    }
+
+    #[test]
+    fn integrates_to_one_over_its_support() {
+        let k = CubicSpline::new(S);
+        let total = radial_integral(|r| k.value(r), k.support());
+        assert!((total - 1.0).abs() < 1e-4, "∫w = {total}");
+    }
+
+    #[test]
+    fn vanishes_at_and_beyond_twice_the_smoothing_length() {
+        let k = CubicSpline::new(S);
+        assert_eq!(k.support(), 2.0 * S);
+        for r in [2.0 * S, 2.0 * S + 1e-4, 3.0 * S, 100.0] {
+            assert_eq!(k.value(r), 0.0, "w({r})");
+            assert_eq!(k.derivative(r), 0.0, "w'({r})");
+            assert_eq!(k.second_derivative(r), 0.0, "w''({r})");
+        }
+        assert!(k.value(2.0 * S - 1e-3) > 0.0);
+        // w(0) = 1/(π s³), from eq. (2).
+        assert!((k.value(0.0) - 1.0 / (PI * S * S * S)).abs() < 1e-6);
+    }
+
+    fn central_difference(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let h = 1e-4;
+        (f(x + h) - f(x - h)) / (2.0 * h)
+    }
+
+    #[test]
+    fn radial_derivatives_match_finite_differences() {
+        let k = CubicSpline::new(S);
+        for i in 1..40 {
+            let r = i as f32 * 0.05 * S; // both branches and the join at r = s
+            if (r - S).abs() < 1e-3 {
+                continue;
+            }
+            let fd1 = central_difference(|x| k.value(x as f32) as f64, r as f64);
+            let fd2 = central_difference(|x| k.derivative(x as f32) as f64, r as f64);
+            let tol = |v: f64| 1e-3 * (1.0 + v.abs());
+            assert!((fd1 - k.derivative(r) as f64).abs() < tol(fd1), "w'({r}): {fd1} vs {}", k.derivative(r));
+            assert!(
+                (fd2 - k.second_derivative(r) as f64).abs() < tol(fd2),
+                "w''({r}): {fd2} vs {}",
+                k.second_derivative(r)
+            );
+        }
+    }
+
+    #[test]
+    fn the_papers_printed_eq3_is_not_the_derivative_of_eq2() {
+        // Eq. (3) as printed: (1/πs⁴)·3q(−1 + 3/2 q) on the inner branch.
+        let k = CubicSpline::new(S);
+        let printed = |r: f32| {
+            let q = r / S;
+            3.0 * q * (-1.0 + 1.5 * q) / (PI * S.powi(4))
+        };
+        let r = 0.5 * S;
+        let fd = central_difference(|x| k.value(x as f32) as f64, r as f64);
+        assert!((fd - k.derivative(r) as f64).abs() < 1e-3);
+        assert!((fd - printed(r) as f64).abs() > 0.1 * fd.abs());
+    }
+
+    #[test]
+    fn gradient_and_laplacian_match_finite_differences_in_3d() {
+        let k = CubicSpline::new(S);
+        let w = |p: Vec3| k.value(p.length()) as f64;
+        let h = 1e-3f32;
+        for p in [
+            Vec3::new(0.3, -0.2, 0.1) * S,
+            Vec3::new(0.9, 0.4, -0.5) * S,
+            Vec3::new(-1.1, 0.6, 0.3) * S,
+        ] {
+            let g = k.gradient(p);
+            let mut laplacian = 0.0;
+            for axis in 0..3 {
+                let e = Vec3::AXES[axis] * h;
+                let fd = (w(p + e) - w(p - e)) / (2.0 * h as f64);
+                assert!((fd - g[axis] as f64).abs() < 2e-3 * (1.0 + fd.abs()), "∂w/∂x{axis} at {p}");
+                // f32 kernel values: a wider step keeps rounding out of the second difference.
+                let e2 = Vec3::AXES[axis] * 2e-2;
+                laplacian += (w(p + e2) - 2.0 * w(p) + w(p - e2)) / 4e-4;
+            }
+            let analytic = k.laplacian(p.length()) as f64;
+            assert!(
+                (laplacian - analytic).abs() < 1e-2 * (1.0 + analytic.abs()),
+                "∇²w at {p}: {laplacian} vs {analytic}"
+            );
+            // d²w/dr² alone (the paper's "Laplacian") is not it.
+            assert!((laplacian - k.second_derivative(p.length()) as f64).abs() > 1e-2);
+        }
+        assert_eq!(k.gradient(Vec3::ZERO), Vec3::ZERO);
+    }
+}

@@ -37,6 +37,9 @@ pub struct SphParams {
     pub time_step: f32,
     /// Speed limit `u_max`, eq. (15).
     pub max_speed: f32,
+    /// Pressure added to eq. (9) everywhere, so the air is never under tension (see
+    /// [`FireSettings::background_pressure`](crate::FireSettings::background_pressure)).
+    pub background_pressure: f32,
     /// Rate (1/s) at which temperature relaxes to ambient, the heat the air loses to its
     /// surroundings. Not in the paper; 0 turns it off.
     pub cooling_rate: f32,
@@ -268,7 +271,8 @@ impl FireSolver {
         for i in 0..p.positions.len() {
             let rho = equations::density(params.mass, kernel, self.neighbors.of(i));
             p.densities[i] = rho;
-            p.pressures[i] = equations::pressure(params.stiffness, rho, params.rest_density);
+            p.pressures[i] = equations::pressure(params.stiffness, rho, params.rest_density)
+                + params.background_pressure;
         }
     }
 
