@@ -50,3 +50,25 @@ pub fn advance_fire_clock(
 ) {
     clock.advance(time.delta_secs(), settings.time_step, settings.max_substeps);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_keep_pace_with_time_and_a_slow_frame_is_capped() {
+        let mut clock = FireClock::default();
+        let steps = |clock: &mut FireClock, dt| {
+            clock.advance(dt, 0.03, 4);
+            clock.steps_this_frame()
+        };
+        // 60 fps at Δt = 0.03: one step every other frame or so, 1 per 0.03 s on average.
+        let taken: u32 = (0..600).map(|_| steps(&mut clock, 1.0 / 60.0)).sum();
+        assert_eq!(taken, 333);
+        assert_eq!(steps(&mut FireClock::default(), 0.03), 1);
+        // A one-second hitch takes 4 steps and drops the rest.
+        let mut clock = FireClock::default();
+        assert_eq!(steps(&mut clock, 1.0), 4);
+        assert_eq!(steps(&mut clock, 0.03), 1);
+    }
+}

@@ -401,3 +401,81 @@ pub fn apply_fire_settings(settings: Res<FireSettings>, mut active: ResMut<Activ
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_bench_preset_is_valid_and_follows_table_1() {
+        for bench in TestBench::ALL {
+            let s = bench.settings();
+            assert_eq!(s.validate(), Ok(()), "{bench:?}");
+            assert_eq!((s.ambient_temperature, s.thermal_diffusion), (25.0, 0.1));
+        }
+        let b2 = TestBench::Bench2.settings();
+        assert_eq!(
+            (b2.particle_count, b2.particle_mass, b2.viscosity, b2.pressure_stiffness),
+            (3000, 0.5, 80.0, 10.0)
+        );
+        assert_eq!((b2.rest_density, b2.time_step), (8.0, 0.03));
+        assert_eq!(TestBench::Bench3.settings().particle_mass, 0.02);
+        assert_eq!(TestBench::Bench4.settings().pressure_stiffness, 80.0);
+        assert_eq!(TestBench::Bench5.settings().rest_density, 80.0);
+        assert_eq!(FireSettings::default(), b2);
+    }
+
+    #[test]
+    fn impossible_values_are_rejected_with_the_field_and_reason() {
+        let base = FireSettings::default();
+        let reject = |change: fn(&mut FireSettings), field: &str, problem: ConfigProblem| {
+            let mut s = base.clone();
+            change(&mut s);
+            let error = s.validate().unwrap_err();
+            assert_eq!((error.field, error.problem), (field, problem));
+            assert!(error.to_string().contains(&format!("FireSettings.{field}")), "{error}");
+        };
+        reject(|s| s.particle_mass = 0.0, "particle_mass", ConfigProblem::NotPositive);
+        reject(|s| s.particle_mass = -1.0, "particle_mass", ConfigProblem::NotPositive);
+        reject(|s| s.time_step = 0.0, "time_step", ConfigProblem::NotPositive);
+        reject(|s| s.smoothing_length = -0.1, "smoothing_length", ConfigProblem::NotPositive);
+        reject(|s| s.particle_diameter = 0.0, "particle_diameter", ConfigProblem::NotPositive);
+        reject(|s| s.viscosity = f32::NAN, "viscosity", ConfigProblem::NotFinite);
+        reject(|s| s.rest_density = f32::INFINITY, "rest_density", ConfigProblem::NotFinite);
+        reject(
+            |s| s.gravity.y = f32::NEG_INFINITY,
+            "gravity.y",
+            ConfigProblem::NotFinite,
+        );
+        reject(
+            |s| s.ambient_temperature = -273.15,
+            "ambient_temperature",
+            ConfigProblem::AtOrBelowAbsoluteZero,
+        );
+        reject(
+            |s| s.heat_source_temperature = -300.0,
+            "heat_source_temperature",
+            ConfigProblem::AtOrBelowAbsoluteZero,
+        );
+        reject(
+            |s| s.thermal_diffusion = 1.5,
+            "thermal_diffusion",
+            ConfigProblem::OutOfRange { min: 0.0, max: 1.0 },
+        );
+        reject(|s| s.max_substeps = 0, "max_substeps", ConfigProblem::NotPositive);
+        let mut cold_but_fine = base.clone();
+        cold_but_fine.ambient_temperature = -40.0;
+        assert_eq!(cold_but_fine.validate(), Ok(()), "below 0 °C is allowed");
+    }
+
+    #[test]
+    fn bench_domain_holds_the_particle_count_at_rest_density() {
+        for bench in TestBench::ALL {
+            let s = bench.settings();
+            let size = bench.volume_size();
+            let particles = size.element_product() * s.rest_density / s.particle_mass;
+            assert!((particles - s.particle_count as f32).abs() < 1.0, "{bench:?}");
+            assert_eq!(size.y, 2.0 * size.x);
+        }
+    }
+}

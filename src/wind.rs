@@ -157,3 +157,44 @@ pub fn update_wind(time: Res<Time>, mut gusts: MessageReader<WindGust>, mut wind
         .collect();
     wind.advance(time.delta_secs(), new);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn envelope_rises_holds_and_falls() {
+        let gust = WindGust::new(Vec3::X, 10.0).with_envelope(1.0, 2.0, 0.5);
+        let at = |t: f32| gust.envelope(t);
+        assert_eq!((at(-0.1), at(0.0), at(0.5), at(1.0)), (0.0, 0.0, 0.5, 1.0));
+        assert_eq!((at(2.9), at(3.0), at(3.25)), (1.0, 1.0, 0.5));
+        assert_eq!((at(3.5), at(10.0)), (0.0, 0.0));
+        assert_eq!(gust.acceleration_at(0.5), Vec3::new(5.0, 0.0, 0.0));
+        // A zero rise starts at full strength; a zero direction pushes nowhere.
+        assert_eq!(WindGust::new(Vec3::Z, 3.0).with_envelope(0.0, 1.0, 0.0).envelope(0.0), 1.0);
+        assert_eq!(WindGust::new(Vec3::ZERO, 3.0).acceleration_at(0.5), Vec3::ZERO);
+    }
+
+    #[test]
+    fn wind_sums_base_and_overlapping_gusts_and_forgets_finished_ones() {
+        let mut wind = Wind::steady(Vec3::new(0.0, 0.0, 1.0));
+        let a = WindGust::new(Vec3::X, 4.0).with_envelope(0.0, 1.0, 0.0);
+        let b = WindGust::new(Vec3::NEG_X, 1.0).with_envelope(0.0, 0.25, 0.0);
+        wind.advance(0.1, [a, b]);
+        assert_eq!(wind.acceleration(), Vec3::new(3.0, 0.0, 1.0));
+        wind.advance(0.3, []);
+        assert_eq!(wind.acceleration(), Vec3::new(4.0, 0.0, 1.0), "b has ended");
+        assert_eq!(wind.active_gusts(), 1);
+        wind.advance(1.0, []);
+        assert_eq!((wind.acceleration(), wind.active_gusts()), (Vec3::Z, 0));
+    }
+
+    #[test]
+    fn bad_gusts_name_the_field() {
+        let error = WindGust::new(Vec3::X, 1.0).with_envelope(-1.0, 1.0, 1.0).validate().unwrap_err();
+        assert_eq!(error.field, "rise");
+        assert!(error.to_string().starts_with("WindGust.rise"));
+        let error = WindGust::new(Vec3::new(f32::NAN, 0.0, 0.0), 1.0).validate().unwrap_err();
+        assert_eq!(error.field, "direction.x");
+    }
+}
