@@ -20,7 +20,10 @@ fn main() {
         args.iter()
             .position(|a| a == flag)
             .and_then(|i| args.get(i + 1))
-            .map(|s| s.parse::<f32>().unwrap_or_else(|_| panic!("{flag} takes a number")))
+            .map(|s| {
+                s.parse::<f32>()
+                    .unwrap_or_else(|_| panic!("{flag} takes a number"))
+            })
     };
     let bench = match value("--bench").unwrap_or(2.0) as u32 {
         1 => TestBench::Bench1,
@@ -41,11 +44,15 @@ fn main() {
         TransformPlugin,
         FirePlugin::default().with_settings(settings),
     ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(dt)));
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        dt,
+    )));
     let (wick, wick_size) = bench.heat_source();
     let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
-    app.world_mut()
-        .spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
+    app.world_mut().spawn((
+        HeatSource::new(wick_size),
+        Transform::from_translation(wick),
+    ));
 
     println!("{bench:?}: {} particles", bench.settings().particle_count);
     println!("   t (s)  flame  centroid (x, y)     size (w x h)   max T (°C)");

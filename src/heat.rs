@@ -41,7 +41,10 @@ impl HeatSource {
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "HeatSource";
         check_vec(OWNER, ["size.x", "size.y", "size.z"], self.size)?;
-        for (field, v) in ["size.x", "size.y", "size.z"].into_iter().zip(self.size.to_array()) {
+        for (field, v) in ["size.x", "size.y", "size.z"]
+            .into_iter()
+            .zip(self.size.to_array())
+        {
             check(OWNER, field, v, Rule::Positive)?;
         }
         if let Some(t) = self.temperature {

@@ -117,14 +117,19 @@ impl fmt::Display for ConfigError {
             ConfigProblem::NotPositive => {
                 write!(f, "{owner}.{field} must be greater than zero (got {value})")
             }
-            ConfigProblem::Negative => write!(f, "{owner}.{field} must not be negative (got {value})"),
+            ConfigProblem::Negative => {
+                write!(f, "{owner}.{field} must not be negative (got {value})")
+            }
             ConfigProblem::AtOrBelowAbsoluteZero => write!(
                 f,
                 "{owner}.{field} must be above absolute zero, {ABSOLUTE_ZERO_CELSIUS} °C \
                  (got {value} °C); the buoyancy term divides by it"
             ),
             ConfigProblem::OutOfRange { min, max } => {
-                write!(f, "{owner}.{field} must lie in [{min}, {max}] (got {value})")
+                write!(
+                    f,
+                    "{owner}.{field} must lie in [{min}, {max}] (got {value})"
+                )
             }
         }
     }
@@ -193,26 +198,80 @@ impl FireSettings {
     /// Checks that every value is one the simulation can run with, returning the first field
     /// that is not.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check(OWNER, "particle_count", self.particle_count as f32, Rule::Positive)?;
+        check(
+            OWNER,
+            "particle_count",
+            self.particle_count as f32,
+            Rule::Positive,
+        )?;
         check(OWNER, "particle_mass", self.particle_mass, Rule::Positive)?;
-        check(OWNER, "particle_diameter", self.particle_diameter, Rule::Positive)?;
-        check(OWNER, "pressure_stiffness", self.pressure_stiffness, Rule::NonNegative)?;
-        check(OWNER, "background_pressure", self.background_pressure, Rule::NonNegative)?;
+        check(
+            OWNER,
+            "particle_diameter",
+            self.particle_diameter,
+            Rule::Positive,
+        )?;
+        check(
+            OWNER,
+            "pressure_stiffness",
+            self.pressure_stiffness,
+            Rule::NonNegative,
+        )?;
+        check(
+            OWNER,
+            "background_pressure",
+            self.background_pressure,
+            Rule::NonNegative,
+        )?;
         check(OWNER, "viscosity", self.viscosity, Rule::NonNegative)?;
-        check(OWNER, "thermal_diffusion", self.thermal_diffusion, Rule::Range(0.0, 1.0))?;
+        check(
+            OWNER,
+            "thermal_diffusion",
+            self.thermal_diffusion,
+            Rule::Range(0.0, 1.0),
+        )?;
         check(OWNER, "rest_density", self.rest_density, Rule::Positive)?;
-        check(OWNER, "ambient_temperature", self.ambient_temperature, Rule::AboveAbsoluteZero)?;
+        check(
+            OWNER,
+            "ambient_temperature",
+            self.ambient_temperature,
+            Rule::AboveAbsoluteZero,
+        )?;
         check_vec(
             OWNER,
-            ["external_acceleration.x", "external_acceleration.y", "external_acceleration.z"],
+            [
+                "external_acceleration.x",
+                "external_acceleration.y",
+                "external_acceleration.z",
+            ],
             self.external_acceleration,
         )?;
         check_vec(OWNER, ["gravity.x", "gravity.y", "gravity.z"], self.gravity)?;
-        check(OWNER, "smoothing_length", self.smoothing_length, Rule::Positive)?;
+        check(
+            OWNER,
+            "smoothing_length",
+            self.smoothing_length,
+            Rule::Positive,
+        )?;
         check(OWNER, "time_step", self.time_step, Rule::Positive)?;
-        check(OWNER, "max_substeps", self.max_substeps as f32, Rule::Positive)?;
-        check(OWNER, "heat_source_temperature", self.heat_source_temperature, Rule::AboveAbsoluteZero)?;
-        check(OWNER, "flame_threshold", self.flame_threshold, Rule::AboveAbsoluteZero)?;
+        check(
+            OWNER,
+            "max_substeps",
+            self.max_substeps as f32,
+            Rule::Positive,
+        )?;
+        check(
+            OWNER,
+            "heat_source_temperature",
+            self.heat_source_temperature,
+            Rule::AboveAbsoluteZero,
+        )?;
+        check(
+            OWNER,
+            "flame_threshold",
+            self.flame_threshold,
+            Rule::AboveAbsoluteZero,
+        )?;
         check(OWNER, "cooling_rate", self.cooling_rate, Rule::NonNegative)?;
         check(OWNER, "air_drag", self.air_drag, Rule::NonNegative)?;
         Ok(())
@@ -415,7 +474,12 @@ mod tests {
         }
         let b2 = TestBench::Bench2.settings();
         assert_eq!(
-            (b2.particle_count, b2.particle_mass, b2.viscosity, b2.pressure_stiffness),
+            (
+                b2.particle_count,
+                b2.particle_mass,
+                b2.viscosity,
+                b2.pressure_stiffness
+            ),
             (3000, 0.5, 80.0, 10.0)
         );
         assert_eq!((b2.rest_density, b2.time_step), (8.0, 0.03));
@@ -433,15 +497,46 @@ mod tests {
             change(&mut s);
             let error = s.validate().unwrap_err();
             assert_eq!((error.field, error.problem), (field, problem));
-            assert!(error.to_string().contains(&format!("FireSettings.{field}")), "{error}");
+            assert!(
+                error.to_string().contains(&format!("FireSettings.{field}")),
+                "{error}"
+            );
         };
-        reject(|s| s.particle_mass = 0.0, "particle_mass", ConfigProblem::NotPositive);
-        reject(|s| s.particle_mass = -1.0, "particle_mass", ConfigProblem::NotPositive);
-        reject(|s| s.time_step = 0.0, "time_step", ConfigProblem::NotPositive);
-        reject(|s| s.smoothing_length = -0.1, "smoothing_length", ConfigProblem::NotPositive);
-        reject(|s| s.particle_diameter = 0.0, "particle_diameter", ConfigProblem::NotPositive);
-        reject(|s| s.viscosity = f32::NAN, "viscosity", ConfigProblem::NotFinite);
-        reject(|s| s.rest_density = f32::INFINITY, "rest_density", ConfigProblem::NotFinite);
+        reject(
+            |s| s.particle_mass = 0.0,
+            "particle_mass",
+            ConfigProblem::NotPositive,
+        );
+        reject(
+            |s| s.particle_mass = -1.0,
+            "particle_mass",
+            ConfigProblem::NotPositive,
+        );
+        reject(
+            |s| s.time_step = 0.0,
+            "time_step",
+            ConfigProblem::NotPositive,
+        );
+        reject(
+            |s| s.smoothing_length = -0.1,
+            "smoothing_length",
+            ConfigProblem::NotPositive,
+        );
+        reject(
+            |s| s.particle_diameter = 0.0,
+            "particle_diameter",
+            ConfigProblem::NotPositive,
+        );
+        reject(
+            |s| s.viscosity = f32::NAN,
+            "viscosity",
+            ConfigProblem::NotFinite,
+        );
+        reject(
+            |s| s.rest_density = f32::INFINITY,
+            "rest_density",
+            ConfigProblem::NotFinite,
+        );
         reject(
             |s| s.gravity.y = f32::NEG_INFINITY,
             "gravity.y",
@@ -462,7 +557,11 @@ mod tests {
             "thermal_diffusion",
             ConfigProblem::OutOfRange { min: 0.0, max: 1.0 },
         );
-        reject(|s| s.max_substeps = 0, "max_substeps", ConfigProblem::NotPositive);
+        reject(
+            |s| s.max_substeps = 0,
+            "max_substeps",
+            ConfigProblem::NotPositive,
+        );
         let mut cold_but_fine = base.clone();
         cold_but_fine.ambient_temperature = -40.0;
         assert_eq!(cold_but_fine.validate(), Ok(()), "below 0 °C is allowed");
@@ -474,7 +573,10 @@ mod tests {
             let s = bench.settings();
             let size = bench.volume_size();
             let particles = size.element_product() * s.rest_density / s.particle_mass;
-            assert!((particles - s.particle_count as f32).abs() < 1.0, "{bench:?}");
+            assert!(
+                (particles - s.particle_count as f32).abs() < 1.0,
+                "{bench:?}"
+            );
             assert_eq!(size.y, 2.0 * size.x);
         }
     }

@@ -69,11 +69,19 @@ impl FireVolume {
     pub fn validate(&self, settings: &FireSettings) -> Result<(), ConfigError> {
         const OWNER: &str = "FireVolume";
         let min = 2.0 * settings.kernel_support();
-        for (field, v) in ["size.x", "size.y", "size.z"].into_iter().zip(self.size.to_array()) {
+        for (field, v) in ["size.x", "size.y", "size.z"]
+            .into_iter()
+            .zip(self.size.to_array())
+        {
             check(OWNER, field, v, Rule::Positive)?;
             check(OWNER, field, v, Rule::Range(min, f32::MAX))?;
         }
-        check(OWNER, "particle_budget", self.particle_budget as f32, Rule::Positive)
+        check(
+            OWNER,
+            "particle_budget",
+            self.particle_budget as f32,
+            Rule::Positive,
+        )
     }
 }
 

@@ -30,10 +30,7 @@ struct ActiveGust {
 impl Wind {
     /// A steady wind.
     pub fn steady(base: Vec3) -> Self {
-        Self {
-            base,
-            ..default()
-        }
+        Self { base, ..default() }
     }
 
     /// The acceleration from gusts alone, as of this frame.
@@ -58,7 +55,10 @@ impl Wind {
             g.elapsed += dt;
         }
         self.active.retain(|g| g.elapsed < g.gust.duration());
-        self.active.extend(new.into_iter().map(|gust| ActiveGust { gust, elapsed: 0.0 }));
+        self.active.extend(
+            new.into_iter()
+                .map(|gust| ActiveGust { gust, elapsed: 0.0 }),
+        );
         self.gusts = self
             .active
             .iter()
@@ -133,7 +133,11 @@ impl WindGust {
     /// Checks that every value is finite and no time is negative.
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "WindGust";
-        check_vec(OWNER, ["direction.x", "direction.y", "direction.z"], self.direction)?;
+        check_vec(
+            OWNER,
+            ["direction.x", "direction.y", "direction.z"],
+            self.direction,
+        )?;
         check(OWNER, "strength", self.strength, Rule::Finite)?;
         check(OWNER, "rise", self.rise, Rule::NonNegative)?;
         check(OWNER, "hold", self.hold, Rule::NonNegative)?;
@@ -171,8 +175,16 @@ mod tests {
         assert_eq!((at(3.5), at(10.0)), (0.0, 0.0));
         assert_eq!(gust.acceleration_at(0.5), Vec3::new(5.0, 0.0, 0.0));
         // A zero rise starts at full strength; a zero direction pushes nowhere.
-        assert_eq!(WindGust::new(Vec3::Z, 3.0).with_envelope(0.0, 1.0, 0.0).envelope(0.0), 1.0);
-        assert_eq!(WindGust::new(Vec3::ZERO, 3.0).acceleration_at(0.5), Vec3::ZERO);
+        assert_eq!(
+            WindGust::new(Vec3::Z, 3.0)
+                .with_envelope(0.0, 1.0, 0.0)
+                .envelope(0.0),
+            1.0
+        );
+        assert_eq!(
+            WindGust::new(Vec3::ZERO, 3.0).acceleration_at(0.5),
+            Vec3::ZERO
+        );
     }
 
     #[test]
@@ -191,10 +203,15 @@ mod tests {
 
     #[test]
     fn bad_gusts_name_the_field() {
-        let error = WindGust::new(Vec3::X, 1.0).with_envelope(-1.0, 1.0, 1.0).validate().unwrap_err();
+        let error = WindGust::new(Vec3::X, 1.0)
+            .with_envelope(-1.0, 1.0, 1.0)
+            .validate()
+            .unwrap_err();
         assert_eq!(error.field, "rise");
         assert!(error.to_string().starts_with("WindGust.rise"));
-        let error = WindGust::new(Vec3::new(f32::NAN, 0.0, 0.0), 1.0).validate().unwrap_err();
+        let error = WindGust::new(Vec3::new(f32::NAN, 0.0, 0.0), 1.0)
+            .validate()
+            .unwrap_err();
         assert_eq!(error.field, "direction.x");
     }
 }

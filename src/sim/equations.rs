@@ -99,10 +99,10 @@ pub fn viscous_velocity(
     velocities: &[Vec3],
     dt_viscosity: f32,
 ) -> Vec3 {
-    let (weight, weighted) = laplacian_weights(mass, kernel, neighbors, densities).fold(
-        (0.0, Vec3::ZERO),
-        |(w, wu), (j, c)| (w + c, wu + c * velocities[j]),
-    );
+    let (weight, weighted) = laplacian_weights(mass, kernel, neighbors, densities)
+        .fold((0.0, Vec3::ZERO), |(w, wu), (j, c)| {
+            (w + c, wu + c * velocities[j])
+        });
     (velocities[i] + dt_viscosity * weighted) / (1.0 + dt_viscosity * weight)
 }
 
@@ -226,7 +226,9 @@ mod tests {
         grid.build(&positions);
         let mut list = NeighborList::default();
         grid.neighbors(&positions, k.support(), &mut list);
-        let densities: Vec<f32> = (0..positions.len()).map(|i| density(M, &k, list.of(i))).collect();
+        let densities: Vec<f32> = (0..positions.len())
+            .map(|i| density(M, &k, list.of(i)))
+            .collect();
         let pressures: Vec<f32> = densities.iter().map(|&d| pressure(10.0, d, 8.0)).collect();
         let total: Vec3 = (0..positions.len())
             .map(|i| pressure_acceleration(M, &k, i, list.of(i), &densities, &pressures))
@@ -253,7 +255,9 @@ mod tests {
         grid.build(&positions);
         let mut list = NeighborList::default();
         grid.neighbors(&positions, k.support(), &mut list);
-        let densities = (0..positions.len()).map(|i| density(M, &k, list.of(i))).collect();
+        let densities = (0..positions.len())
+            .map(|i| density(M, &k, list.of(i)))
+            .collect();
         let centre = positions.iter().position(|p| *p == Vec3::ZERO).unwrap();
         (positions, list, densities, centre, k)
     }
@@ -271,7 +275,10 @@ mod tests {
         let lap = velocity_laplacian(M, &k, i, list.of(i), &densities, &velocities);
         // Within 5 % (it is 2.7 % here: the lattice Shepard sum is not exactly 1).
         let expected = Vec3::new(2.0, 4.0, 0.0);
-        assert!((lap - expected).length() < 0.05 * expected.length(), "∇²u = {lap}");
+        assert!(
+            (lap - expected).length() < 0.05 * expected.length(),
+            "∇²u = {lap}"
+        );
     }
 
     #[test]
@@ -288,13 +295,21 @@ mod tests {
         assert!((implicit - explicit).length() < 1e-3 * (small * lap).length());
         // With the paper's ν = 80 and Δt = 0.03 the explicit step overshoots wildly; the
         // implicit one stays inside the neighbours' range.
-        let (lo, hi) = neighbors.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), n| {
-            let u = velocities[n.index as usize];
-            (lo.min(u), hi.max(u))
-        });
+        let (lo, hi) = neighbors
+            .iter()
+            .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), n| {
+                let u = velocities[n.index as usize];
+                (lo.min(u), hi.max(u))
+            });
         let large = viscous_velocity(M, &k, i, neighbors, &densities, &velocities, 2.4);
-        assert!(large.cmpge(lo).all() && large.cmple(hi).all(), "{large} outside {lo}..{hi}");
-        assert!((velocities[i] + 2.4 * lap).cmpgt(hi).any() || (velocities[i] + 2.4 * lap).cmplt(lo).any());
+        assert!(
+            large.cmpge(lo).all() && large.cmple(hi).all(),
+            "{large} outside {lo}..{hi}"
+        );
+        assert!(
+            (velocities[i] + 2.4 * lap).cmpgt(hi).any()
+                || (velocities[i] + 2.4 * lap).cmplt(lo).any()
+        );
     }
 
     #[test]
@@ -320,7 +335,10 @@ mod tests {
         // (g/m)(T0 − T)/T in kelvin: 19.62 · 1975 / 2273.15 upwards.
         let hot = buoyancy_acceleration(g, 0.5, 25.0, 2000.0);
         assert!(close(hot.y, 19.62 * 1975.0 / 2273.15, 1e-5), "{hot}");
-        assert!(buoyancy_acceleration(g, 0.5, 25.0, 0.0).y < 0.0, "cold air sinks, finitely");
+        assert!(
+            buoyancy_acceleration(g, 0.5, 25.0, 0.0).y < 0.0,
+            "cold air sinks, finitely"
+        );
         assert!(buoyancy_acceleration(g, 0.5, 25.0, 0.0).is_finite());
     }
 
@@ -329,6 +347,9 @@ mod tests {
         assert!(close(max_speed(0.001, 0.03), 0.4 * 0.001 / 0.03, 1e-6));
         let u = clamp_speed(Vec3::new(3.0, 4.0, 0.0), 1.0);
         assert!(close(u.length(), 1.0, 1e-6) && close(u.x / u.y, 0.75, 1e-6));
-        assert_eq!(clamp_speed(Vec3::new(0.1, 0.0, 0.0), 1.0), Vec3::new(0.1, 0.0, 0.0));
+        assert_eq!(
+            clamp_speed(Vec3::new(0.1, 0.0, 0.0), 1.0),
+            Vec3::new(0.1, 0.0, 0.0)
+        );
     }
 }

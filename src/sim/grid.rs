@@ -113,10 +113,7 @@ pub struct UniformGrid {
 impl UniformGrid {
     /// A grid over `domain` whose cells are at least `support` wide on every axis.
     pub fn new(domain: Domain, support: f32) -> Self {
-        let cells = (domain.size / support)
-            .floor()
-            .max(Vec3::ONE)
-            .as_uvec3();
+        let cells = (domain.size / support).floor().max(Vec3::ONE).as_uvec3();
         Self {
             domain,
             cells,
@@ -134,7 +131,9 @@ impl UniformGrid {
     }
 
     fn cell_coord(&self, p: Vec3) -> IVec3 {
-        let c = ((p + self.domain.size * 0.5) / self.cell_size).floor().as_ivec3();
+        let c = ((p + self.domain.size * 0.5) / self.cell_size)
+            .floor()
+            .as_ivec3();
         c.clamp(IVec3::ZERO, self.cells.as_ivec3() - IVec3::ONE)
     }
 
@@ -167,8 +166,11 @@ impl UniformGrid {
             *slot += 1;
         }
         self.sorted_positions.clear();
-        self.sorted_positions
-            .extend(self.sorted.iter().map(|&i| Vec3A::from(positions[i as usize])));
+        self.sorted_positions.extend(
+            self.sorted
+                .iter()
+                .map(|&i| Vec3A::from(positions[i as usize])),
+        );
     }
 
     /// Particle indices in cell `index`, after [`UniformGrid::build`].
@@ -200,8 +202,12 @@ impl UniformGrid {
             }
             let p = Vec3A::from(p);
             for &cell in &visit {
-                let range = self.cell_start[cell as usize] as usize..self.cell_start[cell as usize + 1] as usize;
-                for (&j, &q) in self.sorted[range.clone()].iter().zip(&self.sorted_positions[range]) {
+                let range = self.cell_start[cell as usize] as usize
+                    ..self.cell_start[cell as usize + 1] as usize;
+                for (&j, &q) in self.sorted[range.clone()]
+                    .iter()
+                    .zip(&self.sorted_positions[range])
+                {
                     push_if_near(&self.domain, p, j, q, support, out);
                 }
             }
@@ -269,7 +275,7 @@ mod tests {
     fn grid_finds_exactly_the_all_pairs_neighbours() {
         for (size, support) in [
             (Vec3::new(3.0, 5.0, 2.0), 0.45),
-            (Vec3::splat(2.0), 0.7),   // two cells per axis: scanned whole
+            (Vec3::splat(2.0), 0.7), // two cells per axis: scanned whole
             (Vec3::new(1.0, 4.0, 1.0), 0.5), // two cells on x and z
         ] {
             let domain = Domain::periodic(size);
@@ -279,7 +285,11 @@ mod tests {
             let (mut by_grid, mut by_pairs) = (NeighborList::default(), NeighborList::default());
             grid.neighbors(&positions, support, &mut by_grid);
             all_pairs(&domain, &positions, support, &mut by_pairs);
-            assert_eq!(pair_set(&by_grid), pair_set(&by_pairs), "size {size}, support {support}");
+            assert_eq!(
+                pair_set(&by_grid),
+                pair_set(&by_pairs),
+                "size {size}, support {support}"
+            );
             assert_eq!(by_grid.total(), by_pairs.total(), "no pair found twice");
         }
     }
@@ -311,9 +321,19 @@ mod tests {
     #[test]
     fn wrap_position_keeps_points_in_the_box() {
         let domain = Domain::periodic(Vec3::new(2.0, 3.0, 4.0));
-        assert_eq!(domain.wrap_position(Vec3::new(1.5, 0.0, 0.0)), Vec3::new(-0.5, 0.0, 0.0));
-        assert_eq!(domain.wrap_position(Vec3::new(0.0, -1.75, 0.0)), Vec3::new(0.0, 1.25, 0.0));
+        assert_eq!(
+            domain.wrap_position(Vec3::new(1.5, 0.0, 0.0)),
+            Vec3::new(-0.5, 0.0, 0.0)
+        );
+        assert_eq!(
+            domain.wrap_position(Vec3::new(0.0, -1.75, 0.0)),
+            Vec3::new(0.0, 1.25, 0.0)
+        );
         let p = domain.wrap_position(Vec3::new(1.0, 1.5, 2.0));
-        assert_eq!(p, Vec3::new(-1.0, -1.5, -2.0), "upper faces fold onto lower ones");
+        assert_eq!(
+            p,
+            Vec3::new(-1.0, -1.5, -2.0),
+            "upper faces fold onto lower ones"
+        );
     }
 }

@@ -132,7 +132,13 @@ mod tests {
         (0..=n)
             .map(|i| {
                 let r = i as f64 * h;
-                let weight = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let weight = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 weight * 4.0 * std::f64::consts::PI * r * r * f(r as f32) as f64
             })
             .sum::<f64>()
@@ -177,7 +183,11 @@ mod tests {
             let fd1 = central_difference(|x| k.value(x as f32) as f64, r as f64);
             let fd2 = central_difference(|x| k.derivative(x as f32) as f64, r as f64);
             let tol = |v: f64| 1e-3 * (1.0 + v.abs());
-            assert!((fd1 - k.derivative(r) as f64).abs() < tol(fd1), "w'({r}): {fd1} vs {}", k.derivative(r));
+            assert!(
+                (fd1 - k.derivative(r) as f64).abs() < tol(fd1),
+                "w'({r}): {fd1} vs {}",
+                k.derivative(r)
+            );
             assert!(
                 (fd2 - k.second_derivative(r) as f64).abs() < tol(fd2),
                 "w''({r}): {fd2} vs {}",
@@ -215,7 +225,10 @@ mod tests {
             for axis in 0..3 {
                 let e = Vec3::AXES[axis] * h;
                 let fd = (w(p + e) - w(p - e)) / (2.0 * h as f64);
-                assert!((fd - g[axis] as f64).abs() < 2e-3 * (1.0 + fd.abs()), "∂w/∂x{axis} at {p}");
+                assert!(
+                    (fd - g[axis] as f64).abs() < 2e-3 * (1.0 + fd.abs()),
+                    "∂w/∂x{axis} at {p}"
+                );
                 // f32 kernel values: a wider step keeps rounding out of the second difference.
                 let e2 = Vec3::AXES[axis] * 2e-2;
                 laplacian += (w(p + e2) - 2.0 * w(p) + w(p - e2)) / 4e-4;

@@ -242,7 +242,11 @@ impl FireSolver {
             }
             NeighborSearch::Grid => {
                 let grid = match &mut self.grid {
-                    Some(grid) if grid.cells() == UniformGrid::new(self.domain, support).cells() => grid,
+                    Some(grid)
+                        if grid.cells() == UniformGrid::new(self.domain, support).cells() =>
+                    {
+                        grid
+                    }
                     slot => slot.insert(UniformGrid::new(self.domain, support)),
                 };
                 grid.build(positions);

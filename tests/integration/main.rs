@@ -1,1 +1,6 @@
-#[test] fn t(){}
+//! Integration tests of bevy_sph_fire: one binary (each links all of Bevy), one module per
+//! area.
+
+mod benches;
+mod common;
+mod ecs;

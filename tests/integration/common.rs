@@ -1,0 +1,93 @@
+//! Test helpers: a headless app on manual time and a bench scene in it.
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::prelude::*;
+use std::time::Duration;
+
+/// A headless app (`MinimalPlugins`, no renderer) with the fire plugin on `settings`, whose
+/// every `update()` advances time by exactly one simulation step.
+pub fn create_app(settings: FireSettings) -> App {
+    let dt = settings.time_step;
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        FirePlugin::default().with_settings(settings),
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        dt,
+    )));
+    app
+}
+
+/// A bench's volume and heat source, spawned at the origin.
+pub struct Scene {
+    pub app: App,
+    pub volume: Entity,
+    pub source: Entity,
+    pub wick: Vec3,
+}
+
+pub fn bench_scene(bench: TestBench) -> Scene {
+    let mut app = create_app(bench.settings());
+    let (wick, wick_size) = bench.heat_source();
+    let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
+    let source = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(wick_size),
+            Transform::from_translation(wick),
+        ))
+        .id();
+    Scene {
+        app,
+        volume,
+        source,
+        wick,
+    }
+}
+
+impl Scene {
+    pub fn run_seconds(&mut self, seconds: f32) {
+        let dt = self.app.world().resource::<FireSettings>().time_step;
+        for _ in 0..(seconds / dt).round() as u32 {
+            self.app.update();
+        }
+    }
+
+    pub fn stats(&self) -> FireStats {
+        *self.app.world().get::<FireStats>(self.volume).unwrap()
+    }
+
+    pub fn simulation(&self) -> &CpuSimulation {
+        self.app.world().get::<CpuSimulation>(self.volume).unwrap()
+    }
+
+    /// Runs `seconds` and returns the stats after every step.
+    pub fn sample(&mut self, seconds: f32) -> Vec<FireStats> {
+        let dt = self.app.world().resource::<FireSettings>().time_step;
+        (0..(seconds / dt).round() as u32)
+            .map(|_| {
+                self.app.update();
+                self.stats()
+            })
+            .collect()
+    }
+
+    pub fn all_finite(&self) -> bool {
+        let p = self.simulation().solver().particles();
+        p.positions.iter().all(|x| x.is_finite())
+            && p.velocities.iter().all(|u| u.is_finite())
+            && p.temperatures.iter().all(|t| t.is_finite())
+            && p.densities.iter().all(|d| d.is_finite())
+    }
+}
+
+pub fn mean(values: impl IntoIterator<Item = f32>) -> f32 {
+    let (sum, n) = values
+        .into_iter()
+        .fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    sum / n.max(1) as f32
+}
