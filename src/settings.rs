@@ -362,14 +362,15 @@ impl TestBench {
     /// Table 1's row for this bench, completed as the type's docs describe.
     pub fn settings(self) -> FireSettings {
         // (N, m, ν, k, ρ0, T0, α, Δt) from Table 1.
-        let (n, m, nu, k, rho0, t0, alpha, dt) = match self {
-            TestBench::Bench1 => (2000, 1.0, 15.0, 10.0, 8.0, 25.0, 0.1, 0.025),
-            TestBench::Bench2 => (3000, 0.5, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
-            TestBench::Bench3 => (3000, 0.02, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
-            TestBench::Bench4 => (3000, 0.5, 80.0, 80.0, 8.0, 25.0, 0.1, 0.03),
-            TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
-        };
-        let spacing = (m / rho0 as f32).cbrt();
+        let (n, m, nu, k, rho0, t0, alpha, dt): (u32, f32, f32, f32, f32, f32, f32, f32) =
+            match self {
+                TestBench::Bench1 => (2000, 1.0, 15.0, 10.0, 8.0, 25.0, 0.1, 0.025),
+                TestBench::Bench2 => (3000, 0.5, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
+                TestBench::Bench3 => (3000, 0.02, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
+                TestBench::Bench4 => (3000, 0.5, 80.0, 80.0, 8.0, 25.0, 0.1, 0.03),
+                TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
+            };
+        let spacing: f32 = (m / rho0).cbrt();
         FireSettings {
             particle_count: n,
             particle_mass: m,

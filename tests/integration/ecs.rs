@@ -218,10 +218,7 @@ fn a_volume_too_small_for_the_kernel_is_refused_without_panicking() {
     let error = FireVolume::new(Vec3::new(0.5, 5.0, 5.0), 1000)
         .validate(&FireSettings::default())
         .unwrap_err();
-    assert_eq!(
-        (error.field, error.problem.clone()),
-        ("size.x", error.problem)
-    );
+    assert_eq!(error.field, "size.x");
     assert!(matches!(error.problem, ConfigProblem::OutOfRange { .. }));
 }
 
