@@ -1,6 +1,6 @@
 //! [`HeatSource`]: a box that keeps the air inside it hot, like a candle wick (paper §3.3).
 
-use crate::settings::{ConfigError, Rule, check, check_vec};
+use crate::settings::{ConfigError, Rule, check};
 use bevy::prelude::*;
 
 /// A box heat source. Every step, particles of any [`FireVolume`](crate::FireVolume) that are
@@ -40,7 +40,6 @@ impl HeatSource {
     /// Checks that the size is finite and positive and any temperature is above absolute zero.
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "HeatSource";
-        check_vec(OWNER, ["size.x", "size.y", "size.z"], self.size)?;
         for (field, v) in ["size.x", "size.y", "size.z"]
             .into_iter()
             .zip(self.size.to_array())
