@@ -393,13 +393,14 @@ impl TestBench {
         }
     }
 
-    /// The bench's domain: a box with height twice its width that holds
-    /// [`FireSettings::particle_count`] particles at the rest density.
+    /// The bench's domain: a box about twice as tall as it is wide, a whole number of rest
+    /// spacings on every axis (so the periodic lattice has no seam and sits at exactly the rest
+    /// density), holding as many of [`FireSettings::particle_count`] particles as fit.
     pub fn volume_size(self) -> Vec3 {
         let s = self.settings();
-        let volume = s.particle_count as f32 * s.particle_mass / s.rest_density;
-        let width = (volume / 2.0).cbrt();
-        Vec3::new(width, 2.0 * width, width)
+        let across = (s.particle_count as f32 / 2.0).cbrt().floor();
+        let up = (s.particle_count as f32 / (across * across)).floor();
+        Vec3::new(across, up, across) * s.rest_spacing()
     }
 
     /// The bench's heat source, in the volume's frame: its centre and full extents. A wick
@@ -569,16 +570,33 @@ mod tests {
     }
 
     #[test]
-    fn bench_domain_holds_the_particle_count_at_rest_density() {
+    fn bench_domain_is_filled_at_rest_density_within_the_particle_count() {
+        use crate::sim::grid::{Domain, NeighborList, UniformGrid};
+        use crate::sim::kernel::SmoothingKernel;
+        use crate::sim::{equations::density, lattice_fill};
         for bench in TestBench::ALL {
             let s = bench.settings();
-            let size = bench.volume_size();
-            let particles = size.element_product() * s.rest_density / s.particle_mass;
+            let domain = Domain::periodic(bench.volume_size());
+            let (positions, spacing) =
+                lattice_fill(&domain, s.rest_spacing(), s.particle_count as usize);
+            let n = positions.len() as f32;
+            assert!(n <= s.particle_count as f32 && n > 0.9 * s.particle_count as f32);
+            assert!((spacing / s.rest_spacing() - Vec3::ONE).abs().max_element() < 1e-4);
+            assert!(domain.size.y > 1.8 * domain.size.x);
+            let kernel = s.kernel();
+            let mut grid = UniformGrid::new(domain, kernel.support());
+            grid.build(&positions);
+            let mut list = NeighborList::default();
+            grid.neighbors(&positions, kernel.support(), &mut list);
+            let mean = (0..positions.len())
+                .map(|i| density(s.particle_mass, &kernel, list.of(i)))
+                .sum::<f32>()
+                / n;
             assert!(
-                (particles - s.particle_count as f32).abs() < 1.0,
-                "{bench:?}"
+                (mean / s.rest_density - 1.0).abs() < 0.02,
+                "{bench:?}: filled at {mean}, rest density {}",
+                s.rest_density
             );
-            assert_eq!(size.y, 2.0 * size.x);
         }
     }
 }

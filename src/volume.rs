@@ -44,12 +44,14 @@ impl FireVolume {
         }
     }
 
-    /// A cube holding [`FireSettings::particle_count`] particles at rest density.
+    /// The largest cube, a whole number of rest spacings wide, that holds at most
+    /// [`FireSettings::particle_count`] particles at rest density.
     pub fn for_settings(settings: &FireSettings) -> Self {
-        let side = (settings.particle_count as f32 / settings.rest_density
-            * settings.particle_mass)
-            .cbrt();
-        Self::new(Vec3::splat(side), settings.particle_count)
+        let across = (settings.particle_count as f32).cbrt().floor().max(1.0);
+        Self::new(
+            Vec3::splat(across * settings.rest_spacing()),
+            settings.particle_count,
+        )
     }
 
     /// The domain of one of the paper's test benches (see [`TestBench::volume_size`]).
