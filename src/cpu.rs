@@ -115,7 +115,11 @@ pub fn update_fire_stats(
 ) {
     for (transform, simulation, mut stats) in &mut volumes {
         let particles = simulation.solver.particles();
-        let summary = summarize_flame(particles, settings.flame_threshold);
+        let summary = summarize_flame(
+            particles,
+            simulation.solver.domain(),
+            settings.flame_threshold,
+        );
         *stats = FireStats::from_summary(&summary, particles.len() as u32, transform);
     }
 }

@@ -366,19 +366,26 @@ pub struct FlameSummary {
 
 /// Summarises the particles hotter than `threshold`.
 ///
-/// Positions are taken as stored, so a flame that straddles a periodic face is summarised as
-/// two pieces on opposite sides of the box.
-pub fn summarize_flame(particles: &Particles, threshold: f32) -> FlameSummary {
+/// A flame bent across a periodic face would otherwise be counted as two pieces on opposite
+/// sides of the box, so positions are unwrapped to their periodic image nearest the hottest
+/// particle (which sits in a heat source while one burns).
+pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -> FlameSummary {
+    let Some(hottest) = (0..particles.len())
+        .max_by(|&a, &b| particles.temperatures[a].total_cmp(&particles.temperatures[b]))
+    else {
+        return FlameSummary::default();
+    };
     let mut summary = FlameSummary {
         min: Vec3::splat(f32::INFINITY),
         max: Vec3::splat(f32::NEG_INFINITY),
-        max_temperature: f32::NEG_INFINITY,
+        max_temperature: particles.temperatures[hottest],
         ..Default::default()
     };
+    let anchor = particles.positions[hottest];
     let mut sum = Vec3::ZERO;
     for (&p, &t) in particles.positions.iter().zip(&particles.temperatures) {
-        summary.max_temperature = summary.max_temperature.max(t);
         if t > threshold {
+            let p = anchor + domain.offset(p, anchor);
             summary.count += 1;
             sum += p;
             summary.min = summary.min.min(p);
@@ -391,8 +398,33 @@ pub fn summarize_flame(particles: &Particles, threshold: f32) -> FlameSummary {
     } else {
         summary.centroid = sum / summary.count as f32;
     }
-    if particles.is_empty() {
-        summary.max_temperature = 0.0;
-    }
     summary
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flame_summary_unwraps_a_flame_bent_across_a_periodic_face() {
+        let domain = Domain::periodic(Vec3::splat(4.0));
+        // The source's particle at x = 1.5 is hottest; the flame leans on through the +x face.
+        let positions = vec![
+            Vec3::new(1.5, 0.0, 0.0),
+            Vec3::new(1.9, 0.5, 0.0),
+            Vec3::new(-1.9, 1.0, 0.0), // really at x = 2.1
+            Vec3::new(0.0, 0.0, 0.0),  // cold
+        ];
+        let mut particles = Particles::at_rest(positions, 25.0);
+        particles.temperatures[..3].copy_from_slice(&[2000.0, 1500.0, 1000.0]);
+        let s = summarize_flame(&particles, &domain, 800.0);
+        assert_eq!((s.count, s.max_temperature), (3, 2000.0));
+        assert!(
+            (s.centroid - Vec3::new(5.5 / 3.0, 0.5, 0.0)).length() < 1e-5,
+            "{s:?}"
+        );
+        assert!((s.min.x - 1.5).abs() < 1e-5 && (s.max.x - 2.1).abs() < 1e-5);
+        let empty = summarize_flame(&Particles::default(), &domain, 800.0);
+        assert_eq!(empty, FlameSummary::default());
+    }
 }

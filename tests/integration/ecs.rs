@@ -47,7 +47,7 @@ fn a_sideways_gust_bends_the_flame_downwind_and_it_straightens_after() {
     scene.run_seconds(3.0);
     let after = mean(scene.sample(1.5).iter().map(|s| s.centroid.x));
     println!("flame centroid x: before {before:.2}, during gust {bent:.2}, after {after:.2}");
-    assert!(bent > before + 0.25, "bent {bent} vs {before}");
+    assert!(bent > before + 0.4, "bent {bent} vs {before}");
     assert!(
         (after - before).abs() < 0.5 * (bent - before),
         "after {after}"
