@@ -241,13 +241,12 @@ impl FireSolver {
                 grid::all_pairs(&self.domain, positions, support, &mut self.neighbors)
             }
             NeighborSearch::Grid => {
+                // The grid's shape depends only on the domain and support: keep its buffers
+                // across steps unless the support changed the cell count.
+                let fresh = UniformGrid::new(self.domain, support);
                 let grid = match &mut self.grid {
-                    Some(grid)
-                        if grid.cells() == UniformGrid::new(self.domain, support).cells() =>
-                    {
-                        grid
-                    }
-                    slot => slot.insert(UniformGrid::new(self.domain, support)),
+                    Some(grid) if grid.cells() == fresh.cells() => grid,
+                    slot => slot.insert(fresh),
                 };
                 grid.build(positions);
                 grid.neighbors(positions, support, &mut self.neighbors);
