@@ -68,7 +68,7 @@ pub fn remove_cpu_simulations(mut commands: Commands, mut removed: RemovedCompon
 }
 
 /// The enabled, valid heat sources, as boxes in the frame of a volume at `volume`.
-fn heat_boxes<'a>(
+pub(crate) fn heat_boxes<'a>(
     sources: impl Iterator<Item = (&'a HeatSource, &'a GlobalTransform)>,
     volume: &GlobalTransform,
     default_temperature: f32,

@@ -30,12 +30,22 @@
 //! # What runs where
 //!
 //! The simulation runs in the systems of [`FireSystems`], in `PostUpdate` after transform
-//! propagation by default. Today it runs on the CPU in the main world ([`cpu`]), using the
-//! reference solver of [`sim`]; GPU compute is the next backend and will live in `render`.
+//! propagation by default, on one of two backends ([`FireBackend`]):
+//!
+//! - **GPU** ([`render`]): with a render sub-app (`DefaultPlugins`) whose device can run the
+//!   shaders, every volume is stepped in compute shaders on storage buffers owned by the
+//!   render world; only settings, heat sources and wind cross to it each frame, and
+//!   [`FireStats`] come back asynchronously. Add `FirePlugin` after `DefaultPlugins`, so that
+//!   the device exists when it looks for it.
+//! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
+//!   need) the reference solver of [`sim`] runs in the main world.
+//!
+//! Both run the same equations; the GPU tests step one scene on each and compare.
 
 pub mod clock;
 pub mod cpu;
 pub mod heat;
+pub mod render;
 pub mod settings;
 pub mod sim;
 pub mod volume;
@@ -43,6 +53,7 @@ pub mod wind;
 
 pub use clock::FireClock;
 pub use heat::HeatSource;
+pub use render::{FireBackend, FireGpuMemory, GpuFireStatus};
 pub use settings::{ActiveFireSettings, ConfigError, ConfigProblem, FireSettings, TestBench};
 pub use volume::{FireStats, FireVolume, VolumeBoundary};
 pub use wind::{Wind, WindGust};
@@ -55,8 +66,8 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        FirePlugin, FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench,
-        VolumeBoundary, Wind, WindGust,
+        FireBackend, FirePlugin, FireSettings, FireStats, FireSystems, FireVolume, HeatSource,
+        TestBench, VolumeBoundary, Wind, WindGust,
     };
 }
 
@@ -120,6 +131,8 @@ impl Plugin for FirePlugin {
             .register_type::<FireStats>()
             .register_type::<HeatSource>()
             .register_type::<Wind>()
+            .register_type::<FireBackend>()
+            .init_resource::<FireBackend>()
             .add_message::<WindGust>()
             .init_resource::<Wind>()
             .init_resource::<ActiveFireSettings>()
@@ -154,11 +167,21 @@ impl Plugin for FirePlugin {
                 cpu::step_cpu_simulations,
             )
                 .chain()
-                .in_set(FireSystems::Simulate),
+                .in_set(FireSystems::Simulate)
+                .run_if(resource_equals(FireBackend::Cpu)),
         )
         .add_systems(
             self.schedule,
-            cpu::update_fire_stats.in_set(FireSystems::Stats),
+            (
+                cpu::update_fire_stats.run_if(resource_equals(FireBackend::Cpu)),
+                render::receive_gpu_results.run_if(resource_equals(FireBackend::Gpu)),
+            )
+                .in_set(FireSystems::Stats),
         );
+    }
+
+    fn finish(&self, app: &mut App) {
+        let backend = render::setup_gpu_backend(app);
+        app.insert_resource(backend);
     }
 }

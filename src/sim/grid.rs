@@ -130,6 +130,11 @@ impl UniformGrid {
         self.cells
     }
 
+    /// The index of the cell holding a position inside the domain (x fastest, then y, z).
+    pub fn cell_of(&self, p: Vec3) -> u32 {
+        self.cell_index(self.cell_coord(p))
+    }
+
     fn cell_coord(&self, p: Vec3) -> IVec3 {
         let c = ((p + self.domain.size * 0.5) / self.cell_size)
             .floor()

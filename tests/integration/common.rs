@@ -1,10 +1,15 @@
-//! Test helpers: a headless app on manual time and a bench scene in it.
+//! Test helpers: headless apps on manual time (CPU and GPU backends) and a bench scene in
+//! them.
 
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
 use std::time::Duration;
+
+#[path = "../support/headless.rs"]
+mod headless;
+pub use headless::{headless_gpu_app, set_frame_time};
 
 /// A headless app (`MinimalPlugins`, no renderer) with the fire plugin on `settings`, whose
 /// every `update()` advances time by exactly one simulation step.
@@ -22,6 +27,25 @@ pub fn create_app(settings: FireSettings) -> App {
     app
 }
 
+/// A headless app with a real render device (`DefaultPlugins`, no window), the fire plugin on
+/// `settings`, and manual time stepping one simulation step per `update()`; finished and
+/// ready to pump.
+///
+/// Returns `None` (and says so) when there is no GPU adapter, unless `CI` is set: there the
+/// test fails, so a CI machine without its Vulkan driver cannot pass by skipping.
+pub fn create_gpu_app(settings: FireSettings) -> Option<App> {
+    let dt = settings.time_step;
+    let reason = match headless_gpu_app(settings, dt) {
+        Ok(app) => return Some(app),
+        Err(reason) => reason,
+    };
+    if std::env::var_os("CI").is_some() {
+        panic!("no usable GPU adapter and CI is set (install mesa-vulkan-drivers): {reason}");
+    }
+    eprintln!("skipping GPU test, no usable adapter: {reason}");
+    None
+}
+
 /// A bench's volume and heat source, spawned at the origin.
 pub struct Scene {
     pub app: App,
@@ -31,7 +55,15 @@ pub struct Scene {
 }
 
 pub fn bench_scene(bench: TestBench) -> Scene {
-    let mut app = create_app(bench.settings());
+    bench_scene_in(create_app(bench.settings()), bench)
+}
+
+/// The bench scene on the GPU backend, if there is a device (see [`create_gpu_app`]).
+pub fn gpu_bench_scene(bench: TestBench) -> Option<Scene> {
+    create_gpu_app(bench.settings()).map(|app| bench_scene_in(app, bench))
+}
+
+pub fn bench_scene_in(mut app: App, bench: TestBench) -> Scene {
     let (wick, wick_size) = bench.heat_source();
     let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
     let source = app

@@ -4,3 +4,4 @@
 mod benches;
 mod common;
 mod ecs;
+mod gpu;

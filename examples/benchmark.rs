@@ -1,0 +1,197 @@
+//! Benchmark of the simulation backends on bench 2's scene scaled to several particle counts:
+//! particle-steps per second and mean neighbours per particle for the GPU path (compute
+//! shaders in a headless Bevy app), the CPU grid solver and the paper's all-pairs loop.
+//!
+//! ```text
+//! cargo run --release --example benchmark            # all three
+//! cargo run --release --example benchmark -- --gpu   # GPU only
+//! cargo run --release --example benchmark -- --cpu   # CPU only
+//! cargo run --release --example benchmark -- --sizes 1000,100000
+//! ```
+//!
+//! The GPU figure is wall time from the first to the last substep, the GPU waited on through
+//! the stats readback at both ends; it includes Bevy's per-frame overhead, spread over 16
+//! substeps a frame.
+
+#[path = "../tests/support/headless.rs"]
+mod headless;
+
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::sim::grid::Domain;
+use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
+use bevy_sph_fire::{FireStats, GpuFireStatus};
+use glam::Affine3A;
+use headless::{headless_gpu_app, set_frame_time};
+use std::time::Instant;
+
+/// Substeps per frame on the GPU, so the frame's own cost is spread thin.
+const GPU_SUBSTEPS: u32 = 16;
+
+/// Bench 2's scene scaled to about `target` particles: a 1:2:1 box at rest spacing with a
+/// three-spacing heat source low in it.
+struct ScaledScene {
+    size: Vec3,
+    budget: usize,
+    wick: Vec3,
+    wick_size: Vec3,
+}
+
+impl ScaledScene {
+    fn new(settings: &FireSettings, target: usize) -> Self {
+        let spacing = settings.rest_spacing();
+        let width = (target as f32 / 2.0).cbrt().round() * spacing;
+        Self {
+            size: Vec3::new(width, 2.0 * width, width),
+            budget: target,
+            wick: Vec3::new(0.0, -0.6 * width, 0.0),
+            wick_size: Vec3::splat(3.0 * spacing),
+        }
+    }
+}
+
+fn cpu_rate(
+    settings: &FireSettings,
+    scene: &ScaledScene,
+    search: NeighborSearch,
+) -> (usize, f64, f32) {
+    let domain = Domain::periodic(scene.size);
+    let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
+    let heat = [HeatBox {
+        volume_to_box: Affine3A::from_translation(-scene.wick),
+        half_extents: scene.wick_size * 0.5,
+        temperature: settings.heat_source_temperature,
+    }];
+    let kernel = settings.kernel();
+    let params = settings.sph_params(settings.gravity, Vec3::ZERO);
+    let n = positions.len();
+    let particles = Particles::at_rest(positions, settings.ambient_temperature);
+    let mut solver = FireSolver::new(domain, particles).with_search(search);
+    // Warm up until the flame has formed, so the timing sees moving, heated air.
+    for _ in 0..30 {
+        solver.step(&params, &kernel, &heat);
+    }
+    let steps = (300_000 / n).clamp(3, 100);
+    let start = Instant::now();
+    for _ in 0..steps {
+        solver.step(&params, &kernel, &heat);
+    }
+    let rate = (steps * n) as f64 / start.elapsed().as_secs_f64();
+    (n, rate, solver.mean_neighbors())
+}
+
+/// Pumps frames that advance no time until the GPU reports `steps` substeps done.
+fn wait_for_gpu(app: &mut App, volume: Entity, steps: u64) -> GpuFireStatus {
+    set_frame_time(app, 0.0);
+    for _ in 0..10_000 {
+        app.update();
+        if let Some(status) = app.world().get::<GpuFireStatus>(volume)
+            && status.steps >= steps
+        {
+            return *status;
+        }
+    }
+    panic!("the GPU never reported {steps} substeps of {volume}");
+}
+
+fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32, f64, f32) {
+    let volume = app
+        .world_mut()
+        .spawn(FireVolume::new(scene.size, scene.budget as u32))
+        .id();
+    let source = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(scene.wick_size),
+            Transform::from_translation(scene.wick),
+        ))
+        .id();
+    let frame = settings.time_step * GPU_SUBSTEPS as f32;
+    let run = |app: &mut App, frames: u32, done: u64| {
+        set_frame_time(app, frame);
+        for _ in 0..frames {
+            app.update();
+        }
+        let steps = done + (frames * GPU_SUBSTEPS) as u64;
+        (steps, wait_for_gpu(app, volume, steps))
+    };
+    let (warm, _) = run(app, 2, 0);
+    let n = app.world().get::<FireStats>(volume).unwrap().particles;
+    let frames = ((2_000_000 / n.max(1)) / GPU_SUBSTEPS).clamp(2, 50);
+    let start = Instant::now();
+    let (done, status) = run(app, frames, warm);
+    let elapsed = start.elapsed();
+    app.world_mut().despawn(volume);
+    app.world_mut().despawn(source);
+    let rate = ((done - warm) * n as u64) as f64 / elapsed.as_secs_f64();
+    (n, rate, status.mean_neighbors)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let gpu = !args.iter().any(|a| a == "--cpu");
+    let cpu = !args.iter().any(|a| a == "--gpu");
+    let sizes: Vec<usize> = args
+        .iter()
+        .position(|a| a == "--sizes")
+        .and_then(|i| args.get(i + 1))
+        .map(|list| list.split(',').filter_map(|s| s.parse().ok()).collect())
+        .unwrap_or_else(|| vec![1_000, 3_000, 10_000, 30_000]);
+    let settings = FireSettings {
+        max_substeps: GPU_SUBSTEPS,
+        ..TestBench::Bench2.settings()
+    };
+    println!(
+        "bench 2 scene, Δt = {} s, s = {:.3}",
+        settings.time_step, settings.smoothing_length
+    );
+    let mut app = if gpu {
+        match headless_gpu_app(settings.clone(), 0.0) {
+            Ok(app) => Some(app),
+            Err(reason) => {
+                println!("no GPU backend: {reason}");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    if let Some(app) = &app {
+        let info = app
+            .get_sub_app(bevy::render::RenderApp)
+            .and_then(|r| {
+                r.world()
+                    .get_resource::<bevy::render::renderer::RenderAdapterInfo>()
+            })
+            .map(|i| format!("{} ({:?})", i.name, i.backend))
+            .unwrap_or_default();
+        println!("GPU adapter: {info}");
+    }
+    println!(
+        "{:>9}  {:>9}  {:>18}  {:>10}",
+        "particles", "backend", "particle-steps/s", "neighbours"
+    );
+    let row = |n: usize, name: &str, rate: f64, neighbours: f32| {
+        println!("{n:>9}  {name:>9}  {rate:>18.0}  {neighbours:>10.1}");
+    };
+    for &target in &sizes {
+        let scene = ScaledScene::new(&settings, target);
+        if let Some(app) = &mut app {
+            let (n, rate, neighbours) = gpu_rate(app, &settings, &scene);
+            row(n as usize, "GPU", rate, neighbours);
+        }
+        if cpu {
+            for search in [NeighborSearch::Grid, NeighborSearch::AllPairs] {
+                if search == NeighborSearch::AllPairs && target > 10_000 {
+                    continue; // minutes per step
+                }
+                let (n, rate, neighbours) = cpu_rate(&settings, &scene, search);
+                let name = match search {
+                    NeighborSearch::Grid => "CPU grid",
+                    NeighborSearch::AllPairs => "CPU pairs",
+                };
+                row(n, name, rate, neighbours);
+            }
+        }
+    }
+}

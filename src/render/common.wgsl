@@ -1,0 +1,134 @@
+// Shared by every fire compute pass: the particle and parameter layouts, the cubic-spline
+// kernel (paper eqs. 2-3, with eq. 3's inner branch corrected to 3/4) and the periodic grid.
+// The Rust mirrors of these structs are in `src/render/gpu_types.rs`; a test parses this file
+// and checks that every size and offset matches.
+#define_import_path bevy_sph_fire::common
+
+struct GpuParticle {
+    position: vec3<f32>,
+    temperature: f32,
+    velocity: vec3<f32>,
+    density: f32,
+    acceleration: vec3<f32>,
+    pressure: f32,
+}
+
+struct GpuSimParams {
+    domain_size: vec3<f32>,
+    particle_count: u32,
+    cells: vec3<u32>,
+    cell_count: u32,
+    cell_size: vec3<f32>,
+    smoothing_length: f32,
+    gravity: vec3<f32>,
+    mass: f32,
+    external_acceleration: vec3<f32>,
+    rest_density: f32,
+    stiffness: f32,
+    viscosity: f32,
+    thermal_diffusion: f32,
+    ambient_temperature: f32,
+    time_step: f32,
+    max_speed: f32,
+    background_pressure: f32,
+    cooling_rate: f32,
+    air_drag: f32,
+    heat_box_count: u32,
+    flame_threshold: f32,
+    kernel_norm: f32,
+}
+
+struct GpuHeatBox {
+    // Volume-local position to the box's own frame, where the box is centred and axis-aligned.
+    volume_to_box: mat4x4<f32>,
+    half_extents: vec3<f32>,
+    temperature: f32,
+}
+
+// Particle passes run one invocation per particle in workgroups of this size.
+const PARTICLE_WORKGROUP: u32 = 64u;
+const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
+
+// Cubic spline w(r), eq. (2).
+fn kernel_value(p: GpuSimParams, r: f32) -> f32 {
+    let q = r / p.smoothing_length;
+    if q <= 1.0 {
+        return p.kernel_norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+    }
+    if q <= 2.0 {
+        let t = 2.0 - q;
+        return p.kernel_norm * 0.25 * t * t * t;
+    }
+    return 0.0;
+}
+
+// dw/dr, eq. (3) with the inner branch's 3/4 (the paper prints 3/2).
+fn kernel_derivative(p: GpuSimParams, r: f32) -> f32 {
+    let q = r / p.smoothing_length;
+    let scale = p.kernel_norm / p.smoothing_length;
+    if q <= 1.0 {
+        return scale * 3.0 * q * (-1.0 + 0.75 * q);
+    }
+    if q <= 2.0 {
+        let t = 2.0 - q;
+        return scale * -0.75 * t * t;
+    }
+    return 0.0;
+}
+
+// ∇w(d) for the offset d = x_i - x_j at distance r = |d|.
+fn kernel_gradient(p: GpuSimParams, d: vec3<f32>, r: f32) -> vec3<f32> {
+    if r <= 1.1920929e-7 * 2.0 * p.smoothing_length {
+        return vec3<f32>(0.0);
+    }
+    return d * (kernel_derivative(p, r) / r);
+}
+
+// Back into [-size/2, size/2) on every axis.
+fn wrap_position(p: GpuSimParams, x: vec3<f32>) -> vec3<f32> {
+    let half = p.domain_size * 0.5;
+    var w = x + half;
+    w -= p.domain_size * floor(w / p.domain_size);
+    // `floor` can leave w == size after rounding; fold that onto the lower face.
+    w = select(w, vec3<f32>(0.0), w >= p.domain_size);
+    return w - half;
+}
+
+// The minimum-image offset a - b of two wrapped positions.
+fn periodic_offset(p: GpuSimParams, a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    let half = p.domain_size * 0.5;
+    var d = a - b;
+    d = select(d, d - p.domain_size, d > half);
+    return select(d, d + p.domain_size, d < -half);
+}
+
+fn cell_coord(p: GpuSimParams, x: vec3<f32>) -> vec3<i32> {
+    let c = vec3<i32>(floor((x + p.domain_size * 0.5) / p.cell_size));
+    return clamp(c, vec3<i32>(0), vec3<i32>(p.cells) - vec3<i32>(1));
+}
+
+// Cell coordinates wrap around the periodic faces.
+fn cell_index(p: GpuSimParams, c: vec3<i32>) -> u32 {
+    let n = vec3<i32>(p.cells);
+    let w = ((c % n) + n) % n;
+    return u32(w.x + n.x * (w.y + n.y * w.z));
+}
+
+// The cell visited as the `k`th (0..27) around `base`. Along an axis with fewer than three
+// cells the axis is scanned whole from cell 0, so no cell is visited twice; `valid` is false
+// for the offsets beyond that.
+struct NeighborCell {
+    index: u32,
+    valid: bool,
+}
+
+fn neighbor_cell(p: GpuSimParams, base: vec3<i32>, k: u32) -> NeighborCell {
+    let offset = vec3<i32>(i32(k % 3u), i32((k / 3u) % 3u), i32(k / 9u)) - vec3<i32>(1);
+    let n = vec3<i32>(p.cells);
+    let wide = n >= vec3<i32>(3);
+    // Under three cells: offsets -1, 0, 1 map to cells 0, 1, 2, of which only those < n exist.
+    let narrow = offset + vec3<i32>(1);
+    let c = select(narrow, base + offset, wide);
+    let valid = all(wide | (narrow < n));
+    return NeighborCell(cell_index(p, c), valid);
+}

@@ -1,0 +1,361 @@
+//! The Rust side of every struct the fire shaders share with the CPU: `#[repr(C)]` and
+//! [`Pod`], field for field the WGSL declarations in `common.wgsl`, `scan.wgsl` and
+//! `stats.wgsl` (a test parses those files and compares sizes and offsets).
+
+use crate::settings::FireSettings;
+use crate::sim::{FlameSummary, HeatBox, SphParams};
+use bevy::math::{Mat4, UVec3, Vec3};
+use bytemuck::{Pod, Zeroable};
+
+/// One particle as the GPU stores it (48 bytes): the state the simulation steps and the
+/// billboards draw, plus the density, pressure and acceleration of the last step.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuParticle {
+    /// Volume-local position.
+    pub position: [f32; 3],
+    /// Temperature, °C.
+    pub temperature: f32,
+    /// Velocity.
+    pub velocity: [f32; 3],
+    /// Density of the last step, eq. (8).
+    pub density: f32,
+    /// Acceleration of the last step, eq. (14).
+    pub acceleration: [f32; 3],
+    /// Pressure of the last step, eq. (9).
+    pub pressure: f32,
+}
+
+impl GpuParticle {
+    /// A particle at rest.
+    pub fn at_rest(position: Vec3, temperature: f32) -> Self {
+        Self {
+            position: position.to_array(),
+            temperature,
+            ..Self::default()
+        }
+    }
+
+    /// The position as a vector.
+    pub fn position(&self) -> Vec3 {
+        Vec3::from_array(self.position)
+    }
+
+    /// The velocity as a vector.
+    pub fn velocity(&self) -> Vec3 {
+        Vec3::from_array(self.velocity)
+    }
+
+    /// The acceleration as a vector.
+    pub fn acceleration(&self) -> Vec3 {
+        Vec3::from_array(self.acceleration)
+    }
+}
+
+/// The constants of one substep (the uniform every simulation pass reads).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuSimParams {
+    /// Full extents of the periodic box.
+    pub domain_size: [f32; 3],
+    /// Particles in the volume.
+    pub particle_count: u32,
+    /// Grid cells per axis.
+    pub cells: [u32; 3],
+    /// Total grid cells.
+    pub cell_count: u32,
+    /// Edge lengths of one cell (at least the kernel support).
+    pub cell_size: [f32; 3],
+    /// Smoothing length `s`.
+    pub smoothing_length: f32,
+    /// Gravity in the volume's frame.
+    pub gravity: [f32; 3],
+    /// Particle mass.
+    pub mass: f32,
+    /// Wind and constant external acceleration in the volume's frame.
+    pub external_acceleration: [f32; 3],
+    /// Reference density `ρ_0`.
+    pub rest_density: f32,
+    /// Pressure stiffness `k`.
+    pub stiffness: f32,
+    /// Kinematic viscosity `ν`.
+    pub viscosity: f32,
+    /// Thermal diffusion `α`.
+    pub thermal_diffusion: f32,
+    /// Ambient temperature, °C.
+    pub ambient_temperature: f32,
+    /// Substep length `Δt`.
+    pub time_step: f32,
+    /// CFL speed limit.
+    pub max_speed: f32,
+    /// Pressure added everywhere.
+    pub background_pressure: f32,
+    /// Cooling rate, 1/s.
+    pub cooling_rate: f32,
+    /// Air drag, 1/s.
+    pub air_drag: f32,
+    /// Entries of the heat-box buffer in use.
+    pub heat_box_count: u32,
+    /// Temperature above which a particle is flame.
+    pub flame_threshold: f32,
+    /// The cubic spline's `1/(π s³)`.
+    pub kernel_norm: f32,
+}
+
+impl GpuSimParams {
+    /// The uniform for a volume of `particle_count` particles on a grid of `cells` over
+    /// `domain_size`.
+    pub fn new(
+        params: &SphParams,
+        settings: &FireSettings,
+        domain_size: Vec3,
+        cells: UVec3,
+        particle_count: u32,
+        heat_box_count: u32,
+    ) -> Self {
+        let s = settings.smoothing_length;
+        Self {
+            domain_size: domain_size.to_array(),
+            particle_count,
+            cells: cells.to_array(),
+            cell_count: cells.element_product(),
+            cell_size: (domain_size / cells.as_vec3()).to_array(),
+            smoothing_length: s,
+            gravity: params.gravity.to_array(),
+            mass: params.mass,
+            external_acceleration: params.external_acceleration.to_array(),
+            rest_density: params.rest_density,
+            stiffness: params.stiffness,
+            viscosity: params.viscosity,
+            thermal_diffusion: params.thermal_diffusion,
+            ambient_temperature: params.ambient_temperature,
+            time_step: params.time_step,
+            max_speed: params.max_speed,
+            background_pressure: params.background_pressure,
+            cooling_rate: params.cooling_rate,
+            air_drag: params.air_drag,
+            heat_box_count,
+            flame_threshold: settings.flame_threshold,
+            kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
+        }
+    }
+}
+
+/// A box heat source in a volume's frame.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuHeatBox {
+    /// Volume-local positions to the box's frame (column-major).
+    pub volume_to_box: [[f32; 4]; 4],
+    /// Half the box's extents.
+    pub half_extents: [f32; 3],
+    /// The temperature it sets, °C.
+    pub temperature: f32,
+}
+
+impl From<&HeatBox> for GpuHeatBox {
+    fn from(heat: &HeatBox) -> Self {
+        Self {
+            volume_to_box: Mat4::from(heat.volume_to_box).to_cols_array_2d(),
+            half_extents: heat.half_extents.to_array(),
+            temperature: heat.temperature,
+        }
+    }
+}
+
+/// The element count of one level of the prefix sum.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuScanLevel {
+    /// Entries in this level.
+    pub count: u32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding: [u32; 3],
+}
+
+/// What the stats reduction leaves for the CPU: the hottest particle and the sums over the
+/// flame particles, in the volume's frame.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuFlameStats {
+    /// Position of the hottest particle.
+    pub anchor: [f32; 3],
+    /// Its temperature, °C.
+    pub max_temperature: f32,
+    /// Sum of the flame particles' unwrapped positions.
+    pub position_sum: [f32; 3],
+    /// Number of flame particles.
+    pub flame_count: u32,
+    /// Lower corner of their bounding box.
+    pub min: [f32; 3],
+    /// Sum over all particles of their neighbour counts.
+    pub neighbor_total: u32,
+    /// Upper corner of their bounding box.
+    pub max: [f32; 3],
+    /// Particles reduced.
+    pub particle_count: u32,
+}
+
+impl GpuFlameStats {
+    /// The same summary [`summarize_flame`](crate::sim::summarize_flame) makes on the CPU.
+    pub fn summary(&self) -> FlameSummary {
+        let count = self.flame_count;
+        let (centroid, min, max) = if count == 0 {
+            (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)
+        } else {
+            (
+                Vec3::from_array(self.position_sum) / count as f32,
+                Vec3::from_array(self.min),
+                Vec3::from_array(self.max),
+            )
+        };
+        FlameSummary {
+            count,
+            centroid,
+            min,
+            max,
+            max_temperature: self.max_temperature,
+        }
+    }
+
+    /// Mean neighbours per particle, the particle itself not counted.
+    pub fn mean_neighbors(&self) -> f32 {
+        if self.particle_count == 0 {
+            0.0
+        } else {
+            self.neighbor_total as f32 / self.particle_count as f32
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// Parses `common.wgsl` followed by `source` (dropping the preprocessor lines naga does not know)
+    /// and returns `(size, [(member, offset)])` of the named struct.
+    fn wgsl_layout(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
+        let strip = |s: &str| {
+            let mut out = String::new();
+            let mut in_import = false;
+            for line in s.lines() {
+                let t = line.trim_start();
+                if t.starts_with("#import") {
+                    in_import = !t.ends_with('}') && t.contains('{');
+                    continue;
+                }
+                if in_import {
+                    in_import = !t.ends_with('}');
+                    continue;
+                }
+                if !t.starts_with('#') {
+                    out.push_str(line);
+                    out.push('\n');
+                }
+            }
+            out
+        };
+        let text = format!("{}\n{}", strip(include_str!("common.wgsl")), strip(source));
+        let module = naga::front::wgsl::parse_str(&text).expect("WGSL parses");
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("struct {name} not found"));
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{name} is not a struct");
+        };
+        assert_eq!(layouter[handle].size, *span);
+        (
+            *span,
+            members
+                .iter()
+                .map(|m| (m.name.clone().unwrap(), m.offset))
+                .collect(),
+        )
+    }
+
+    macro_rules! assert_layout {
+        ($source:expr, $ty:ty, [$($field:ident),* $(,)?]) => {{
+            let (size, members) = wgsl_layout($source, stringify!($ty));
+            assert_eq!(size as usize, size_of::<$ty>(), "size of {}", stringify!($ty));
+            let rust: Vec<(String, u32)> = vec![
+                $((stringify!($field).to_string(), offset_of!($ty, $field) as u32)),*
+            ];
+            let wgsl: Vec<(String, u32)> = members
+                .into_iter()
+                .filter(|(name, _)| !name.starts_with('_'))
+                .collect();
+            assert_eq!(rust, wgsl, "members of {}", stringify!($ty));
+        }};
+    }
+
+    #[test]
+    fn rust_structs_match_their_wgsl_layout() {
+        // The common library is prepended to every source; an empty one reads it alone.
+        let common = "";
+        assert_layout!(
+            common,
+            GpuParticle,
+            [
+                position,
+                temperature,
+                velocity,
+                density,
+                acceleration,
+                pressure
+            ]
+        );
+        assert_layout!(
+            common,
+            GpuSimParams,
+            [
+                domain_size,
+                particle_count,
+                cells,
+                cell_count,
+                cell_size,
+                smoothing_length,
+                gravity,
+                mass,
+                external_acceleration,
+                rest_density,
+                stiffness,
+                viscosity,
+                thermal_diffusion,
+                ambient_temperature,
+                time_step,
+                max_speed,
+                background_pressure,
+                cooling_rate,
+                air_drag,
+                heat_box_count,
+                flame_threshold,
+                kernel_norm,
+            ]
+        );
+        assert_layout!(
+            common,
+            GpuHeatBox,
+            [volume_to_box, half_extents, temperature]
+        );
+        assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
+        assert_layout!(
+            include_str!("stats.wgsl"),
+            GpuFlameStats,
+            [
+                anchor,
+                max_temperature,
+                position_sum,
+                flame_count,
+                min,
+                neighbor_total,
+                max,
+                particle_count,
+            ]
+        );
+    }
+}

@@ -1,0 +1,52 @@
+// The uniform-grid counting sort of one substep (Hoetzlein's Fluids v3 scheme): heat sources
+// and atomic cell counts in one pass, an exclusive prefix sum (`scan.wgsl`), then a scatter
+// that copies each particle into cell order so neighbour reads are contiguous.
+#import bevy_sph_fire::common::{
+    GpuParticle, GpuSimParams, GpuHeatBox, PARTICLE_WORKGROUP, cell_coord, cell_index
+}
+
+@group(0) @binding(0) var<uniform> params: GpuSimParams;
+@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
+@group(0) @binding(3) var<storage, read_write> cell_start: array<atomic<u32>>;
+@group(0) @binding(4) var<storage, read_write> particle_cell: array<vec2<u32>>;
+@group(0) @binding(5) var<storage, read> heat_boxes: array<GpuHeatBox>;
+
+@compute @workgroup_size(256)
+fn clear_cells(@builtin(global_invocation_id) id: vec3<u32>) {
+    // One more entry than cells: after the scan it holds the particle total, the end of the
+    // last cell.
+    if id.x <= params.cell_count {
+        atomicStore(&cell_start[id.x], 0u);
+    }
+}
+
+@compute @workgroup_size(PARTICLE_WORKGROUP)
+fn count_cells(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.particle_count {
+        return;
+    }
+    let x = particles[i].position;
+    // Paper §3.3: a particle inside a heat source takes its temperature; the last source
+    // listed wins where they overlap.
+    for (var b = 0u; b < params.heat_box_count; b++) {
+        let local = (heat_boxes[b].volume_to_box * vec4<f32>(x, 1.0)).xyz;
+        if all(abs(local) <= heat_boxes[b].half_extents) {
+            particles[i].temperature = heat_boxes[b].temperature;
+        }
+    }
+    let cell = cell_index(params, cell_coord(params, x));
+    let rank = atomicAdd(&cell_start[cell], 1u);
+    particle_cell[i] = vec2<u32>(cell, rank);
+}
+
+@compute @workgroup_size(PARTICLE_WORKGROUP)
+fn scatter_particles(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.particle_count {
+        return;
+    }
+    let slot = particle_cell[i];
+    sorted[atomicLoad(&cell_start[slot.x]) + slot.y] = particles[i];
+}

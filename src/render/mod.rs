@@ -1,0 +1,348 @@
+//! The GPU backend: the SPH fire in compute shaders on storage buffers owned by the render
+//! world, one set per [`FireVolume`](crate::FireVolume).
+//!
+//! When the app has a render sub-app and its device can run the shaders,
+//! [`FirePlugin`](crate::FirePlugin) selects [`FireBackend::Gpu`] and every volume is stepped
+//! in `RenderGraph` systems ordered before the camera driver. Per substep: heat sources, a
+//! uniform-grid counting sort (atomic cell counts, a multi-level exclusive prefix sum, a
+//! scatter that copies the particles into cell order), density and pressure, then forces,
+//! heat, buoyancy, wind, the CFL clamp and integration, with periodic wrap-around neighbour
+//! lookup. After the last substep a reduction computes [`FireStats`](crate::FireStats), which
+//! reach the main world a frame or two later through an asynchronous readback that never
+//! stalls the frame.
+//!
+//! The shaders (`common.wgsl`, the kernel and grid library; `grid.wgsl`, `scan.wgsl`,
+//! `sph.wgsl`, `stats.wgsl`) are embedded in the crate. What crosses between the worlds:
+//! settings, heat boxes and wind each frame (main → render); stats, and on request
+//! ([`ReadbackFireParticles`]) whole particle buffers (render → main); particles a game
+//! uploads ([`FireParticleUpload`]).
+//!
+//! Without a render sub-app, or on a device that lacks what the shaders need
+//! ([`check_device_limits`]), the plugin reports why and runs the CPU solver instead.
+
+pub mod gpu_types;
+pub mod pipelines;
+pub mod simulation;
+
+pub use gpu_types::{GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams};
+
+use crate::volume::FireStats;
+use bevy::asset::embedded_asset;
+use bevy::core_pipeline::schedule::camera_driver;
+use bevy::prelude::*;
+use bevy::render::render_resource::WgpuLimits;
+use bevy::render::renderer::{RenderDevice, RenderGraph};
+use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
+use bevy::shader::load_shader_library;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Where the simulation runs, chosen when the app is built.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Debug, PartialEq)]
+pub enum FireBackend {
+    /// The reference solver in the main world ([`crate::cpu`]): no render sub-app, or a device
+    /// that cannot run the shaders.
+    #[default]
+    Cpu,
+    /// Compute shaders in the render world.
+    Gpu,
+}
+
+/// GPU memory the fire holds right now: every buffer it has allocated and not yet freed,
+/// readback buffers included. Zero on the CPU backend.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Debug, PartialEq)]
+pub struct FireGpuMemory {
+    /// Live buffers.
+    pub buffers: u32,
+    /// Their total size in bytes.
+    pub bytes: u64,
+}
+
+/// What the GPU last reported about a volume, beside its [`FireStats`]: how far it has been
+/// stepped and how many neighbours its particles have. Added by the GPU backend.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Debug, PartialEq)]
+pub struct GpuFireStatus {
+    /// Substeps the GPU had run when the stats were computed.
+    pub steps: u64,
+    /// Mean neighbours per particle, the particle itself not counted.
+    pub mean_neighbors: f32,
+}
+
+/// Put on a [`FireVolume`](crate::FireVolume) entity to read its whole particle buffer back
+/// from the GPU, for tools and tests: while it is present, each frame whose previous readback
+/// has arrived queues another, and each arrival triggers [`FireParticlesReadback`] on the
+/// entity. This copies every particle across the bus; leave it off in a game.
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component, Debug)]
+pub struct ReadbackFireParticles;
+
+/// A volume's particles as read back from the GPU ([`ReadbackFireParticles`]).
+#[derive(EntityEvent, Clone, Debug)]
+pub struct FireParticlesReadback {
+    /// The volume.
+    pub entity: Entity,
+    /// Substeps run when the copy was taken.
+    pub steps: u64,
+    /// The particles after the last substep, in the cell order of its sort.
+    pub particles: Vec<GpuParticle>,
+    /// The last substep's sorted copy, as its density pass left it: index `k` here is the
+    /// state before the substep of `particles[k]`, with the density and pressure it used.
+    pub sorted: Vec<GpuParticle>,
+    /// The last substep's grid: the particles of cell `c` are
+    /// `sorted[cell_start[c]..cell_start[c + 1]]`, and the last entry is the particle count.
+    pub cell_start: Vec<u32>,
+}
+
+/// Replaces a volume's particles on the GPU: when this is added or given a new `particles`,
+/// the volume is refilled from it (wrapped into the box) instead of a lattice at rest. For
+/// tools, tests, and backends that simulate elsewhere.
+#[derive(Component, Clone, Debug, Default)]
+pub struct FireParticleUpload {
+    /// The particles; their count replaces the volume's budget.
+    pub particles: Arc<Vec<GpuParticle>>,
+}
+
+impl FireParticleUpload {
+    /// An upload of these particles.
+    pub fn new(particles: Vec<GpuParticle>) -> Self {
+        Self {
+            particles: Arc::new(particles),
+        }
+    }
+}
+
+/// Counts the fire's live GPU buffers and bytes; shared by the render world, which allocates,
+/// and the main world, which reports [`FireGpuMemory`].
+#[derive(Resource, Clone, Default)]
+pub struct GpuMemoryCounter(Arc<(AtomicU32, AtomicU64)>);
+
+impl GpuMemoryCounter {
+    fn add(&self, bytes: u64) {
+        self.0.0.fetch_add(1, Ordering::Relaxed);
+        self.0.1.fetch_add(bytes, Ordering::Relaxed);
+    }
+
+    fn remove(&self, bytes: u64) {
+        self.0.0.fetch_sub(1, Ordering::Relaxed);
+        self.0.1.fetch_sub(bytes, Ordering::Relaxed);
+    }
+
+    fn read(&self) -> FireGpuMemory {
+        FireGpuMemory {
+            buffers: self.0.0.load(Ordering::Relaxed),
+            bytes: self.0.1.load(Ordering::Relaxed),
+        }
+    }
+}
+
+/// A stats reduction read back from the GPU.
+#[derive(Clone, Copy, Debug)]
+pub struct GpuStatsReport {
+    /// The reduction.
+    pub stats: GpuFlameStats,
+    /// Substeps run when it was taken.
+    pub steps: u64,
+}
+
+#[derive(Default)]
+struct Outbox {
+    stats: Vec<(Entity, GpuStatsReport)>,
+    particles: Vec<FireParticlesReadback>,
+}
+
+/// Where readback callbacks (which run on whatever thread polls the device) leave results
+/// for the main world.
+#[derive(Resource, Clone, Default)]
+pub struct GpuFireOutbox(Arc<Mutex<Outbox>>);
+
+impl GpuFireOutbox {
+    fn send_stats(&self, entity: Entity, report: GpuStatsReport) {
+        if let Ok(mut outbox) = self.0.lock() {
+            outbox.stats.push((entity, report));
+        }
+    }
+
+    fn send_particles(&self, readback: FireParticlesReadback) {
+        if let Ok(mut outbox) = self.0.lock() {
+            outbox.particles.push(readback);
+        }
+    }
+
+    fn take(&self) -> Outbox {
+        self.0
+            .lock()
+            .map(|mut outbox| std::mem::take(&mut *outbox))
+            .unwrap_or_default()
+    }
+}
+
+/// Checks that a device can run the fire's shaders, naming the first limit that falls short.
+pub fn check_device_limits(limits: &WgpuLimits) -> Result<(), String> {
+    let needs: [(&str, u64, u64); 6] = [
+        (
+            "max_storage_buffers_per_shader_stage",
+            limits.max_storage_buffers_per_shader_stage as u64,
+            8,
+        ),
+        (
+            "max_uniform_buffers_per_shader_stage",
+            limits.max_uniform_buffers_per_shader_stage as u64,
+            1,
+        ),
+        (
+            "max_compute_invocations_per_workgroup",
+            limits.max_compute_invocations_per_workgroup as u64,
+            pipelines::SCAN_BLOCK as u64,
+        ),
+        (
+            "max_compute_workgroup_size_x",
+            limits.max_compute_workgroup_size_x as u64,
+            pipelines::SCAN_BLOCK as u64,
+        ),
+        (
+            "max_compute_workgroup_storage_size",
+            limits.max_compute_workgroup_storage_size as u64,
+            (pipelines::STATS_WORKGROUP as usize * size_of::<GpuFlameStats>()) as u64,
+        ),
+        (
+            "max_storage_buffer_binding_size",
+            limits.max_storage_buffer_binding_size,
+            // One bench-sized volume (a few thousand particles).
+            (8192 * size_of::<GpuParticle>()) as u64,
+        ),
+    ];
+    for (name, have, need) in needs {
+        if have < need {
+            return Err(format!(
+                "the GPU's {name} is {have}; the fire's compute shaders need at least {need}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Sets up the GPU backend if the app can run it (called from [`FirePlugin`]'s `finish`, after
+/// the render plugin has created the device). Returns the backend chosen.
+pub(crate) fn setup_gpu_backend(app: &mut App) -> FireBackend {
+    let Some(render_app) = app.get_sub_app(RenderApp) else {
+        return FireBackend::Cpu;
+    };
+    let Some(device) = render_app.world().get_resource::<RenderDevice>() else {
+        warn!("the render app has no GPU device; the fire runs on the CPU");
+        return FireBackend::Cpu;
+    };
+    if let Err(reason) = check_device_limits(&device.limits()) {
+        error!("{reason}; the fire runs on the CPU instead");
+        return FireBackend::Cpu;
+    }
+    load_shader_library!(app, "common.wgsl");
+    embedded_asset!(app, "grid.wgsl");
+    embedded_asset!(app, "scan.wgsl");
+    embedded_asset!(app, "sph.wgsl");
+    embedded_asset!(app, "stats.wgsl");
+    let counter = GpuMemoryCounter::default();
+    let outbox = GpuFireOutbox::default();
+    app.insert_resource(counter.clone())
+        .insert_resource(outbox.clone())
+        .init_resource::<FireGpuMemory>()
+        .register_type::<GpuFireStatus>()
+        .register_type::<ReadbackFireParticles>();
+    let render_app = app.sub_app_mut(RenderApp);
+    render_app
+        .insert_resource(counter)
+        .insert_resource(outbox)
+        .init_resource::<simulation::ExtractedFireFrame>()
+        .init_resource::<simulation::GpuFireVolumes>()
+        .add_systems(RenderStartup, pipelines::init_fire_pipelines)
+        .add_systems(ExtractSchedule, simulation::extract_fire_volumes)
+        .add_systems(
+            Render,
+            (
+                simulation::prepare_fire_buffers.in_set(RenderSystems::PrepareResources),
+                simulation::map_fire_readbacks.in_set(RenderSystems::Cleanup),
+            ),
+        )
+        .add_systems(RenderGraph, simulation::simulate_fire.before(camera_driver));
+    FireBackend::Gpu
+}
+
+/// Takes what the GPU has sent back since the last frame: stats into each volume's
+/// [`FireStats`] and [`GpuFireStatus`], particle readbacks as [`FireParticlesReadback`]
+/// events, and the memory count into [`FireGpuMemory`].
+pub fn receive_gpu_results(
+    mut commands: Commands,
+    outbox: Res<GpuFireOutbox>,
+    counter: Res<GpuMemoryCounter>,
+    mut memory: ResMut<FireGpuMemory>,
+    mut volumes: Query<(&GlobalTransform, &mut FireStats, Option<&mut GpuFireStatus>)>,
+) {
+    let Outbox { stats, particles } = outbox.take();
+    for (entity, report) in stats {
+        let Ok((transform, mut fire_stats, status)) = volumes.get_mut(entity) else {
+            continue;
+        };
+        let summary = report.stats.summary();
+        *fire_stats = FireStats::from_summary(&summary, report.stats.particle_count, transform);
+        let new_status = GpuFireStatus {
+            steps: report.steps,
+            mean_neighbors: report.stats.mean_neighbors(),
+        };
+        match status {
+            Some(mut status) => *status = new_status,
+            None => {
+                commands.entity(entity).try_insert(new_status);
+            }
+        }
+    }
+    for readback in particles {
+        if volumes.contains(readback.entity) {
+            commands.trigger(readback);
+        }
+    }
+    memory.set_if_neq(counter.read());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_device_check_accepts_webgpu_defaults_and_names_what_a_weaker_device_lacks() {
+        assert_eq!(check_device_limits(&WgpuLimits::default()), Ok(()));
+        // WebGL 2 has no storage buffers at all.
+        let error = check_device_limits(&WgpuLimits::downlevel_webgl2_defaults()).unwrap_err();
+        assert!(
+            error.contains("max_storage_buffers_per_shader_stage is 0"),
+            "{error}"
+        );
+        let small_workgroups = WgpuLimits {
+            max_compute_invocations_per_workgroup: 128,
+            ..WgpuLimits::default()
+        };
+        let error = check_device_limits(&small_workgroups).unwrap_err();
+        assert!(
+            error.contains("max_compute_invocations_per_workgroup is 128") && error.contains("256"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn the_memory_counter_returns_to_zero() {
+        let counter = GpuMemoryCounter::default();
+        counter.add(100);
+        counter.add(28);
+        assert_eq!(
+            counter.read(),
+            FireGpuMemory {
+                buffers: 2,
+                bytes: 128
+            }
+        );
+        counter.remove(100);
+        counter.remove(28);
+        assert_eq!(counter.read(), FireGpuMemory::default());
+    }
+}

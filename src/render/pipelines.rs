@@ -1,0 +1,167 @@
+//! The fire's compute pipelines and their bind group layouts, queued once in `RenderStartup`.
+
+use bevy::asset::{AssetServer, load_embedded_asset};
+use bevy::prelude::*;
+use bevy::render::render_resource::{
+    BindGroupLayoutDescriptor, BindGroupLayoutEntries, CachedComputePipelineId,
+    CachedPipelineState, ComputePipeline, ComputePipelineDescriptor, PipelineCache, ShaderStages,
+    binding_types::{storage_buffer_read_only_sized, storage_buffer_sized, uniform_buffer_sized},
+};
+use std::borrow::Cow;
+
+/// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
+pub const PARTICLE_WORKGROUP: u32 = 64;
+/// Entries one workgroup of the prefix sum scans (`SCAN_BLOCK` in WGSL); also the workgroup
+/// size of the cell clear.
+pub const SCAN_BLOCK: u32 = 256;
+/// Invocations per workgroup of the stats reduction (`STATS_WORKGROUP` in WGSL).
+pub const STATS_WORKGROUP: u32 = 256;
+
+/// Every compute pipeline of one substep and of the stats reduction.
+#[derive(Resource)]
+pub struct FirePipelines {
+    /// The layout every simulation and stats pass binds: params, particles, sorted particles,
+    /// cell starts, particle cells, heat boxes, neighbour counts, stats partials, stats.
+    pub simulation_layout: BindGroupLayoutDescriptor,
+    /// One level of the prefix sum: its count, its data and the next level's block sums.
+    pub scan_layout: BindGroupLayoutDescriptor,
+    /// The pipelines, in the order they are dispatched.
+    pub passes: FirePasses<CachedComputePipelineId>,
+}
+
+/// One value per compute pass.
+#[derive(Clone, Copy, Debug)]
+pub struct FirePasses<T> {
+    /// Zeroes the cell counts.
+    pub clear_cells: T,
+    /// Applies heat sources and counts particles per cell.
+    pub count_cells: T,
+    /// Scans blocks of cell counts.
+    pub scan_blocks: T,
+    /// Adds scanned block totals back down a level.
+    pub add_block_offsets: T,
+    /// Copies particles into cell order.
+    pub scatter_particles: T,
+    /// Density and pressure.
+    pub compute_density: T,
+    /// Forces, heat and integration.
+    pub compute_forces: T,
+    /// Per-workgroup hottest particle.
+    pub reduce_hottest: T,
+    /// Folds the hottest-particle partials.
+    pub finish_hottest: T,
+    /// Per-workgroup flame sums.
+    pub reduce_flame: T,
+    /// Folds the flame partials.
+    pub finish_flame: T,
+}
+
+impl<T> FirePasses<T> {
+    fn map<U>(&self, mut f: impl FnMut(&T) -> Option<U>) -> Option<FirePasses<U>> {
+        Some(FirePasses {
+            clear_cells: f(&self.clear_cells)?,
+            count_cells: f(&self.count_cells)?,
+            scan_blocks: f(&self.scan_blocks)?,
+            add_block_offsets: f(&self.add_block_offsets)?,
+            scatter_particles: f(&self.scatter_particles)?,
+            compute_density: f(&self.compute_density)?,
+            compute_forces: f(&self.compute_forces)?,
+            reduce_hottest: f(&self.reduce_hottest)?,
+            finish_hottest: f(&self.finish_hottest)?,
+            reduce_flame: f(&self.reduce_flame)?,
+            finish_flame: f(&self.finish_flame)?,
+        })
+    }
+
+    fn for_each(&self, mut f: impl FnMut(&T)) {
+        self.map(|t| {
+            f(t);
+            Some(())
+        });
+    }
+}
+
+impl FirePipelines {
+    /// The compiled pipelines, or `None` while any is still compiling (or failed: see
+    /// [`FirePipelines::errors`]).
+    pub fn ready<'a>(&self, cache: &'a PipelineCache) -> Option<FirePasses<&'a ComputePipeline>> {
+        self.passes.map(|&id| cache.get_compute_pipeline(id))
+    }
+
+    /// Compilation errors, one line per failed pipeline.
+    pub fn errors(&self, cache: &PipelineCache) -> Vec<String> {
+        let mut errors = Vec::new();
+        self.passes.for_each(|&id| {
+            if let CachedPipelineState::Err(error) = cache.get_compute_pipeline_state(id) {
+                errors.push(error.to_string());
+            }
+        });
+        errors
+    }
+}
+
+/// Queues the fire's compute pipelines (`RenderStartup`).
+pub fn init_fire_pipelines(
+    mut commands: Commands,
+    asset_server: Res<AssetServer>,
+    pipeline_cache: Res<PipelineCache>,
+) {
+    let storage = || storage_buffer_sized(false, None);
+    let simulation_layout = BindGroupLayoutDescriptor::new(
+        "fire_simulation_layout",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::COMPUTE,
+            (
+                uniform_buffer_sized(false, None),
+                storage(),
+                storage(),
+                storage(),
+                storage(),
+                storage_buffer_read_only_sized(false, None),
+                storage(),
+                storage(),
+                storage(),
+            ),
+        ),
+    );
+    let scan_layout = BindGroupLayoutDescriptor::new(
+        "fire_scan_layout",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::COMPUTE,
+            (uniform_buffer_sized(false, None), storage(), storage()),
+        ),
+    );
+    let grid = load_embedded_asset!(asset_server.as_ref(), "grid.wgsl");
+    let scan = load_embedded_asset!(asset_server.as_ref(), "scan.wgsl");
+    let sph = load_embedded_asset!(asset_server.as_ref(), "sph.wgsl");
+    let stats = load_embedded_asset!(asset_server.as_ref(), "stats.wgsl");
+    let queue = |shader: &Handle<Shader>, layout: &BindGroupLayoutDescriptor, entry| {
+        pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
+            label: Some(Cow::Owned(format!("fire_{entry}"))),
+            layout: vec![layout.clone()],
+            shader: shader.clone(),
+            entry_point: Some(Cow::Borrowed(entry)),
+            zero_initialize_workgroup_memory: false,
+            ..default()
+        })
+    };
+    let sim = &simulation_layout;
+    let passes = FirePasses {
+        clear_cells: queue(&grid, sim, "clear_cells"),
+        count_cells: queue(&grid, sim, "count_cells"),
+        scan_blocks: queue(&scan, &scan_layout, "scan_blocks"),
+        add_block_offsets: queue(&scan, &scan_layout, "add_block_offsets"),
+        scatter_particles: queue(&grid, sim, "scatter_particles"),
+        compute_density: queue(&sph, sim, "compute_density"),
+        compute_forces: queue(&sph, sim, "compute_forces"),
+        reduce_hottest: queue(&stats, sim, "reduce_hottest"),
+        finish_hottest: queue(&stats, sim, "finish_hottest"),
+        reduce_flame: queue(&stats, sim, "reduce_flame"),
+        finish_flame: queue(&stats, sim, "finish_flame"),
+    };
+    commands.insert_resource(FirePipelines {
+        simulation_layout,
+        scan_layout,
+        passes,
+    });
+}

@@ -1,0 +1,688 @@
+//! The render-world half of the GPU backend: what is extracted from the main world each
+//! frame, the storage buffers each volume owns, and the systems that prepare them, dispatch
+//! the substeps and read results back.
+//!
+//! Per volume the render world keeps a [`GpuFireVolume`]: the particles (in cell order after
+//! every substep), a second particle buffer the sort scatters into, the grid's cell starts and
+//! prefix-sum levels, and the stats reduction's buffers. Only the settings, heat boxes and
+//! wind cross from the main world (a few hundred bytes a frame); particles never do, except
+//! when a game uploads them ([`FireParticleUpload`]) or asks for them
+//! ([`ReadbackFireParticles`]).
+
+use super::gpu_types::{GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams};
+use super::pipelines::{FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP};
+use super::{
+    FireParticleUpload, FireParticlesReadback, GpuFireOutbox, GpuMemoryCounter, GpuStatsReport,
+    ReadbackFireParticles,
+};
+use crate::clock::FireClock;
+use crate::cpu::heat_boxes;
+use crate::heat::HeatSource;
+use crate::settings::{ActiveFireSettings, FireSettings};
+use crate::sim::grid::{Domain, UniformGrid};
+use crate::sim::lattice_fill;
+use crate::volume::FireVolume;
+use crate::wind::Wind;
+use bevy::platform::collections::{HashMap, HashSet};
+use bevy::prelude::*;
+use bevy::render::Extract;
+use bevy::render::render_resource::{
+    BindGroup, BindGroupEntries, Buffer, BufferDescriptor, BufferInitDescriptor, BufferUsages,
+    ComputePass, ComputePassDescriptor, ComputePipeline, MapMode, PipelineCache, PollType,
+    WgpuLimits,
+};
+use bevy::render::renderer::{RenderContext, RenderDevice, RenderQueue};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What the main world sent this frame: how many substeps to run and every volume's inputs.
+#[derive(Resource, Default)]
+pub struct ExtractedFireFrame {
+    /// Substeps every volume runs this frame ([`FireClock::steps_this_frame`]).
+    pub steps: u32,
+    /// The settings in force.
+    pub settings: FireSettings,
+    /// One entry per volume.
+    pub volumes: Vec<ExtractedFireVolume>,
+}
+
+/// One volume's inputs for a frame.
+pub struct ExtractedFireVolume {
+    /// The main-world entity.
+    pub entity: Entity,
+    /// The volume as spawned; a change refills it.
+    pub volume: FireVolume,
+    /// The uniform of this frame, less the particle count and grid the render world knows.
+    pub params: GpuSimParams,
+    /// The enabled heat sources in the volume's frame.
+    pub heat: Vec<GpuHeatBox>,
+    /// Particles the game uploaded, if any.
+    pub upload: Option<Arc<Vec<GpuParticle>>>,
+    /// Whether the game asked for the particles this frame.
+    pub readback: bool,
+}
+
+/// Copies the fire's inputs out of the main world (`ExtractSchedule`).
+#[allow(clippy::type_complexity)]
+pub fn extract_fire_volumes(
+    mut frame: ResMut<ExtractedFireFrame>,
+    clock: Extract<Res<FireClock>>,
+    settings: Extract<Res<ActiveFireSettings>>,
+    wind: Extract<Res<Wind>>,
+    sources: Extract<Query<(&HeatSource, &GlobalTransform)>>,
+    volumes: Extract<
+        Query<(
+            Entity,
+            &FireVolume,
+            &GlobalTransform,
+            Option<&FireParticleUpload>,
+            Has<ReadbackFireParticles>,
+        )>,
+    >,
+) {
+    let settings = settings.settings();
+    frame.steps = clock.steps_this_frame();
+    frame.settings = settings.clone();
+    frame.volumes.clear();
+    for (entity, volume, transform, upload, readback) in &volumes {
+        let to_local = transform.rotation().inverse();
+        let sph = settings.sph_params(
+            to_local * settings.gravity,
+            to_local * (settings.external_acceleration + wind.acceleration()),
+        );
+        let heat: Vec<GpuHeatBox> =
+            heat_boxes(sources.iter(), transform, settings.heat_source_temperature)
+                .iter()
+                .map(GpuHeatBox::from)
+                .collect();
+        frame.volumes.push(ExtractedFireVolume {
+            entity,
+            volume: volume.clone(),
+            params: GpuSimParams::new(&sph, settings, volume.size, UVec3::ONE, 0, 0),
+            heat,
+            upload: upload.map(|u| u.particles.clone()),
+            readback,
+        });
+    }
+}
+
+/// A GPU buffer counted in [`FireGpuMemory`](super::FireGpuMemory) for as long as it lives;
+/// dropping it destroys the buffer at once rather than when wgpu gets round to it.
+pub struct TrackedBuffer {
+    buffer: Buffer,
+    counter: GpuMemoryCounter,
+}
+
+impl TrackedBuffer {
+    fn new(counter: &GpuMemoryCounter, buffer: Buffer) -> Self {
+        counter.add(buffer.size());
+        Self {
+            buffer,
+            counter: counter.clone(),
+        }
+    }
+}
+
+impl std::ops::Deref for TrackedBuffer {
+    type Target = Buffer;
+    fn deref(&self) -> &Buffer {
+        &self.buffer
+    }
+}
+
+impl Drop for TrackedBuffer {
+    fn drop(&mut self) {
+        self.counter.remove(self.buffer.size());
+        self.buffer.destroy();
+    }
+}
+
+/// Creates the render world's buffers, all counted by one [`GpuMemoryCounter`].
+struct Allocator<'a> {
+    device: &'a RenderDevice,
+    counter: &'a GpuMemoryCounter,
+}
+
+impl Allocator<'_> {
+    fn with_data(
+        &self,
+        label: &'static str,
+        contents: &[u8],
+        usage: BufferUsages,
+    ) -> TrackedBuffer {
+        let buffer = self.device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        });
+        TrackedBuffer::new(self.counter, buffer)
+    }
+
+    fn zeroed(&self, label: &'static str, size: u64, usage: BufferUsages) -> TrackedBuffer {
+        let buffer = self.device.create_buffer(&BufferDescriptor {
+            label: Some(label),
+            // wgpu rejects empty bindings; every buffer holds at least one 16-byte element.
+            size: size.max(16),
+            usage,
+            mapped_at_creation: false,
+        });
+        TrackedBuffer::new(self.counter, buffer)
+    }
+
+    fn storage(&self, label: &'static str, size: u64) -> TrackedBuffer {
+        self.zeroed(
+            label,
+            size,
+            BufferUsages::STORAGE | BufferUsages::COPY_SRC | BufferUsages::COPY_DST,
+        )
+    }
+
+    fn uniform(&self, label: &'static str, contents: &[u8]) -> TrackedBuffer {
+        self.with_data(
+            label,
+            contents,
+            BufferUsages::UNIFORM | BufferUsages::COPY_DST,
+        )
+    }
+
+    fn staging(&self, label: &'static str, size: u64) -> TrackedBuffer {
+        self.zeroed(label, size, BufferUsages::MAP_READ | BufferUsages::COPY_DST)
+    }
+}
+
+/// One level of the prefix sum over the cell counts.
+struct ScanLevel {
+    count: u32,
+    uniform: TrackedBuffer,
+    /// This level's data (level 0 is the cell-start buffer itself, so `None`).
+    data: Option<TrackedBuffer>,
+}
+
+/// The grid buffers of a volume: they depend on the cell count, so a change of smoothing
+/// length rebuilds them without touching the particles.
+struct GpuGrid {
+    cells: UVec3,
+    cell_start: TrackedBuffer,
+    levels: Vec<ScanLevel>,
+    top_total: TrackedBuffer,
+}
+
+impl GpuGrid {
+    fn new(alloc: &Allocator, cells: UVec3) -> Self {
+        let entries = cells.element_product() + 1;
+        let mut levels = Vec::new();
+        let mut count = entries;
+        loop {
+            let uniform = alloc.uniform(
+                "fire_scan_level",
+                bytemuck::bytes_of(&GpuScanLevel {
+                    count,
+                    _padding: [0; 3],
+                }),
+            );
+            let data =
+                (!levels.is_empty()).then(|| alloc.storage("fire_scan_sums", count as u64 * 4));
+            levels.push(ScanLevel {
+                count,
+                uniform,
+                data,
+            });
+            if count <= SCAN_BLOCK {
+                break;
+            }
+            count = count.div_ceil(SCAN_BLOCK);
+        }
+        Self {
+            cells,
+            cell_start: alloc.storage("fire_cell_start", entries as u64 * 4),
+            levels,
+            top_total: alloc.storage("fire_scan_total", 16),
+        }
+    }
+
+    fn level_data(&self, k: usize) -> &Buffer {
+        match self.levels.get(k) {
+            Some(ScanLevel { data: Some(d), .. }) => d,
+            Some(_) => &self.cell_start,
+            None => &self.top_total,
+        }
+    }
+}
+
+/// A particle readback on its way back from the GPU.
+struct PendingParticleReadback {
+    staging: Arc<TrackedBuffer>,
+    steps: u64,
+    particle_bytes: u64,
+    cell_entries: usize,
+}
+
+/// One volume's GPU state.
+pub struct GpuFireVolume {
+    volume: FireVolume,
+    upload: Option<Arc<Vec<GpuParticle>>>,
+    particle_count: u32,
+    particles: TrackedBuffer,
+    sorted: TrackedBuffer,
+    particle_cell: TrackedBuffer,
+    neighbor_counts: TrackedBuffer,
+    partials: TrackedBuffer,
+    stats: TrackedBuffer,
+    params: TrackedBuffer,
+    heat: TrackedBuffer,
+    heat_capacity: usize,
+    grid: GpuGrid,
+    stats_staging: Arc<TrackedBuffer>,
+    stats_busy: Arc<AtomicBool>,
+    stats_to_map: Option<u64>,
+    particles_in_flight: Arc<AtomicBool>,
+    particles_to_map: Option<PendingParticleReadback>,
+    simulation_bind_group: Option<BindGroup>,
+    scan_bind_groups: Vec<BindGroup>,
+    steps: u64,
+}
+
+impl GpuFireVolume {
+    /// The buffer holding the particles as of the last substep, in cell order: what the
+    /// billboards draw.
+    pub fn particles(&self) -> &Buffer {
+        &self.particles
+    }
+
+    /// Particles in the volume.
+    pub fn particle_count(&self) -> u32 {
+        self.particle_count
+    }
+}
+
+/// Every volume's GPU state, by main-world entity.
+#[derive(Resource, Default)]
+pub struct GpuFireVolumes {
+    /// The volumes being simulated.
+    pub volumes: HashMap<Entity, GpuFireVolume>,
+    /// Volumes that could not be simulated, with the value that was rejected, so the error is
+    /// reported once per change rather than every frame.
+    rejected: HashMap<Entity, FireVolume>,
+}
+
+fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
+    UniformGrid::new(Domain::periodic(size), settings.kernel_support()).cells()
+}
+
+/// Why a volume cannot run on this device, if it cannot.
+fn check_volume_fits(particle_count: u32, cells: UVec3, limits: &WgpuLimits) -> Result<(), String> {
+    let bytes = particle_count as u64 * size_of::<GpuParticle>() as u64;
+    let max_binding = limits.max_storage_buffer_binding_size;
+    if bytes > max_binding {
+        return Err(format!(
+            "{particle_count} particles need a {bytes}-byte storage buffer; this device binds \
+             at most {max_binding}"
+        ));
+    }
+    let max_groups = limits.max_compute_workgroups_per_dimension as u64;
+    let cell_entries = cells.element_product() as u64 + 1;
+    if (particle_count as u64).div_ceil(PARTICLE_WORKGROUP as u64) > max_groups
+        || cell_entries.div_ceil(SCAN_BLOCK as u64) > max_groups
+    {
+        return Err(format!(
+            "{particle_count} particles on {cell_entries} grid cells need more than this \
+             device's {max_groups} workgroups per dispatch"
+        ));
+    }
+    Ok(())
+}
+
+fn initial_particles(settings: &FireSettings, extracted: &ExtractedFireVolume) -> Vec<GpuParticle> {
+    let domain = Domain::periodic(extracted.volume.size);
+    if let Some(upload) = &extracted.upload {
+        // The grid expects every particle inside the box.
+        let mut particles = upload.as_ref().clone();
+        for p in &mut particles {
+            p.position = domain.wrap_position(p.position()).to_array();
+        }
+        return particles;
+    }
+    let (positions, _) = lattice_fill(
+        &domain,
+        settings.rest_spacing(),
+        extracted.volume.particle_budget as usize,
+    );
+    positions
+        .into_iter()
+        .map(|p| GpuParticle::at_rest(p, settings.ambient_temperature))
+        .collect()
+}
+
+fn create_volume(
+    alloc: &Allocator,
+    settings: &FireSettings,
+    extracted: &ExtractedFireVolume,
+    cells: UVec3,
+) -> GpuFireVolume {
+    let particles = initial_particles(settings, extracted);
+    let n = particles.len() as u64;
+    let particle_bytes = n * size_of::<GpuParticle>() as u64;
+    let partial_bytes = n.div_ceil(STATS_WORKGROUP as u64) * size_of::<GpuFlameStats>() as u64;
+    let storage_usage = BufferUsages::STORAGE | BufferUsages::COPY_SRC | BufferUsages::COPY_DST;
+    GpuFireVolume {
+        volume: extracted.volume.clone(),
+        upload: extracted.upload.clone(),
+        particle_count: n as u32,
+        particles: alloc.with_data(
+            "fire_particles",
+            bytemuck::cast_slice(&particles),
+            storage_usage | BufferUsages::VERTEX,
+        ),
+        sorted: alloc.storage("fire_sorted_particles", particle_bytes),
+        particle_cell: alloc.storage("fire_particle_cell", n * 8),
+        neighbor_counts: alloc.storage("fire_neighbor_counts", n * 4),
+        partials: alloc.storage("fire_stats_partials", partial_bytes),
+        stats: alloc.storage("fire_stats", size_of::<GpuFlameStats>() as u64),
+        params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
+        heat: alloc.storage("fire_heat_boxes", size_of::<GpuHeatBox>() as u64),
+        heat_capacity: 1,
+        grid: GpuGrid::new(alloc, cells),
+        stats_staging: Arc::new(
+            alloc.staging("fire_stats_readback", size_of::<GpuFlameStats>() as u64),
+        ),
+        stats_busy: Arc::new(AtomicBool::new(false)),
+        stats_to_map: None,
+        particles_in_flight: Arc::new(AtomicBool::new(false)),
+        particles_to_map: None,
+        simulation_bind_group: None,
+        scan_bind_groups: Vec::new(),
+        steps: 0,
+    }
+}
+
+/// Allocates, refills and frees volumes' buffers to match what was extracted, writes this
+/// frame's uniforms and heat boxes, and builds the bind groups (`PrepareResources`).
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_fire_buffers(
+    frame: Res<ExtractedFireFrame>,
+    mut gpu: ResMut<GpuFireVolumes>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+    counter: Res<GpuMemoryCounter>,
+    pipelines: Res<FirePipelines>,
+    pipeline_cache: Res<PipelineCache>,
+) {
+    let alloc = Allocator {
+        device: &device,
+        counter: &counter,
+    };
+    let live: HashSet<Entity> = frame.volumes.iter().map(|v| v.entity).collect();
+    gpu.volumes.retain(|entity, _| live.contains(entity));
+    gpu.rejected.retain(|entity, _| live.contains(entity));
+    let limits = device.limits();
+    let settings = &frame.settings;
+    let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
+    for extracted in &frame.volumes {
+        let entity = extracted.entity;
+        let cells = grid_cells(settings, extracted.volume.size);
+        let stale = match volumes.get(&entity) {
+            None => true,
+            Some(v) => {
+                v.volume != extracted.volume
+                    || match (&v.upload, &extracted.upload) {
+                        (_, None) => false,
+                        (Some(old), Some(new)) => !Arc::ptr_eq(old, new),
+                        (None, Some(_)) => true,
+                    }
+            }
+        };
+        if stale {
+            volumes.remove(&entity);
+            if rejected.get(&entity) == Some(&extracted.volume) {
+                continue;
+            }
+            let count = extracted
+                .upload
+                .as_ref()
+                .map(|u| u.len() as u32)
+                .unwrap_or(extracted.volume.particle_budget);
+            let problem = extracted
+                .volume
+                .validate(settings)
+                .map_err(|e| e.to_string())
+                .and_then(|()| check_volume_fits(count, cells, &limits));
+            if let Err(problem) = problem {
+                error!("{problem} on {entity}; the volume is not simulated on the GPU");
+                rejected.insert(entity, extracted.volume.clone());
+                continue;
+            }
+            rejected.remove(&entity);
+            volumes.insert(entity, create_volume(&alloc, settings, extracted, cells));
+        }
+        let Some(volume) = volumes.get_mut(&entity) else {
+            continue;
+        };
+        if volume.grid.cells != cells {
+            volume.grid = GpuGrid::new(&alloc, cells);
+        }
+        let params = GpuSimParams {
+            particle_count: volume.particle_count,
+            cells: cells.to_array(),
+            cell_count: cells.element_product(),
+            cell_size: (extracted.volume.size / cells.as_vec3()).to_array(),
+            heat_box_count: extracted.heat.len() as u32,
+            ..extracted.params
+        };
+        queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
+        if extracted.heat.len() > volume.heat_capacity {
+            volume.heat_capacity = extracted.heat.len().next_power_of_two();
+            volume.heat = alloc.storage(
+                "fire_heat_boxes",
+                (volume.heat_capacity * size_of::<GpuHeatBox>()) as u64,
+            );
+        }
+        if !extracted.heat.is_empty() {
+            queue.write_buffer(&volume.heat, 0, bytemuck::cast_slice(&extracted.heat));
+        }
+        volume.simulation_bind_group = Some(device.create_bind_group(
+            "fire_simulation_bind_group",
+            &pipeline_cache.get_bind_group_layout(&pipelines.simulation_layout),
+            &BindGroupEntries::sequential((
+                volume.params.as_entire_binding(),
+                volume.particles.as_entire_binding(),
+                volume.sorted.as_entire_binding(),
+                volume.grid.cell_start.as_entire_binding(),
+                volume.particle_cell.as_entire_binding(),
+                volume.heat.as_entire_binding(),
+                volume.neighbor_counts.as_entire_binding(),
+                volume.partials.as_entire_binding(),
+                volume.stats.as_entire_binding(),
+            )),
+        ));
+        let scan_layout = pipeline_cache.get_bind_group_layout(&pipelines.scan_layout);
+        volume.scan_bind_groups = (0..volume.grid.levels.len())
+            .map(|k| {
+                device.create_bind_group(
+                    "fire_scan_bind_group",
+                    &scan_layout,
+                    &BindGroupEntries::sequential((
+                        volume.grid.levels[k].uniform.as_entire_binding(),
+                        volume.grid.level_data(k).as_entire_binding(),
+                        volume.grid.level_data(k + 1).as_entire_binding(),
+                    )),
+                )
+            })
+            .collect();
+    }
+}
+
+fn dispatch(pass: &mut ComputePass, pipeline: &ComputePipeline, items: u32, group: u32) {
+    pass.set_pipeline(pipeline);
+    pass.dispatch_workgroups(items.div_ceil(group).max(1), 1, 1);
+}
+
+/// Runs this frame's substeps and the stats reduction of every volume, and queues the copies
+/// that read results back (`RenderGraph`, before the camera driver so the billboards draw
+/// this frame's particles).
+pub fn simulate_fire(
+    mut render_context: RenderContext,
+    frame: Res<ExtractedFireFrame>,
+    mut gpu: ResMut<GpuFireVolumes>,
+    pipelines: Res<FirePipelines>,
+    pipeline_cache: Res<PipelineCache>,
+    mut reported: Local<bool>,
+) {
+    let Some(passes) = pipelines.ready(&pipeline_cache) else {
+        let errors = pipelines.errors(&pipeline_cache);
+        if !errors.is_empty() && !*reported {
+            error!(
+                "fire compute pipelines failed to build:\n{}",
+                errors.join("\n")
+            );
+            *reported = true;
+        }
+        return;
+    };
+    let readback_requested: HashSet<Entity> = frame
+        .volumes
+        .iter()
+        .filter(|v| v.readback)
+        .map(|v| v.entity)
+        .collect();
+    for (entity, volume) in gpu.volumes.iter_mut() {
+        let Some(bind_group) = volume.simulation_bind_group.as_ref() else {
+            continue;
+        };
+        let n = volume.particle_count;
+        let cell_entries = volume.grid.cells.element_product() + 1;
+        let encoder = render_context.command_encoder();
+        {
+            let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+                label: Some("fire_simulation"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, bind_group, &[]);
+            for _ in 0..frame.steps {
+                dispatch(&mut pass, passes.clear_cells, cell_entries, SCAN_BLOCK);
+                dispatch(&mut pass, passes.count_cells, n, PARTICLE_WORKGROUP);
+                let levels = &volume.grid.levels;
+                for (k, level) in levels.iter().enumerate() {
+                    pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
+                    dispatch(&mut pass, passes.scan_blocks, level.count, SCAN_BLOCK);
+                }
+                for k in (0..levels.len().saturating_sub(1)).rev() {
+                    pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
+                    dispatch(
+                        &mut pass,
+                        passes.add_block_offsets,
+                        levels[k].count,
+                        SCAN_BLOCK,
+                    );
+                }
+                pass.set_bind_group(0, bind_group, &[]);
+                dispatch(&mut pass, passes.scatter_particles, n, PARTICLE_WORKGROUP);
+                dispatch(&mut pass, passes.compute_density, n, PARTICLE_WORKGROUP);
+                dispatch(&mut pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
+            }
+            if frame.steps > 0 || volume.steps == 0 {
+                dispatch(&mut pass, passes.reduce_hottest, n, STATS_WORKGROUP);
+                dispatch(&mut pass, passes.finish_hottest, 1, 1);
+                dispatch(&mut pass, passes.reduce_flame, n, STATS_WORKGROUP);
+                dispatch(&mut pass, passes.finish_flame, 1, 1);
+            }
+        }
+        volume.steps += frame.steps as u64;
+        if volume.stats_to_map.is_none() && !volume.stats_busy.swap(true, Ordering::AcqRel) {
+            encoder.copy_buffer_to_buffer(&volume.stats, 0, &volume.stats_staging, 0, None);
+            volume.stats_to_map = Some(volume.steps);
+        }
+        if readback_requested.contains(entity)
+            && volume.particles_to_map.is_none()
+            && !volume.particles_in_flight.swap(true, Ordering::AcqRel)
+        {
+            let particle_bytes = volume.particles.size();
+            let cell_bytes = volume.grid.cell_start.size();
+            let alloc_size = 2 * particle_bytes + cell_bytes;
+            let cell_entries = volume.grid.cells.element_product() as usize + 1;
+            let staging = render_context
+                .render_device()
+                .create_buffer(&BufferDescriptor {
+                    label: Some("fire_particle_readback"),
+                    size: alloc_size,
+                    usage: BufferUsages::MAP_READ | BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+            let staging = Arc::new(TrackedBuffer::new(&volume.particles.counter, staging));
+            let encoder = render_context.command_encoder();
+            encoder.copy_buffer_to_buffer(&volume.particles, 0, &staging, 0, None);
+            encoder.copy_buffer_to_buffer(&volume.sorted, 0, &staging, particle_bytes, None);
+            encoder.copy_buffer_to_buffer(
+                &volume.grid.cell_start,
+                0,
+                &staging,
+                2 * particle_bytes,
+                None,
+            );
+            volume.particles_to_map = Some(PendingParticleReadback {
+                staging,
+                steps: volume.steps,
+                particle_bytes,
+                cell_entries,
+            });
+        }
+    }
+}
+
+/// Maps the readback copies queued this frame, once the frame's commands are submitted; the
+/// results reach the main world through the [`GpuFireOutbox`] when the GPU is done
+/// (`Cleanup`). Never waits on the GPU.
+pub fn map_fire_readbacks(
+    mut gpu: ResMut<GpuFireVolumes>,
+    outbox: Res<GpuFireOutbox>,
+    device: Res<RenderDevice>,
+) {
+    for (&entity, volume) in gpu.volumes.iter_mut() {
+        let count = volume.particle_count as usize;
+        if let Some(steps) = volume.stats_to_map.take() {
+            let staging = volume.stats_staging.clone();
+            let busy = volume.stats_busy.clone();
+            let outbox = outbox.clone();
+            volume
+                .stats_staging
+                .slice(..)
+                .map_async(MapMode::Read, move |result| {
+                    if result.is_ok() {
+                        let stats: GpuFlameStats =
+                            bytemuck::pod_read_unaligned(&staging.slice(..).get_mapped_range());
+                        staging.unmap();
+                        outbox.send_stats(entity, GpuStatsReport { stats, steps });
+                    }
+                    busy.store(false, Ordering::Release);
+                });
+        }
+        if let Some(pending) = volume.particles_to_map.take() {
+            let in_flight = volume.particles_in_flight.clone();
+            let outbox = outbox.clone();
+            let staging = pending.staging.clone();
+            pending
+                .staging
+                .slice(..)
+                .map_async(MapMode::Read, move |result| {
+                    if result.is_ok() {
+                        let bytes = staging.slice(..).get_mapped_range();
+                        let p = pending.particle_bytes as usize;
+                        let particle_end = count * size_of::<GpuParticle>();
+                        let cell_end = 2 * p + pending.cell_entries * 4;
+                        let readback = FireParticlesReadback {
+                            entity,
+                            steps: pending.steps,
+                            particles: bytemuck::pod_collect_to_vec(&bytes[..particle_end]),
+                            sorted: bytemuck::pod_collect_to_vec(&bytes[p..p + particle_end]),
+                            cell_start: bytemuck::pod_collect_to_vec(&bytes[2 * p..cell_end]),
+                        };
+                        drop(bytes);
+                        staging.unmap();
+                        outbox.send_particles(readback);
+                    }
+                    in_flight.store(false, Ordering::Release);
+                });
+        }
+    }
+    // Runs the callbacks of copies that have finished; does not block.
+    let _ = device.poll(PollType::Poll);
+}

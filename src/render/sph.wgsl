@@ -1,0 +1,118 @@
+// The SPH equations of one substep on the particles in cell order (`sorted`), each particle's
+// neighbours found in the 27 cells around it with periodic wrap-around. The same equations as
+// `src/sim/equations.rs`, which is what the parity tests compare against.
+#import bevy_sph_fire::common::{
+    GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, cell_coord,
+    neighbor_cell, periodic_offset, wrap_position, kernel_value, kernel_derivative,
+    kernel_gradient
+}
+
+@group(0) @binding(0) var<uniform> params: GpuSimParams;
+@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
+@group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
+@group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+
+// Eqs. (8)-(9): density and pressure of every particle, and how many neighbours it has.
+@compute @workgroup_size(PARTICLE_WORKGROUP)
+fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.particle_count {
+        return;
+    }
+    let x = sorted[i].position;
+    let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
+    let base = cell_coord(params, x);
+    var weight = 0.0;
+    var count = 0u;
+    for (var k = 0u; k < 27u; k++) {
+        let cell = neighbor_cell(params, base, k);
+        if !cell.valid {
+            continue;
+        }
+        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
+            let d = periodic_offset(params, x, sorted[j].position);
+            let r2 = dot(d, d);
+            if r2 < support2 {
+                weight += kernel_value(params, sqrt(r2));
+                count += 1u;
+            }
+        }
+    }
+    let density = params.mass * weight;
+    sorted[i].density = density;
+    sorted[i].pressure =
+        params.stiffness * (density - params.rest_density) + params.background_pressure;
+    // The particle is its own neighbour in the density sum; it is not counted as one.
+    neighbor_counts[i] = count - 1u;
+}
+
+// For every particle: diffusion (12) and cooling, acceleration (14) with pressure (10),
+// implicit Morris viscosity (11), buoyancy (13) and wind, drag, the CFL clamp (15) and
+// integration (1) with periodic wrap-around. Reads `sorted`, writes the next state to
+// `particles` at the same index.
+@compute @workgroup_size(PARTICLE_WORKGROUP)
+fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.particle_count {
+        return;
+    }
+    let me = sorted[i];
+    let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
+    let eta2 = 0.01 * params.smoothing_length * params.smoothing_length;
+    let own_pressure = me.pressure / (me.density * me.density);
+    let base = cell_coord(params, me.position);
+    var heat_sum = 0.0;
+    var viscous_weight = 0.0;
+    var viscous_velocity = vec3<f32>(0.0);
+    var pressure_sum = vec3<f32>(0.0);
+    for (var k = 0u; k < 27u; k++) {
+        let cell = neighbor_cell(params, base, k);
+        if !cell.valid {
+            continue;
+        }
+        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
+            let other = sorted[j];
+            let d = periodic_offset(params, me.position, other.position);
+            let r2 = dot(d, d);
+            if r2 >= support2 {
+                continue;
+            }
+            let r = sqrt(r2);
+            heat_sum += (other.temperature - me.temperature) * kernel_value(params, r);
+            let radial = -r * kernel_derivative(params, r);
+            let c = 2.0 * params.mass / other.density * radial / (r2 + eta2);
+            viscous_weight += c;
+            viscous_velocity += c * other.velocity;
+            pressure_sum += (own_pressure + other.pressure / (other.density * other.density))
+                * kernel_gradient(params, d, r);
+        }
+    }
+    let dt = params.time_step;
+    let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
+    let drag = 1.0 / (1.0 + params.air_drag * dt);
+    let heat_change = params.thermal_diffusion * params.mass / me.density * heat_sum;
+    let temperature = params.ambient_temperature
+        + (me.temperature + heat_change - params.ambient_temperature) * cooling;
+
+    let dt_nu = dt * params.viscosity;
+    let viscous = (me.velocity + dt_nu * viscous_velocity) / (1.0 + dt_nu * viscous_weight);
+    let t = temperature - ABSOLUTE_ZERO_CELSIUS;
+    let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
+    let buoyancy = params.gravity / params.mass * ((t0 - t) / t);
+    let acceleration = (viscous - me.velocity) / dt - params.mass * pressure_sum + buoyancy
+        + params.external_acceleration;
+    var u = (me.velocity + acceleration * dt) * drag;
+    let speed = length(u);
+    if speed > params.max_speed {
+        u *= params.max_speed / speed;
+    }
+    particles[i] = GpuParticle(
+        wrap_position(params, me.position + u * dt),
+        temperature,
+        u,
+        me.density,
+        acceleration,
+        me.pressure,
+    );
+}

@@ -1,0 +1,135 @@
+// `FireStats` on the GPU: two reductions over the particles, each a pass of workgroup partials
+// and a one-workgroup pass over the partials. The first finds the hottest particle (the
+// anchor); the second sums the flame particles' positions unwrapped to their periodic image
+// nearest the anchor, as `summarize_flame` does on the CPU, so a flame bent across a face
+// stays in one piece.
+#import bevy_sph_fire::common::{GpuParticle, GpuSimParams, periodic_offset}
+
+struct GpuFlameStats {
+    anchor: vec3<f32>,
+    max_temperature: f32,
+    position_sum: vec3<f32>,
+    flame_count: u32,
+    min: vec3<f32>,
+    neighbor_total: u32,
+    max: vec3<f32>,
+    particle_count: u32,
+}
+
+const STATS_WORKGROUP: u32 = 256u;
+const BIG: f32 = 3.4e38;
+
+@group(0) @binding(0) var<uniform> params: GpuSimParams;
+@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+@group(0) @binding(7) var<storage, read_write> partials: array<GpuFlameStats>;
+@group(0) @binding(8) var<storage, read_write> stats: GpuFlameStats;
+
+var<workgroup> scratch: array<GpuFlameStats, STATS_WORKGROUP>;
+
+fn empty() -> GpuFlameStats {
+    return GpuFlameStats(
+        vec3<f32>(0.0), -BIG, vec3<f32>(0.0), 0u, vec3<f32>(BIG), 0u, vec3<f32>(-BIG), 0u
+    );
+}
+
+fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
+    var out = a;
+    if b.max_temperature > a.max_temperature {
+        out.anchor = b.anchor;
+        out.max_temperature = b.max_temperature;
+    }
+    out.position_sum = a.position_sum + b.position_sum;
+    out.flame_count = a.flame_count + b.flame_count;
+    out.min = min(a.min, b.min);
+    out.max = max(a.max, b.max);
+    out.neighbor_total = a.neighbor_total + b.neighbor_total;
+    out.particle_count = a.particle_count + b.particle_count;
+    return out;
+}
+
+// Tree reduction of `scratch` into `scratch[0]`.
+fn reduce_workgroup(lane: u32, value: GpuFlameStats) -> GpuFlameStats {
+    scratch[lane] = value;
+    workgroupBarrier();
+    for (var stride = STATS_WORKGROUP / 2u; stride > 0u; stride >>= 1u) {
+        if lane < stride {
+            scratch[lane] = merge(scratch[lane], scratch[lane + stride]);
+        }
+        workgroupBarrier();
+    }
+    return scratch[0];
+}
+
+// The hottest particle's temperature and position, per workgroup.
+@compute @workgroup_size(STATS_WORKGROUP)
+fn reduce_hottest(
+    @builtin(global_invocation_id) id: vec3<u32>,
+    @builtin(local_invocation_index) lane: u32,
+    @builtin(workgroup_id) block: vec3<u32>,
+) {
+    var value = empty();
+    if id.x < params.particle_count {
+        value.anchor = particles[id.x].position;
+        value.max_temperature = particles[id.x].temperature;
+    }
+    let total = reduce_workgroup(lane, value);
+    if lane == 0u {
+        partials[block.x] = total;
+    }
+}
+
+// Flame particles relative to `stats.anchor`, and every particle's neighbour count, per
+// workgroup.
+@compute @workgroup_size(STATS_WORKGROUP)
+fn reduce_flame(
+    @builtin(global_invocation_id) id: vec3<u32>,
+    @builtin(local_invocation_index) lane: u32,
+    @builtin(workgroup_id) block: vec3<u32>,
+) {
+    var value = empty();
+    if id.x < params.particle_count {
+        let p = particles[id.x];
+        value.neighbor_total = neighbor_counts[id.x];
+        value.particle_count = 1u;
+        if p.temperature > params.flame_threshold {
+            let x = stats.anchor + periodic_offset(params, p.position, stats.anchor);
+            value.position_sum = x;
+            value.flame_count = 1u;
+            value.min = x;
+            value.max = x;
+        }
+    }
+    let total = reduce_workgroup(lane, value);
+    if lane == 0u {
+        partials[block.x] = total;
+    }
+}
+
+// Folds the partials of the last pass into `stats`; `keep_anchor` keeps the anchor found by
+// the hottest pass when folding the flame pass.
+fn finish(lane: u32, keep_anchor: bool) {
+    let blocks = (params.particle_count + STATS_WORKGROUP - 1u) / STATS_WORKGROUP;
+    var value = empty();
+    for (var b = lane; b < blocks; b += STATS_WORKGROUP) {
+        value = merge(value, partials[b]);
+    }
+    var total = reduce_workgroup(lane, value);
+    if lane == 0u {
+        if keep_anchor {
+            total.anchor = stats.anchor;
+            total.max_temperature = stats.max_temperature;
+        }
+        stats = total;
+    }
+}
+
+@compute @workgroup_size(STATS_WORKGROUP)
+fn finish_hottest(@builtin(local_invocation_index) lane: u32) {
+    finish(lane, false);
+}
+
+@compute @workgroup_size(STATS_WORKGROUP)
+fn finish_flame(@builtin(local_invocation_index) lane: u32) {
+    finish(lane, true);
+}

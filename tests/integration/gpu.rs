@@ -1,0 +1,466 @@
+//! The GPU backend on a real device (Mesa's lavapipe on CI): parity with the CPU solver, the
+//! grid sort on uneven distributions, whole-scene behaviour, and buffer lifecycle.
+
+use crate::common::{Scene, bench_scene, create_gpu_app, gpu_bench_scene, mean, set_frame_time};
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::render::{
+    FireParticleUpload, FireParticlesReadback, GpuParticle, ReadbackFireParticles,
+};
+use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
+use bevy_sph_fire::sim::{FireSolver, HeatBox, Particles, lattice_fill};
+use bevy_sph_fire::{FireGpuMemory, GpuFireStatus};
+use glam::Affine3A;
+use std::sync::{Arc, Mutex};
+
+/// Pumps frames until a particle readback of `entity` taken after at least `min_steps`
+/// substeps arrives, and returns it.
+fn read_particles(app: &mut App, entity: Entity, min_steps: u64) -> FireParticlesReadback {
+    let slot: Arc<Mutex<Option<FireParticlesReadback>>> = Arc::default();
+    let sink = slot.clone();
+    let observer = app
+        .world_mut()
+        .spawn(
+            Observer::new(move |event: On<FireParticlesReadback>| {
+                if event.steps >= min_steps {
+                    *sink.lock().unwrap() = Some(event.event().clone());
+                }
+            })
+            .with_entity(entity),
+        )
+        .id();
+    app.world_mut()
+        .entity_mut(entity)
+        .insert(ReadbackFireParticles);
+    for _ in 0..100 {
+        app.update();
+        if let Some(readback) = slot.lock().unwrap().take() {
+            app.world_mut()
+                .entity_mut(entity)
+                .remove::<ReadbackFireParticles>();
+            app.world_mut().despawn(observer);
+            return readback;
+        }
+    }
+    panic!("no particle readback of {entity} after 100 frames");
+}
+
+/// Runs frames that advance no simulated time, so buffers and pipelines get ready.
+fn settle(app: &mut App, frames: u32) {
+    set_frame_time(app, 0.0);
+    for _ in 0..frames {
+        app.update();
+    }
+}
+
+/// Runs exactly one substep, then stops the clock.
+fn step_once(app: &mut App) {
+    let dt = app.world().resource::<FireSettings>().time_step;
+    set_frame_time(app, dt);
+    app.update();
+    set_frame_time(app, 0.0);
+}
+
+/// For every GPU particle (by its position before the step), the index of the CPU particle at
+/// the same place.
+fn match_particles(gpu: &[GpuParticle], cpu: &[Vec3]) -> Vec<usize> {
+    gpu.iter()
+        .map(|g| {
+            let p = g.position();
+            let (index, distance) = cpu
+                .iter()
+                .enumerate()
+                .map(|(i, q)| (i, p.distance(*q)))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            assert!(
+                distance < 1e-4,
+                "no CPU particle at {p} (nearest {distance})"
+            );
+            index
+        })
+        .collect()
+}
+
+/// Largest `|a − b|` relative to the largest `|b|`.
+fn relative_error(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> f32 {
+    let (diff, scale) = pairs.fold((0.0f32, 0.0f32), |(d, s), (a, b)| {
+        (d.max(a.distance(b)), s.max(b.length()))
+    });
+    diff / scale.max(f32::MIN_POSITIVE)
+}
+
+#[test]
+fn one_gpu_step_matches_the_cpu_solver_particle_for_particle() {
+    let bench = TestBench::Bench2;
+    let Some(mut scene) = gpu_bench_scene(bench) else {
+        return;
+    };
+    let app = &mut scene.app;
+    settle(app, 3);
+    step_once(app);
+    let readback = read_particles(app, scene.volume, 1);
+    assert_eq!(readback.steps, 1, "the readback is of the first substep");
+
+    let settings = bench.settings();
+    let volume = FireVolume::for_bench(bench);
+    let domain = Domain::periodic(volume.size);
+    let (positions, _) = lattice_fill(
+        &domain,
+        settings.rest_spacing(),
+        volume.particle_budget as usize,
+    );
+    let (wick, wick_size) = bench.heat_source();
+    let heat = [HeatBox {
+        volume_to_box: Affine3A::from_translation(-wick),
+        half_extents: wick_size * 0.5,
+        temperature: settings.heat_source_temperature,
+    }];
+    let params = settings.sph_params(settings.gravity, settings.external_acceleration);
+    let mut cpu = FireSolver::new(
+        domain,
+        Particles::at_rest(positions.clone(), settings.ambient_temperature),
+    );
+    cpu.step(&params, &settings.kernel(), &heat);
+    let cpu = cpu.particles();
+
+    assert_eq!(readback.sorted.len(), positions.len());
+    let index = match_particles(&readback.sorted, &positions);
+    let mut seen = vec![false; positions.len()];
+    for &i in &index {
+        assert!(!seen[i], "two GPU particles matched CPU particle {i}");
+        seen[i] = true;
+    }
+    let scalar_error = |gpu: &dyn Fn(usize) -> f32, cpu: &[f32]| {
+        let scale = cpu.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        (0..index.len())
+            .map(|k| (gpu(k) - cpu[index[k]]).abs())
+            .fold(0.0f32, f32::max)
+            / scale
+    };
+    let density = scalar_error(&|k| readback.sorted[k].density, &cpu.densities);
+    let pressure = scalar_error(&|k| readback.sorted[k].pressure, &cpu.pressures);
+    let temperature = scalar_error(&|k| readback.particles[k].temperature, &cpu.temperatures);
+    let acceleration = relative_error((0..index.len()).map(|k| {
+        (
+            readback.particles[k].acceleration(),
+            cpu.accelerations[index[k]],
+        )
+    }));
+    let velocity = relative_error(
+        (0..index.len()).map(|k| (readback.particles[k].velocity(), cpu.velocities[index[k]])),
+    );
+    let position = (0..index.len())
+        .map(|k| {
+            domain
+                .offset(readback.particles[k].position(), cpu.positions[index[k]])
+                .length()
+        })
+        .fold(0.0f32, f32::max);
+    println!(
+        "GPU vs CPU after one step, largest error relative to the largest value: density \
+         {density:.1e}, pressure {pressure:.1e}, temperature {temperature:.1e}, acceleration \
+         {acceleration:.1e}, velocity {velocity:.1e}; position {position:.1e} units"
+    );
+    assert!(density < 1e-5, "density {density}");
+    assert!(pressure < 1e-4, "pressure {pressure}");
+    assert!(temperature < 1e-5, "temperature {temperature}");
+    assert!(acceleration < 1e-3, "acceleration {acceleration}");
+    assert!(velocity < 1e-3, "velocity {velocity}");
+    assert!(position < 1e-5, "position {position}");
+}
+
+#[test]
+fn gpu_and_cpu_flames_agree_after_three_hundred_steps() {
+    let bench = TestBench::Bench2;
+    let Some(mut gpu) = gpu_bench_scene(bench) else {
+        return;
+    };
+    let mut cpu = bench_scene(bench);
+    let summary = |scene: &mut Scene| {
+        for _ in 0..200 {
+            scene.app.update();
+        }
+        let samples: Vec<FireStats> = (0..100)
+            .map(|_| {
+                scene.app.update();
+                scene.stats()
+            })
+            .collect();
+        (
+            mean(samples.iter().map(|s| s.flame_particles as f32)),
+            mean(samples.iter().map(|s| s.centroid.y - scene.wick.y)),
+            mean(samples.iter().map(|s| s.size().y)),
+            mean(samples.iter().map(|s| s.size().x)),
+        )
+    };
+    let (gpu_count, gpu_centroid, gpu_height, gpu_width) = summary(&mut gpu);
+    let (cpu_count, cpu_centroid, cpu_height, cpu_width) = summary(&mut cpu);
+    let status = *gpu.app.world().get::<GpuFireStatus>(gpu.volume).unwrap();
+    println!(
+        "steps 200-300 (GPU at step {}, {:.1} neighbours): flame particles GPU {gpu_count:.1} \
+         / CPU {cpu_count:.1}; centroid above wick {gpu_centroid:.2} / {cpu_centroid:.2}; height \
+         {gpu_height:.2} / {cpu_height:.2}; width {gpu_width:.2} / {cpu_width:.2}",
+        status.steps, status.mean_neighbors
+    );
+    assert!(status.steps >= 295, "GPU ran {} steps", status.steps);
+    assert!(gpu_count > 0.0 && cpu_count > 0.0);
+    assert!(
+        (gpu_count - cpu_count).abs() < 0.25 * cpu_count,
+        "flame particles {gpu_count} vs {cpu_count}"
+    );
+    assert!(
+        (gpu_centroid - cpu_centroid).abs() < 0.25,
+        "centroid {gpu_centroid} vs {cpu_centroid}"
+    );
+    assert!(
+        (gpu_height - cpu_height).abs() < 0.25 * cpu_height,
+        "height {gpu_height} vs {cpu_height}"
+    );
+}
+
+/// Uploads `positions` into a `size` box on settings with support 0.5 (cells 0.5 wide, exact
+/// in binary), runs one substep and checks the sort and the densities against the CPU.
+fn check_grid_sort(case: &str, size: Vec3, positions: Vec<Vec3>) {
+    let settings = FireSettings {
+        smoothing_length: 0.25,
+        ..TestBench::Bench2.settings()
+    };
+    let Some(mut app) = create_gpu_app(settings.clone()) else {
+        return;
+    };
+    let n = positions.len();
+    let upload = positions
+        .iter()
+        .map(|&p| GpuParticle::at_rest(p, settings.ambient_temperature))
+        .collect();
+    let volume = app
+        .world_mut()
+        .spawn((
+            FireVolume::new(size, n as u32),
+            FireParticleUpload::new(upload),
+        ))
+        .id();
+    settle(&mut app, 3);
+    step_once(&mut app);
+    let readback = read_particles(&mut app, volume, 1);
+
+    let domain = Domain::periodic(size);
+    let grid = UniformGrid::new(domain, settings.kernel_support());
+    let cells = grid.cells().element_product() as usize;
+    let starts = &readback.cell_start;
+    assert_eq!(starts.len(), cells + 1, "{case}: cell starts");
+    assert_eq!(starts[0], 0, "{case}");
+    assert_eq!(
+        starts[cells] as usize, n,
+        "{case}: the last cell ends at the particle count"
+    );
+    assert!(
+        starts.windows(2).all(|w| w[0] <= w[1]),
+        "{case}: starts rise"
+    );
+    // The sorted buffer is a permutation of the upload.
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut uploaded: Vec<_> = positions.iter().map(|&p| key(p)).collect();
+    let mut sorted: Vec<_> = readback.sorted.iter().map(|p| key(p.position())).collect();
+    uploaded.sort_unstable();
+    sorted.sort_unstable();
+    assert_eq!(
+        uploaded, sorted,
+        "{case}: sorted is a permutation of the upload"
+    );
+    // Every particle sits in the cell the CPU grid puts it in.
+    for c in 0..cells {
+        for k in starts[c]..starts[c + 1] {
+            let p = readback.sorted[k as usize].position();
+            let expected = grid.cell_of(p);
+            assert_eq!(expected, c as u32, "{case}: particle at {p} in cell {c}");
+        }
+    }
+    // And the neighbour search over that grid finds what the CPU finds.
+    let mut cpu = FireSolver::new(domain, Particles::at_rest(positions.clone(), 25.0));
+    cpu.find_neighbors(settings.kernel_support());
+    cpu.compute_density_pressure(
+        &settings.sph_params(settings.gravity, Vec3::ZERO),
+        &settings.kernel(),
+    );
+    let index = match_particles(&readback.sorted, &positions);
+    let scale = cpu
+        .particles()
+        .densities
+        .iter()
+        .fold(0.0f32, |m, d| m.max(*d));
+    let worst = (0..n)
+        .map(|k| (readback.sorted[k].density - cpu.particles().densities[index[k]]).abs())
+        .fold(0.0f32, f32::max)
+        / scale;
+    println!(
+        "{case}: {n} particles in {cells} cells, {} non-empty, density error {worst:.1e}",
+        starts.windows(2).filter(|w| w[1] > w[0]).count()
+    );
+    assert!(worst < 1e-5, "{case}: density error {worst}");
+}
+
+/// A repeatable position on a 1/64 lattice inside `size` (exact in binary, so wrapping is
+/// the identity).
+fn lattice_point(size: Vec3, seed: u32) -> Vec3 {
+    let mut state = seed.wrapping_mul(2_654_435_761).wrapping_add(12_345);
+    let mut next = |extent: f32| {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        let steps = (extent * 64.0) as u32;
+        (state % steps) as f32 / 64.0 - extent * 0.5
+    };
+    Vec3::new(next(size.x), next(size.y), next(size.z))
+}
+
+#[test]
+fn the_gpu_grid_sort_handles_one_full_cell() {
+    let size = Vec3::splat(4.0);
+    // 300 particles crowded into one 0.5-wide cell, the other 511 empty.
+    let positions = (0..300u32)
+        .map(|i| Vec3::splat(0.25) + (lattice_point(Vec3::splat(0.5), i) * 0.9))
+        .map(|p| (p * 64.0).round() / 64.0)
+        .collect();
+    check_grid_sort("one full cell", size, positions);
+}
+
+#[test]
+fn the_gpu_grid_sort_handles_particles_on_cell_faces() {
+    let size = Vec3::new(4.0, 3.0, 2.5);
+    // Every particle on a face, edge or corner of the 0.5 grid, the domain's faces included.
+    let mut positions = Vec::new();
+    for z in 0..5 {
+        for y in 0..6 {
+            for x in 0..8 {
+                if (x + y + z) % 3 == 0 {
+                    positions.push(Vec3::new(x as f32, y as f32, z as f32) * 0.5 - size * 0.5);
+                }
+            }
+        }
+    }
+    check_grid_sort("cell faces", size, positions);
+}
+
+#[test]
+fn the_gpu_grid_sort_handles_more_cells_than_two_scan_levels() {
+    // 80³ = 512,000 cells: three levels of the prefix sum (512,001 → 2,001 → 8), and almost
+    // every cell empty.
+    let size = Vec3::splat(40.0);
+    let positions = (0..2000).map(|i| lattice_point(size, i)).collect();
+    check_grid_sort("512k cells", size, positions);
+}
+
+#[test]
+fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
+    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+        return;
+    };
+    scene.run_seconds(4.0);
+    let settled = scene.sample(1.5);
+    let last = settled.last().unwrap();
+    assert!(last.is_lit(), "{last:?}");
+    let centroid_y = mean(settled.iter().map(|s| s.centroid.y));
+    let before = mean(settled.iter().map(|s| s.centroid.x));
+    scene
+        .app
+        .world_mut()
+        .write_message(WindGust::new(Vec3::X, 15.0).with_envelope(0.5, 2.0, 0.5));
+    let during = scene.sample(3.0);
+    let bent = mean(during[30..70].iter().map(|s| s.centroid.x));
+    println!(
+        "GPU flame: centroid {:.2} above the wick; centroid x before {before:.2}, during the \
+         gust {bent:.2}",
+        centroid_y - scene.wick.y
+    );
+    assert!(centroid_y > scene.wick.y + 0.2, "centroid {centroid_y}");
+    assert!(bent > before + 0.4, "bent {bent} vs {before}");
+}
+
+#[test]
+fn spawning_and_despawning_gpu_volumes_frees_their_buffers() {
+    let Some(mut app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    settle(&mut app, 2);
+    let start = *app.world().resource::<FireGpuMemory>();
+    assert_eq!(start, FireGpuMemory::default(), "no volumes, no buffers");
+    let memory = |app: &App| *app.world().resource::<FireGpuMemory>();
+    for round in 0..3 {
+        let a = app
+            .world_mut()
+            .spawn((
+                FireVolume::for_bench(TestBench::Bench2),
+                ReadbackFireParticles,
+            ))
+            .id();
+        let b = app
+            .world_mut()
+            .spawn(FireVolume::new(Vec3::splat(4.0), 500))
+            .id();
+        set_frame_time(&mut app, 0.03);
+        for _ in 0..4 {
+            app.update();
+        }
+        // Stop the particle readbacks so their staging buffers do not blur the counts below.
+        app.world_mut()
+            .entity_mut(a)
+            .remove::<ReadbackFireParticles>();
+        for _ in 0..4 {
+            app.update();
+        }
+        let both = memory(&app);
+        // A new budget reallocates the volume.
+        app.world_mut()
+            .get_mut::<FireVolume>(b)
+            .unwrap()
+            .particle_budget = 200;
+        for _ in 0..4 {
+            app.update();
+        }
+        let resized = memory(&app);
+        app.world_mut().despawn(a);
+        app.world_mut().despawn(b);
+        let mut frames = 0;
+        while memory(&app) != start && frames < 30 {
+            app.update();
+            frames += 1;
+        }
+        println!(
+            "round {round}: two volumes {} buffers / {} bytes; resized {} bytes; freed after \
+             {frames} frames",
+            both.buffers, both.bytes, resized.bytes
+        );
+        assert!(both.bytes > 2904 * 48 * 2, "{both:?}");
+        assert!(resized.bytes < both.bytes, "{resized:?} vs {both:?}");
+        assert_eq!(memory(&app), start, "round {round}: every buffer freed");
+    }
+}
+
+#[test]
+fn a_settings_change_reaches_the_gpu_without_a_restart() {
+    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+        return;
+    };
+    scene.run_seconds(0.5);
+    // Stats are taken after a step's diffusion and cooling, so the hottest particle is a
+    // little below the source.
+    let before = scene.stats().max_temperature;
+    assert!(
+        before > 1800.0 && before <= 2000.0,
+        "hottest particle {before} °C"
+    );
+    scene
+        .app
+        .world_mut()
+        .resource_mut::<FireSettings>()
+        .heat_source_temperature = 1500.0;
+    scene.run_seconds(3.0);
+    let after = scene.stats().max_temperature;
+    println!("hottest particle: {before:.0} °C from a 2000 °C source, {after:.0} °C at 1500 °C");
+    assert!(
+        after > 1300.0 && after <= 1500.0,
+        "hottest particle {after} °C"
+    );
+}

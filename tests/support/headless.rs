@@ -1,0 +1,54 @@
+//! A headless Bevy app with a real render device: `DefaultPlugins` without a window, the fire
+//! plugin, and manual time. Shared by the GPU tests and the benchmark example (which includes
+//! this file by path).
+
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::time::TimeUpdateStrategy;
+use bevy::window::ExitCondition;
+use bevy_sph_fire::prelude::*;
+use std::time::Duration;
+
+/// The app, finished and ready to pump with `update()`, each of which advances time by
+/// `frame_time` seconds. Fails with the reason when no adapter is found or the device cannot
+/// run the fire's shaders.
+pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
+    let built = std::panic::catch_unwind(move || {
+        let mut app = App::new();
+        app.add_plugins((
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    ..default()
+                })
+                .set(RenderPlugin {
+                    synchronous_pipeline_compilation: true,
+                    ..default()
+                })
+                .disable::<bevy::winit::WinitPlugin>()
+                .disable::<bevy::log::LogPlugin>(),
+            FirePlugin::default().with_settings(settings),
+        ));
+        set_frame_time(&mut app, frame_time);
+        app.finish();
+        app.cleanup();
+        app
+    });
+    match built {
+        Ok(app) if *app.world().resource::<FireBackend>() == FireBackend::Gpu => Ok(app),
+        Ok(_) => Err("the device cannot run the fire's compute shaders".into()),
+        Err(panic) => Err(panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "the renderer panicked while starting".into())),
+    }
+}
+
+/// Sets how much time each `update()` advances.
+pub fn set_frame_time(app: &mut App, seconds: f32) {
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+        seconds,
+    )));
+}
