@@ -3,14 +3,14 @@
 //! shaders in a headless Bevy app), the CPU grid solver and the paper's all-pairs loop.
 //!
 //! ```text
-//! cargo run --release --example benchmark            # all three
-//! cargo run --release --example benchmark -- --gpu   # GPU only
-//! cargo run --release --example benchmark -- --cpu   # CPU only
-//! cargo run --release --example benchmark -- --sizes 1000,100000
+//! cargo run --example benchmark            # all three (the dev profile is optimised)
+//! cargo run --example benchmark -- --gpu   # GPU only
+//! cargo run --example benchmark -- --cpu   # CPU only
+//! cargo run --example benchmark -- --sizes 1000,100000
 //! ```
 //!
 //! The GPU figure is wall time from the first to the last substep, the GPU waited on through
-//! the stats readback at both ends; it includes Bevy's per-frame overhead, spread over 16
+//! the stats readback at both ends; it includes Bevy's per-frame overhead, spread over 8
 //! substeps a frame.
 
 #[path = "../tests/support/headless.rs"]
@@ -20,13 +20,14 @@ use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
-use bevy_sph_fire::{FireStats, GpuFireStatus};
+use bevy_sph_fire::{FireClock, FireStats, GpuFireStatus};
 use glam::Affine3A;
 use headless::{headless_gpu_app, set_frame_time};
 use std::time::Instant;
 
-/// Substeps per frame on the GPU, so the frame's own cost is spread thin.
-const GPU_SUBSTEPS: u32 = 16;
+/// Substeps per frame on the GPU, so the frame's own cost is spread thin (at Δt = 0.03 s,
+/// 0.24 s a frame: under `Time<Virtual>`'s 0.25 s cap on one frame's delta).
+const GPU_SUBSTEPS: u32 = 8;
 
 /// Bench 2's scene scaled to about `target` particles: a 1:2:1 box at rest spacing with a
 /// three-spacing heat source low in it.
@@ -91,7 +92,11 @@ fn wait_for_gpu(app: &mut App, volume: Entity, steps: u64) -> GpuFireStatus {
             return *status;
         }
     }
-    panic!("the GPU never reported {steps} substeps of {volume}");
+    panic!(
+        "the GPU never reported {steps} substeps of {volume}: {:?}, {:?}",
+        app.world().get::<GpuFireStatus>(volume),
+        app.world().get::<FireStats>(volume)
+    );
 }
 
 fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32, f64, f32) {
@@ -107,19 +112,37 @@ fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32
         ))
         .id();
     let frame = settings.time_step * GPU_SUBSTEPS as f32;
-    let run = |app: &mut App, frames: u32, done: u64| {
-        set_frame_time(app, frame);
-        for _ in 0..frames {
-            app.update();
-        }
-        let steps = done + (frames * GPU_SUBSTEPS) as u64;
-        (steps, wait_for_gpu(app, volume, steps))
-    };
-    let (warm, _) = run(app, 2, 0);
+    // Warm up: substeps are skipped until the shaders have loaded and compiled.
+    set_frame_time(app, frame);
+    let mut warm_frames = 0;
+    while app
+        .world()
+        .get::<GpuFireStatus>(volume)
+        .is_none_or(|s| s.steps < 4 * GPU_SUBSTEPS as u64)
+    {
+        app.update();
+        warm_frames += 1;
+        assert!(
+            warm_frames < 1000,
+            "the GPU never started stepping {volume}"
+        );
+    }
+    // Let the reports catch up with what was submitted.
+    set_frame_time(app, 0.0);
+    for _ in 0..5 {
+        app.update();
+    }
+    let warm = app.world().get::<GpuFireStatus>(volume).unwrap().steps;
     let n = app.world().get::<FireStats>(volume).unwrap().particles;
     let frames = ((2_000_000 / n.max(1)) / GPU_SUBSTEPS).clamp(2, 50);
     let start = Instant::now();
-    let (done, status) = run(app, frames, warm);
+    set_frame_time(app, frame);
+    let mut done = warm;
+    for _ in 0..frames {
+        app.update();
+        done += app.world().resource::<FireClock>().steps_this_frame() as u64;
+    }
+    let status = wait_for_gpu(app, volume, done);
     let elapsed = start.elapsed();
     app.world_mut().despawn(volume);
     app.world_mut().despawn(source);
@@ -157,14 +180,15 @@ fn main() {
         None
     };
     if let Some(app) = &app {
+        use bevy::render::renderer::RenderAdapter;
         let info = app
-            .get_sub_app(bevy::render::RenderApp)
-            .and_then(|r| {
-                r.world()
-                    .get_resource::<bevy::render::renderer::RenderAdapterInfo>()
+            .world()
+            .get_resource::<RenderAdapter>()
+            .map(|adapter| {
+                let info = adapter.get_info();
+                format!("{} ({:?}, {})", info.name, info.backend, info.driver_info)
             })
-            .map(|i| format!("{} ({:?})", i.name, i.backend))
-            .unwrap_or_default();
+            .unwrap_or_else(|| "unknown".into());
         println!("GPU adapter: {info}");
     }
     println!(
