@@ -53,7 +53,7 @@ pub mod wind;
 
 pub use clock::FireClock;
 pub use heat::HeatSource;
-pub use render::{FireBackend, FireGpuMemory, GpuFireStatus};
+pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
 pub use settings::{ActiveFireSettings, ConfigError, ConfigProblem, FireSettings, TestBench};
 pub use volume::{FireStats, FireVolume, VolumeBoundary};
 pub use wind::{Wind, WindGust};
@@ -66,8 +66,8 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        FireBackend, FirePlugin, FireSettings, FireStats, FireSystems, FireVolume, HeatSource,
-        TestBench, VolumeBoundary, Wind, WindGust,
+        FireAppearance, FireBackend, FirePlugin, FireSettings, FireStats, FireSystems, FireVolume,
+        HeatSource, TestBench, VolumeBoundary, Wind, WindGust,
     };
 }
 
@@ -97,6 +97,7 @@ pub enum FireSystems {
 pub struct FirePlugin {
     settings: FireSettings,
     schedule: InternedScheduleLabel,
+    backend: FireBackend,
 }
 
 impl Default for FirePlugin {
@@ -104,6 +105,7 @@ impl Default for FirePlugin {
         Self {
             settings: FireSettings::default(),
             schedule: PostUpdate.intern(),
+            backend: FireBackend::Gpu,
         }
     }
 }
@@ -113,6 +115,14 @@ impl FirePlugin {
     /// already has one). They are validated on the first frame like any later change.
     pub fn with_settings(mut self, settings: FireSettings) -> Self {
         self.settings = settings;
+        self
+    }
+
+    /// Chooses the backend: [`FireBackend::Gpu`] (the default) runs on the GPU whenever the
+    /// app has a renderer whose device can, and on the CPU otherwise; [`FireBackend::Cpu`]
+    /// always runs the CPU solver (the particles are still drawn when there is a renderer).
+    pub fn with_backend(mut self, backend: FireBackend) -> Self {
+        self.backend = backend;
         self
     }
 
@@ -181,7 +191,7 @@ impl Plugin for FirePlugin {
     }
 
     fn finish(&self, app: &mut App) {
-        let backend = render::setup_gpu_backend(app);
+        let backend = render::setup_render(app, self.backend);
         app.insert_resource(backend);
     }
 }

@@ -3,7 +3,7 @@
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
 use crate::settings::FireSettings;
-use crate::sim::{FlameSummary, HeatBox, SphParams};
+use crate::sim::{FlameSummary, HeatBox, Particles, SphParams};
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
 
@@ -44,6 +44,20 @@ impl GpuParticle {
     /// The velocity as a vector.
     pub fn velocity(&self) -> Vec3 {
         Vec3::from_array(self.velocity)
+    }
+
+    /// The CPU solver's particles in the GPU layout.
+    pub fn from_particles(particles: &Particles) -> Vec<Self> {
+        (0..particles.len())
+            .map(|i| Self {
+                position: particles.positions[i].to_array(),
+                temperature: particles.temperatures[i],
+                velocity: particles.velocities[i].to_array(),
+                density: particles.densities[i],
+                acceleration: particles.accelerations[i].to_array(),
+                pressure: particles.pressures[i],
+            })
+            .collect()
     }
 
     /// The acceleration as a vector.
@@ -228,6 +242,36 @@ impl GpuFlameStats {
     }
 }
 
+/// How one volume's billboards are drawn (the uniform of `billboard.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuBillboardParams {
+    /// The volume's transform (column-major).
+    pub world_from_volume: [[f32; 4]; 4],
+    /// Linear colour of the hottest flame.
+    pub core_color: [f32; 4],
+    /// Linear colour of flame at the threshold.
+    pub flame_color: [f32; 4],
+    /// Linear colour of hot air below the threshold.
+    pub hot_air_color: [f32; 4],
+    /// Temperature above which a particle is flame.
+    pub flame_threshold: f32,
+    /// Temperature at which the ramp reaches the core colour.
+    pub core_temperature: f32,
+    /// Temperature at which air is invisible.
+    pub ambient_temperature: f32,
+    /// Billboard edge length in world units.
+    pub size: f32,
+    /// Opacity of flame billboards.
+    pub flame_opacity: f32,
+    /// Opacity of hot air just below the threshold.
+    pub hot_air_opacity: f32,
+    /// Exponent of the round falloff.
+    pub softness: f32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding: f32,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -343,6 +387,28 @@ mod tests {
             [volume_to_box, half_extents, temperature]
         );
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
+        // The billboard shader imports Bevy's view, which naga cannot see here: check its
+        // struct on its own.
+        let billboard = include_str!("billboard.wgsl");
+        let struct_only = &billboard[billboard.find("struct GpuBillboardParams").unwrap()
+            ..billboard.find("@group(0)").unwrap()];
+        assert_layout!(
+            struct_only,
+            GpuBillboardParams,
+            [
+                world_from_volume,
+                core_color,
+                flame_color,
+                hot_air_color,
+                flame_threshold,
+                core_temperature,
+                ambient_temperature,
+                size,
+                flame_opacity,
+                hot_air_opacity,
+                softness,
+            ]
+        );
         assert_layout!(
             include_str!("stats.wgsl"),
             GpuFlameStats,

@@ -18,19 +18,26 @@
 //! uploads ([`FireParticleUpload`]).
 //!
 //! Without a render sub-app, or on a device that lacks what the shaders need
-//! ([`check_device_limits`]), the plugin reports why and runs the CPU solver instead.
+//! ([`check_device_limits`]), the plugin reports why and runs the CPU solver instead. Either
+//! way, [`billboard`] draws the particles in the transparent 3D phase.
 
+pub mod billboard;
 pub mod gpu_types;
 pub mod pipelines;
 pub mod simulation;
 
-pub use gpu_types::{GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams};
+pub use billboard::FireAppearance;
+pub use gpu_types::{
+    GpuBillboardParams, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams,
+};
 
 use crate::volume::FireStats;
 use bevy::asset::embedded_asset;
+use bevy::core_pipeline::core_3d::Transparent3d;
 use bevy::core_pipeline::schedule::camera_driver;
 use bevy::prelude::*;
-use bevy::render::render_resource::WgpuLimits;
+use bevy::render::render_phase::{AddRenderCommand, DrawFunctions};
+use bevy::render::render_resource::{SpecializedRenderPipelines, WgpuLimits};
 use bevy::render::renderer::{RenderDevice, RenderGraph};
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::load_shader_library;
@@ -224,30 +231,44 @@ pub fn check_device_limits(limits: &WgpuLimits) -> Result<(), String> {
     Ok(())
 }
 
-/// Sets up the GPU backend if the app can run it (called from [`FirePlugin`]'s `finish`, after
-/// the render plugin has created the device). Returns the backend chosen.
-pub(crate) fn setup_gpu_backend(app: &mut App) -> FireBackend {
+/// Sets up the render-world side of the fire (called from [`FirePlugin`]'s `finish`, after
+/// the render plugin has created the device) and returns the backend chosen: the billboards
+/// whenever there is a render app, and the GPU simulation when `preferred` is
+/// [`FireBackend::Gpu`] and the device can run it.
+///
+/// [`FirePlugin`]: crate::FirePlugin
+pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend {
     let Some(render_app) = app.get_sub_app(RenderApp) else {
         return FireBackend::Cpu;
     };
     let Some(device) = render_app.world().get_resource::<RenderDevice>() else {
-        warn!("the render app has no GPU device; the fire runs on the CPU");
+        warn!("the render app has no GPU device; the fire runs on the CPU and is not drawn");
         return FireBackend::Cpu;
     };
-    if let Err(reason) = check_device_limits(&device.limits()) {
-        error!("{reason}; the fire runs on the CPU instead");
-        return FireBackend::Cpu;
-    }
+    let backend = match (preferred, check_device_limits(&device.limits())) {
+        (FireBackend::Cpu, _) => FireBackend::Cpu,
+        (FireBackend::Gpu, Ok(())) => FireBackend::Gpu,
+        (FireBackend::Gpu, Err(reason)) => {
+            error!("{reason}; the fire runs on the CPU instead");
+            FireBackend::Cpu
+        }
+    };
+    let draws = render_app
+        .world()
+        .contains_resource::<DrawFunctions<Transparent3d>>();
     load_shader_library!(app, "common.wgsl");
     embedded_asset!(app, "grid.wgsl");
     embedded_asset!(app, "scan.wgsl");
     embedded_asset!(app, "sph.wgsl");
     embedded_asset!(app, "stats.wgsl");
+    embedded_asset!(app, "billboard.wgsl");
     let counter = GpuMemoryCounter::default();
     let outbox = GpuFireOutbox::default();
     app.insert_resource(counter.clone())
         .insert_resource(outbox.clone())
         .init_resource::<FireGpuMemory>()
+        .init_resource::<billboard::FireAppearance>()
+        .register_type::<billboard::FireAppearance>()
         .register_type::<GpuFireStatus>()
         .register_type::<ReadbackFireParticles>();
     let render_app = app.sub_app_mut(RenderApp);
@@ -255,18 +276,54 @@ pub(crate) fn setup_gpu_backend(app: &mut App) -> FireBackend {
         .insert_resource(counter)
         .insert_resource(outbox)
         .init_resource::<simulation::ExtractedFireFrame>()
-        .init_resource::<simulation::GpuFireVolumes>()
-        .add_systems(RenderStartup, pipelines::init_fire_pipelines)
-        .add_systems(ExtractSchedule, simulation::extract_fire_volumes)
         .add_systems(
-            Render,
+            ExtractSchedule,
             (
-                simulation::prepare_fire_buffers.in_set(RenderSystems::PrepareResources),
-                simulation::map_fire_readbacks.in_set(RenderSystems::Cleanup),
+                simulation::extract_fire_volumes,
+                billboard::extract_fire_appearance,
             ),
-        )
-        .add_systems(RenderGraph, simulation::simulate_fire.before(camera_driver));
-    FireBackend::Gpu
+        );
+    if draws {
+        render_app
+            .init_resource::<billboard::ExtractedFireAppearance>()
+            .init_resource::<billboard::FireBillboardBindGroups>()
+            .init_resource::<SpecializedRenderPipelines<billboard::FireBillboardPipeline>>()
+            .add_render_command::<Transparent3d, billboard::DrawFireBillboards>()
+            .add_systems(RenderStartup, billboard::init_fire_billboard_pipeline)
+            .add_systems(
+                Render,
+                (
+                    billboard::prepare_fire_billboards.in_set(RenderSystems::PrepareBindGroups),
+                    billboard::queue_fire_billboards.in_set(RenderSystems::Queue),
+                ),
+            );
+    } else {
+        warn!("the app has no 3D core pipeline; the fire is simulated but not drawn");
+    }
+    match backend {
+        FireBackend::Gpu => {
+            render_app
+                .init_resource::<simulation::GpuFireVolumes>()
+                .add_systems(RenderStartup, pipelines::init_fire_pipelines)
+                .add_systems(
+                    Render,
+                    (
+                        simulation::prepare_fire_buffers.in_set(RenderSystems::PrepareResources),
+                        simulation::map_fire_readbacks.in_set(RenderSystems::Cleanup),
+                    ),
+                )
+                .add_systems(RenderGraph, simulation::simulate_fire.before(camera_driver));
+        }
+        FireBackend::Cpu => {
+            render_app
+                .init_resource::<billboard::CpuParticleBuffers>()
+                .add_systems(
+                    Render,
+                    billboard::prepare_cpu_particle_buffers.in_set(RenderSystems::PrepareResources),
+                );
+        }
+    }
+    backend
 }
 
 /// Takes what the GPU has sent back since the last frame: stats into each volume's

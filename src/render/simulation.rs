@@ -16,7 +16,7 @@ use super::{
     ReadbackFireParticles,
 };
 use crate::clock::FireClock;
-use crate::cpu::heat_boxes;
+use crate::cpu::{CpuSimulation, heat_boxes};
 use crate::heat::HeatSource;
 use crate::settings::{ActiveFireSettings, FireSettings};
 use crate::sim::grid::{Domain, UniformGrid};
@@ -60,6 +60,10 @@ pub struct ExtractedFireVolume {
     pub upload: Option<Arc<Vec<GpuParticle>>>,
     /// Whether the game asked for the particles this frame.
     pub readback: bool,
+    /// The volume's transform.
+    pub world_from_volume: Mat4,
+    /// The particles, when the CPU backend simulates this volume (for drawing).
+    pub cpu_particles: Option<Vec<GpuParticle>>,
 }
 
 /// Copies the fire's inputs out of the main world (`ExtractSchedule`).
@@ -77,6 +81,7 @@ pub fn extract_fire_volumes(
             &GlobalTransform,
             Option<&FireParticleUpload>,
             Has<ReadbackFireParticles>,
+            Option<&CpuSimulation>,
         )>,
     >,
 ) {
@@ -84,7 +89,7 @@ pub fn extract_fire_volumes(
     frame.steps = clock.steps_this_frame();
     frame.settings = settings.clone();
     frame.volumes.clear();
-    for (entity, volume, transform, upload, readback) in &volumes {
+    for (entity, volume, transform, upload, readback, cpu) in &volumes {
         let to_local = transform.rotation().inverse();
         let sph = settings.sph_params(
             to_local * settings.gravity,
@@ -102,6 +107,8 @@ pub fn extract_fire_volumes(
             heat,
             upload: upload.map(|u| u.particles.clone()),
             readback,
+            world_from_volume: transform.to_matrix(),
+            cpu_particles: cpu.map(|cpu| GpuParticle::from_particles(cpu.solver().particles())),
         });
     }
 }
@@ -138,12 +145,16 @@ impl Drop for TrackedBuffer {
 }
 
 /// Creates the render world's buffers, all counted by one [`GpuMemoryCounter`].
-struct Allocator<'a> {
+pub(crate) struct Allocator<'a> {
     device: &'a RenderDevice,
     counter: &'a GpuMemoryCounter,
 }
 
-impl Allocator<'_> {
+impl<'a> Allocator<'a> {
+    pub(crate) fn new(device: &'a RenderDevice, counter: &'a GpuMemoryCounter) -> Self {
+        Self { device, counter }
+    }
+
     fn with_data(
         &self,
         label: &'static str,
@@ -158,7 +169,12 @@ impl Allocator<'_> {
         TrackedBuffer::new(self.counter, buffer)
     }
 
-    fn zeroed(&self, label: &'static str, size: u64, usage: BufferUsages) -> TrackedBuffer {
+    pub(crate) fn zeroed(
+        &self,
+        label: &'static str,
+        size: u64,
+        usage: BufferUsages,
+    ) -> TrackedBuffer {
         let buffer = self.device.create_buffer(&BufferDescriptor {
             label: Some(label),
             // wgpu rejects empty bindings; every buffer holds at least one 16-byte element.
@@ -177,7 +193,7 @@ impl Allocator<'_> {
         )
     }
 
-    fn uniform(&self, label: &'static str, contents: &[u8]) -> TrackedBuffer {
+    pub(crate) fn uniform(&self, label: &'static str, contents: &[u8]) -> TrackedBuffer {
         self.with_data(
             label,
             contents,
@@ -407,10 +423,7 @@ pub fn prepare_fire_buffers(
     pipelines: Res<FirePipelines>,
     pipeline_cache: Res<PipelineCache>,
 ) {
-    let alloc = Allocator {
-        device: &device,
-        counter: &counter,
-    };
+    let alloc = Allocator::new(&device, &counter);
     let live: HashSet<Entity> = frame.volumes.iter().map(|v| v.entity).collect();
     gpu.volumes.retain(|entity, _| live.contains(entity));
     gpu.rejected.retain(|entity, _| live.contains(entity));

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 #[path = "../support/headless.rs"]
 mod headless;
-pub use headless::{headless_gpu_app, set_frame_time};
+pub use headless::{headless_app, headless_gpu_app, set_frame_time};
 
 /// A headless app (`MinimalPlugins`, no renderer) with the fire plugin on `settings`, whose
 /// every `update()` advances time by exactly one simulation step.
@@ -35,7 +35,12 @@ pub fn create_app(settings: FireSettings) -> App {
 /// test fails, so a CI machine without its Vulkan driver cannot pass by skipping.
 pub fn create_gpu_app(settings: FireSettings) -> Option<App> {
     let dt = settings.time_step;
-    let reason = match headless_gpu_app(settings, dt) {
+    gpu_or_skip(headless_gpu_app(settings, dt))
+}
+
+/// The app, or `None` with a message when there is no usable GPU (a failure under `CI`).
+pub fn gpu_or_skip(app: Result<App, String>) -> Option<App> {
+    let reason = match app {
         Ok(app) => return Some(app),
         Err(reason) => reason,
     };

@@ -5,3 +5,4 @@ mod benches;
 mod common;
 mod ecs;
 mod gpu;
+mod render;

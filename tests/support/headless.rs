@@ -9,11 +9,21 @@ use bevy::window::ExitCondition;
 use bevy_sph_fire::prelude::*;
 use std::time::Duration;
 
-/// The app, finished and ready to pump with `update()`, each of which advances time by
-/// `frame_time` seconds. Fails with the reason when no adapter is found or the device cannot
-/// run the fire's shaders.
+/// The app with the fire on the GPU backend, finished and ready to pump with `update()`, each
+/// of which advances time by `frame_time` seconds. Fails with the reason when no adapter is
+/// found or the device cannot run the fire's shaders.
 pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
-    let built = std::panic::catch_unwind(move || {
+    let app = headless_app(FirePlugin::default().with_settings(settings), frame_time)?;
+    if *app.world().resource::<FireBackend>() == FireBackend::Gpu {
+        Ok(app)
+    } else {
+        Err("the device cannot run the fire's compute shaders".into())
+    }
+}
+
+/// The app with this fire plugin (on whichever backend it picks) and a render device.
+pub fn headless_app(plugin: FirePlugin, frame_time: f32) -> Result<App, String> {
+    let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
         let mut app = App::new();
         app.add_plugins((
             DefaultPlugins
@@ -28,16 +38,15 @@ pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
                 })
                 .disable::<bevy::winit::WinitPlugin>()
                 .disable::<bevy::log::LogPlugin>(),
-            FirePlugin::default().with_settings(settings),
+            plugin,
         ));
         set_frame_time(&mut app, frame_time);
         app.finish();
         app.cleanup();
         app
-    });
+    }));
     match built {
-        Ok(app) if *app.world().resource::<FireBackend>() == FireBackend::Gpu => Ok(app),
-        Ok(_) => Err("the device cannot run the fire's compute shaders".into()),
+        Ok(app) => Ok(app),
         Err(panic) => Err(panic
             .downcast_ref::<String>()
             .cloned()

@@ -1,0 +1,471 @@
+//! Drawing the fire: every volume's particles as camera-facing, instanced billboards in one
+//! draw call in Bevy's transparent 3D phase, with a vertex shader (`billboard.wgsl`) that reads
+//! positions and temperatures straight from the particle storage buffer.
+//!
+//! [`FireAppearance`] holds the look: the temperature colour ramp, billboard size, opacity and
+//! the soft falloff (computed in the shader, so no texture asset is needed). Billboards are
+//! depth-tested against the scene without writing depth, and blend additively, so overlapping
+//! particles give the same image in any draw order. On the CPU backend the particles are
+//! uploaded each frame and drawn by the same pipeline.
+
+use super::GpuMemoryCounter;
+use super::gpu_types::{GpuBillboardParams, GpuParticle};
+use super::simulation::{Allocator, ExtractedFireFrame, GpuFireVolumes, TrackedBuffer};
+use crate::settings::{ConfigError, Rule, check};
+use bevy::asset::{AssetServer, load_embedded_asset};
+use bevy::core_pipeline::core_3d::{CORE_3D_DEPTH_FORMAT, Transparent3d, TransparentSortingInfo3d};
+use bevy::ecs::query::ROQueryItem;
+use bevy::ecs::system::SystemParamItem;
+use bevy::ecs::system::lifetimeless::{Read, SRes};
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy::render::render_phase::{
+    DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand, RenderCommandResult,
+    SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
+};
+use bevy::render::render_resource::{
+    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent,
+    BlendFactor, BlendOperation, BlendState, Buffer, BufferUsages, ColorTargetState, ColorWrites,
+    CompareFunction, DepthStencilState, FragmentState, MultisampleState, PipelineCache,
+    RenderPipelineDescriptor, ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines,
+    TextureFormat, VertexState,
+    binding_types::{storage_buffer_read_only_sized, uniform_buffer, uniform_buffer_sized},
+};
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use bevy::render::sync_world::MainEntity;
+use bevy::render::view::{ExtractedView, Msaa, ViewUniform, ViewUniformOffset, ViewUniforms};
+use std::borrow::Cow;
+
+/// How the fire looks: a reflected resource, read every frame. Colours are linear and may go
+/// above 1 so that, with an HDR camera and bloom, the core glows.
+#[derive(Resource, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Resource, Debug, PartialEq, Default)]
+pub struct FireAppearance {
+    /// Colour of the hottest flame, reached at the heat source's temperature.
+    pub core_color: LinearRgba,
+    /// Colour of flame just above [`FireSettings::flame_threshold`](crate::FireSettings).
+    pub flame_color: LinearRgba,
+    /// Colour of hot air below the threshold; it fades out towards ambient temperature.
+    pub hot_air_color: LinearRgba,
+    /// Opacity of one flame billboard, `[0, 1]`.
+    pub flame_opacity: f32,
+    /// Opacity of hot air just below the threshold, `[0, 1]`; 0 hides hot air.
+    pub hot_air_opacity: f32,
+    /// Edge length of a billboard in world units (before the volume's scale).
+    pub billboard_size: f32,
+    /// Exponent of the round falloff `(1 − r²)^softness`: higher is softer at the edge.
+    pub softness: f32,
+}
+
+impl Default for FireAppearance {
+    fn default() -> Self {
+        Self {
+            core_color: LinearRgba::rgb(4.0, 2.6, 0.9),
+            flame_color: LinearRgba::rgb(1.6, 0.25, 0.02),
+            hot_air_color: LinearRgba::rgb(0.25, 0.08, 0.02),
+            flame_opacity: 0.35,
+            hot_air_opacity: 0.08,
+            billboard_size: 0.7,
+            softness: 1.5,
+        }
+    }
+}
+
+impl FireAppearance {
+    /// Checks every field: finite, non-negative colours, opacities in `[0, 1]`, a positive
+    /// size and softness.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        const OWNER: &str = "FireAppearance";
+        let colors = [
+            ("core_color", self.core_color),
+            ("flame_color", self.flame_color),
+            ("hot_air_color", self.hot_air_color),
+        ];
+        for (field, color) in colors {
+            for v in color.to_f32_array() {
+                check(OWNER, field, v, Rule::NonNegative)?;
+            }
+        }
+        check(
+            OWNER,
+            "flame_opacity",
+            self.flame_opacity,
+            Rule::Range(0.0, 1.0),
+        )?;
+        check(
+            OWNER,
+            "hot_air_opacity",
+            self.hot_air_opacity,
+            Rule::Range(0.0, 1.0),
+        )?;
+        check(OWNER, "billboard_size", self.billboard_size, Rule::Positive)?;
+        check(OWNER, "softness", self.softness, Rule::Positive)
+    }
+}
+
+/// The appearance the render world draws with: the last valid [`FireAppearance`].
+#[derive(Resource, Clone, Debug, Default)]
+pub struct ExtractedFireAppearance(pub FireAppearance);
+
+/// Copies [`FireAppearance`] when it changes and is valid; an invalid one is reported and
+/// the last good one kept (`ExtractSchedule`).
+pub fn extract_fire_appearance(
+    appearance: bevy::render::Extract<Option<Res<FireAppearance>>>,
+    mut extracted: ResMut<ExtractedFireAppearance>,
+) {
+    let Some(appearance) = appearance.as_ref() else {
+        return;
+    };
+    if !appearance.is_changed() {
+        return;
+    }
+    match appearance.validate() {
+        Ok(()) => extracted.0 = (*appearance).clone(),
+        Err(error) => warn!("{error}; the fire keeps its previous appearance"),
+    }
+}
+
+/// The billboard pipeline's layouts and shader.
+#[derive(Resource)]
+pub struct FireBillboardPipeline {
+    view_layout: BindGroupLayoutDescriptor,
+    volume_layout: BindGroupLayoutDescriptor,
+    shader: Handle<Shader>,
+}
+
+/// What the billboard pipeline is specialised on: the view's target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FireBillboardKey {
+    format: TextureFormat,
+    samples: u32,
+}
+
+/// Adds a source's light to what is already there, so order does not matter.
+const ADDITIVE: BlendState = BlendState {
+    color: BlendComponent {
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::One,
+        operation: BlendOperation::Add,
+    },
+    alpha: BlendComponent {
+        src_factor: BlendFactor::Zero,
+        dst_factor: BlendFactor::One,
+        operation: BlendOperation::Add,
+    },
+};
+
+impl SpecializedRenderPipeline for FireBillboardPipeline {
+    type Key = FireBillboardKey;
+
+    fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
+        RenderPipelineDescriptor {
+            label: Some(Cow::Borrowed("fire_billboards")),
+            layout: vec![self.view_layout.clone(), self.volume_layout.clone()],
+            vertex: VertexState {
+                shader: self.shader.clone(),
+                entry_point: Some(Cow::Borrowed("vertex")),
+                ..default()
+            },
+            fragment: Some(FragmentState {
+                shader: self.shader.clone(),
+                entry_point: Some(Cow::Borrowed("fragment")),
+                targets: vec![Some(ColorTargetState {
+                    format: key.format,
+                    blend: Some(ADDITIVE),
+                    write_mask: ColorWrites::ALL,
+                })],
+                ..default()
+            }),
+            // Tested against the scene's depth (reverse-Z), never written: light, not matter.
+            depth_stencil: Some(DepthStencilState {
+                format: CORE_3D_DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(CompareFunction::GreaterEqual),
+                stencil: default(),
+                bias: default(),
+            }),
+            multisample: MultisampleState {
+                count: key.samples,
+                mask: !0,
+                alpha_to_coverage_enabled: false,
+            },
+            ..default()
+        }
+    }
+}
+
+/// Creates the billboard pipeline's layouts (`RenderStartup`).
+pub fn init_fire_billboard_pipeline(mut commands: Commands, asset_server: Res<AssetServer>) {
+    commands.insert_resource(FireBillboardPipeline {
+        view_layout: BindGroupLayoutDescriptor::new(
+            "fire_billboard_view_layout",
+            &BindGroupLayoutEntries::single(
+                ShaderStages::VERTEX_FRAGMENT,
+                uniform_buffer::<ViewUniform>(true),
+            ),
+        ),
+        volume_layout: BindGroupLayoutDescriptor::new(
+            "fire_billboard_volume_layout",
+            &BindGroupLayoutEntries::sequential(
+                ShaderStages::VERTEX_FRAGMENT,
+                (
+                    uniform_buffer_sized(false, None),
+                    storage_buffer_read_only_sized(false, None),
+                ),
+            ),
+        ),
+        shader: load_embedded_asset!(asset_server.as_ref(), "billboard.wgsl"),
+    });
+}
+
+/// The particles of volumes simulated on the CPU, uploaded each frame so the same pipeline
+/// draws them.
+#[derive(Resource, Default)]
+pub struct CpuParticleBuffers {
+    buffers: HashMap<Entity, (TrackedBuffer, u32)>,
+}
+
+/// Uploads the CPU backend's particles (`PrepareResources`).
+pub fn prepare_cpu_particle_buffers(
+    frame: Res<ExtractedFireFrame>,
+    mut uploads: ResMut<CpuParticleBuffers>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+    counter: Res<GpuMemoryCounter>,
+) {
+    let alloc = Allocator::new(&device, &counter);
+    let mut live = HashMap::new();
+    for volume in &frame.volumes {
+        let Some(particles) = &volume.cpu_particles else {
+            continue;
+        };
+        let bytes = (particles.len() * size_of::<GpuParticle>()) as u64;
+        let buffer = match uploads.buffers.remove(&volume.entity) {
+            Some((buffer, _)) if buffer.size() >= bytes.max(16) => buffer,
+            _ => alloc.zeroed(
+                "fire_cpu_particles",
+                bytes.next_power_of_two(),
+                BufferUsages::STORAGE | BufferUsages::COPY_DST,
+            ),
+        };
+        queue.write_buffer(&buffer, 0, bytemuck::cast_slice(particles));
+        live.insert(volume.entity, (buffer, particles.len() as u32));
+    }
+    uploads.buffers = live;
+}
+
+/// One volume's billboards, ready to draw.
+struct VolumeBillboards {
+    bind_group: BindGroup,
+    count: u32,
+    _uniform: TrackedBuffer,
+}
+
+/// The bind groups of this frame's draw.
+#[derive(Resource, Default)]
+pub struct FireBillboardBindGroups {
+    view: Option<BindGroup>,
+    volumes: HashMap<Entity, VolumeBillboards>,
+}
+
+/// Builds the view bind group and each volume's billboard bind group (`PrepareBindGroups`).
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_fire_billboards(
+    frame: Res<ExtractedFireFrame>,
+    appearance: Res<ExtractedFireAppearance>,
+    gpu: Option<Res<GpuFireVolumes>>,
+    cpu: Option<Res<CpuParticleBuffers>>,
+    pipeline: Res<FireBillboardPipeline>,
+    pipeline_cache: Res<PipelineCache>,
+    view_uniforms: Res<ViewUniforms>,
+    device: Res<RenderDevice>,
+    counter: Res<GpuMemoryCounter>,
+    mut bind_groups: ResMut<FireBillboardBindGroups>,
+) {
+    bind_groups.view = view_uniforms.uniforms.binding().map(|binding| {
+        device.create_bind_group(
+            "fire_billboard_view_bind_group",
+            &pipeline_cache.get_bind_group_layout(&pipeline.view_layout),
+            &BindGroupEntries::single(binding),
+        )
+    });
+    let alloc = Allocator::new(&device, &counter);
+    let layout = pipeline_cache.get_bind_group_layout(&pipeline.volume_layout);
+    let look = &appearance.0;
+    bind_groups.volumes.clear();
+    for volume in &frame.volumes {
+        let source: Option<(&Buffer, u32)> = gpu
+            .as_ref()
+            .and_then(|gpu| gpu.volumes.get(&volume.entity))
+            .map(|v| (v.particles(), v.particle_count()))
+            .or_else(|| {
+                cpu.as_ref()
+                    .and_then(|cpu| cpu.buffers.get(&volume.entity))
+                    .map(|(buffer, count)| (&**buffer, *count))
+            });
+        let Some((particles, count)) = source else {
+            continue;
+        };
+        let params = GpuBillboardParams {
+            world_from_volume: volume.world_from_volume.to_cols_array_2d(),
+            core_color: look.core_color.to_f32_array(),
+            flame_color: look.flame_color.to_f32_array(),
+            hot_air_color: look.hot_air_color.to_f32_array(),
+            flame_threshold: volume.params.flame_threshold,
+            core_temperature: frame.settings.heat_source_temperature,
+            ambient_temperature: volume.params.ambient_temperature,
+            size: look.billboard_size,
+            flame_opacity: look.flame_opacity,
+            hot_air_opacity: look.hot_air_opacity,
+            softness: look.softness,
+            _padding: 0.0,
+        };
+        let uniform = alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params));
+        let bind_group = device.create_bind_group(
+            "fire_billboard_volume_bind_group",
+            &layout,
+            &BindGroupEntries::sequential((
+                uniform.as_entire_binding(),
+                particles.as_entire_binding(),
+            )),
+        );
+        bind_groups.volumes.insert(
+            volume.entity,
+            VolumeBillboards {
+                bind_group,
+                count,
+                _uniform: uniform,
+            },
+        );
+    }
+}
+
+/// Queues one billboard draw per volume in every 3D view's transparent phase (`Queue`).
+#[allow(clippy::too_many_arguments)]
+pub fn queue_fire_billboards(
+    draw_functions: Res<DrawFunctions<Transparent3d>>,
+    pipeline: Res<FireBillboardPipeline>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<FireBillboardPipeline>>,
+    pipeline_cache: Res<PipelineCache>,
+    mut phases: ResMut<ViewSortedRenderPhases<Transparent3d>>,
+    views: Query<(&ExtractedView, &Msaa)>,
+    frame: Res<ExtractedFireFrame>,
+) {
+    let Some(draw) = draw_functions.read().get_id::<DrawFireBillboards>() else {
+        return;
+    };
+    for (view, msaa) in &views {
+        let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
+            continue;
+        };
+        let key = FireBillboardKey {
+            format: view.target_format,
+            samples: msaa.samples(),
+        };
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        for volume in &frame.volumes {
+            phase.add_transient(Transparent3d {
+                sorting_info: TransparentSortingInfo3d::Sorted {
+                    mesh_center: volume.world_from_volume.w_axis.truncate(),
+                    depth_bias: 0.0,
+                },
+                distance: 0.0,
+                pipeline: id,
+                // Volumes have no render-world entity: the draw finds its buffers by the
+                // main-world one.
+                entity: (Entity::PLACEHOLDER, MainEntity::from(volume.entity)),
+                draw_function: draw,
+                batch_range: 0..1,
+                extra_index: PhaseItemExtraIndex::None,
+                indexed: false,
+            });
+        }
+    }
+}
+
+/// The render commands of one volume's billboards.
+pub type DrawFireBillboards = (
+    SetItemPipeline,
+    SetFireViewBindGroup<0>,
+    DrawFireParticles<1>,
+);
+
+/// Binds the view uniform at its dynamic offset.
+pub struct SetFireViewBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetFireViewBindGroup<I> {
+    type Param = SRes<FireBillboardBindGroups>;
+    type ViewQuery = Read<ViewUniformOffset>;
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        offset: ROQueryItem<'w, '_, Self::ViewQuery>,
+        _entity: Option<()>,
+        bind_groups: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let Some(view) = bind_groups.into_inner().view.as_ref() else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, view, &[offset.offset]);
+        RenderCommandResult::Success
+    }
+}
+
+/// Binds a volume's particles and draws six vertices per particle.
+pub struct DrawFireParticles<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for DrawFireParticles<I> {
+    type Param = SRes<FireBillboardBindGroups>;
+    type ViewQuery = ();
+    type ItemQuery = ();
+
+    fn render<'w>(
+        item: &P,
+        _view: (),
+        _entity: Option<()>,
+        bind_groups: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let Some(volume) = bind_groups
+            .into_inner()
+            .volumes
+            .get(&item.main_entity().id())
+        else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, &volume.bind_group, &[]);
+        pass.draw(0..6, 0..volume.count);
+        RenderCommandResult::Success
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ConfigProblem;
+
+    #[test]
+    fn the_default_appearance_is_valid_and_bad_fields_are_named() {
+        assert_eq!(FireAppearance::default().validate(), Ok(()));
+        let error = FireAppearance {
+            flame_opacity: 1.5,
+            ..default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(
+            (error.owner, error.field),
+            ("FireAppearance", "flame_opacity")
+        );
+        let error = FireAppearance {
+            core_color: LinearRgba::rgb(f32::NAN, 1.0, 1.0),
+            ..default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(error.field, "core_color");
+        assert_eq!(error.problem, ConfigProblem::NotFinite);
+    }
+}

@@ -1,0 +1,84 @@
+// Camera-facing billboards, one instance per particle, read straight from the simulation's
+// particle buffer. Colour and opacity come from temperature (paper §3.4): flame particles
+// (above the threshold) ramp from red at the threshold to the hot core at the source's
+// temperature, cooler particles show as faint hot air, ambient air is not drawn at all.
+// Blending is additive, so overlapping billboards give the same result in any draw order.
+#import bevy_render::view::View
+#import bevy_sph_fire::common::GpuParticle
+
+struct GpuBillboardParams {
+    world_from_volume: mat4x4<f32>,
+    core_color: vec4<f32>,
+    flame_color: vec4<f32>,
+    hot_air_color: vec4<f32>,
+    flame_threshold: f32,
+    core_temperature: f32,
+    ambient_temperature: f32,
+    size: f32,
+    flame_opacity: f32,
+    hot_air_opacity: f32,
+    softness: f32,
+    _padding: f32,
+}
+
+@group(0) @binding(0) var<uniform> view: View;
+@group(1) @binding(0) var<uniform> billboard: GpuBillboardParams;
+@group(1) @binding(1) var<storage, read> particles: array<GpuParticle>;
+
+struct VertexOutput {
+    @builtin(position) clip_position: vec4<f32>,
+    @location(0) corner: vec2<f32>,
+    // Premultiplied by opacity.
+    @location(1) color: vec3<f32>,
+}
+
+// Colour (premultiplied by opacity) of a particle at temperature `t`.
+fn emission(t: f32) -> vec3<f32> {
+    if t > billboard.flame_threshold {
+        let span = max(billboard.core_temperature - billboard.flame_threshold, 1e-3);
+        let heat = smoothstep(0.0, 1.0, clamp((t - billboard.flame_threshold) / span, 0.0, 1.0));
+        let color = mix(billboard.flame_color.rgb, billboard.core_color.rgb, heat);
+        return color * billboard.flame_opacity;
+    }
+    let span = max(billboard.flame_threshold - billboard.ambient_temperature, 1e-3);
+    let warmth = clamp((t - billboard.ambient_temperature) / span, 0.0, 1.0);
+    return billboard.hot_air_color.rgb * (billboard.hot_air_opacity * warmth * warmth);
+}
+
+@vertex
+fn vertex(
+    @builtin(vertex_index) vertex_index: u32,
+    @builtin(instance_index) instance_index: u32,
+) -> VertexOutput {
+    var corners = array<vec2<f32>, 6>(
+        vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(1.0, 1.0),
+        vec2(-1.0, -1.0), vec2(1.0, 1.0), vec2(-1.0, 1.0),
+    );
+    let particle = particles[instance_index];
+    var out: VertexOutput;
+    out.corner = corners[vertex_index];
+    out.color = emission(particle.temperature);
+    if max(out.color.r, max(out.color.g, out.color.b)) < 1.0 / 1024.0 {
+        // Invisible air: a degenerate quad outside the clip volume, so no fragment runs.
+        out.clip_position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+        return out;
+    }
+    let center = (billboard.world_from_volume * vec4<f32>(particle.position, 1.0)).xyz;
+    let right = view.world_from_view[0].xyz;
+    let up = view.world_from_view[1].xyz;
+    let half_size = 0.5 * billboard.size;
+    let world = center + (right * out.corner.x + up * out.corner.y) * half_size;
+    out.clip_position = view.clip_from_world * vec4<f32>(world, 1.0);
+    return out;
+}
+
+@fragment
+fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
+    // A soft round falloff computed here, so no texture is needed.
+    let r2 = dot(in.corner, in.corner);
+    if r2 >= 1.0 {
+        discard;
+    }
+    let falloff = pow(1.0 - r2, billboard.softness);
+    return vec4<f32>(in.color * falloff, 0.0);
+}

@@ -1,0 +1,228 @@
+//! Rendered frames (lavapipe on CI): flame-coloured pixels appear above the heat source and
+//! nowhere else, move downwind in a gust, and are hidden by a wall; the CPU backend draws
+//! through the same pipeline.
+
+use crate::common::{Scene, bench_scene_in, gpu_or_skip, headless_app};
+use bevy::camera::{RenderTarget, ScalingMode};
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy_sph_fire::prelude::*;
+use std::sync::{Arc, Mutex};
+
+/// Image size; the orthographic camera shows `VIEW` world units, 20 pixels to the unit.
+const WIDTH: u32 = 120;
+const HEIGHT: u32 = 200;
+const VIEW: Vec2 = Vec2::new(6.0, 10.0);
+
+/// Bench 2's scene in a rendering app, with an orthographic camera looking along −z at the
+/// volume and drawing into an image.
+fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
+    let settings = TestBench::Bench2.settings();
+    let dt = settings.time_step;
+    let plugin = FirePlugin::default()
+        .with_settings(settings)
+        .with_backend(backend);
+    let app = gpu_or_skip(headless_app(plugin, dt))?;
+    assert_eq!(*app.world().resource::<FireBackend>(), backend);
+    let mut scene = bench_scene_in(app, TestBench::Bench2);
+    let world = scene.app.world_mut();
+    let image = Image::new_target_texture(
+        WIDTH,
+        HEIGHT,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        None,
+    );
+    let target = world.resource_mut::<Assets<Image>>().add(image);
+    world.insert_resource(ClearColor(Color::BLACK));
+    world.spawn((
+        Camera3d::default(),
+        RenderTarget::from(target.clone()),
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed {
+                width: VIEW.x,
+                height: VIEW.y,
+            },
+            ..OrthographicProjection::default_3d()
+        }),
+        Transform::from_xyz(0.0, 0.0, 10.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    Some((scene, target))
+}
+
+/// Captures the next frame of `target`.
+fn capture(app: &mut App, target: &Handle<Image>) -> Image {
+    let slot: Arc<Mutex<Option<Image>>> = Arc::default();
+    let sink = slot.clone();
+    app.world_mut()
+        .spawn(Screenshot::image(target.clone()))
+        .observe(move |captured: On<ScreenshotCaptured>| {
+            *sink.lock().unwrap() = Some(captured.image.clone());
+        });
+    for _ in 0..30 {
+        app.update();
+        if let Some(image) = slot.lock().unwrap().take() {
+            save_for_inspection(&image);
+            return image;
+        }
+    }
+    panic!("no screenshot after 30 frames");
+}
+
+/// Writes each captured frame to `$FIRE_TEST_FRAMES/frame_N.png` when that is set, to look at.
+fn save_for_inspection(image: &Image) {
+    static COUNT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    if let Some(dir) = std::env::var_os("FIRE_TEST_FRAMES") {
+        let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = std::path::Path::new(&dir).join(format!("frame_{n}.png"));
+        let dynamic = image.clone().try_into_dynamic().expect("an RGBA8 image");
+        dynamic.to_rgb8().save(&path).expect("PNG written");
+    }
+}
+
+/// Where the flame-coloured pixels are: their count, world-space centroid, and how many lie
+/// outside the box `[x ± half_width, y_min..y_max]`.
+struct FlamePixels {
+    count: usize,
+    centroid: Vec2,
+    outside: usize,
+    /// Pixels more than half a unit to the left and right of `x`.
+    left: usize,
+    right: usize,
+}
+
+fn flame_pixels(image: &Image, x: f32, half_width: f32, y_min: f32, y_max: f32) -> FlamePixels {
+    let mut count = 0;
+    let mut sum = Vec2::ZERO;
+    let mut outside = 0;
+    let (mut left, mut right) = (0, 0);
+    for py in 0..HEIGHT {
+        for px in 0..WIDTH {
+            let c = image.get_color_at(px, py).unwrap().to_srgba();
+            // Flame: bright and warm (red well above blue).
+            if c.red > 0.35 && c.red > 1.5 * c.blue + 0.1 {
+                let world = Vec2::new(
+                    (px as f32 + 0.5) / WIDTH as f32 * VIEW.x - VIEW.x / 2.0,
+                    VIEW.y / 2.0 - (py as f32 + 0.5) / HEIGHT as f32 * VIEW.y,
+                );
+                count += 1;
+                sum += world;
+                left += usize::from(world.x < x - 0.5);
+                right += usize::from(world.x > x + 0.5);
+                if (world.x - x).abs() > half_width || world.y < y_min || world.y > y_max {
+                    outside += 1;
+                }
+            }
+        }
+    }
+    FlamePixels {
+        count,
+        centroid: sum / count.max(1) as f32,
+        outside,
+        left,
+        right,
+    }
+}
+
+fn check_upright_flame(scene: &Scene, image: &Image, label: &str) -> FlamePixels {
+    let wick = scene.wick;
+    let pixels = flame_pixels(image, wick.x, 1.5, wick.y - 0.8, wick.y + 4.5);
+    println!(
+        "{label}: {} flame pixels, centroid ({:.2}, {:.2}) with the wick at ({:.2}, {:.2}), {} \
+         outside the region above the wick",
+        pixels.count, pixels.centroid.x, pixels.centroid.y, wick.x, wick.y, pixels.outside
+    );
+    assert!(
+        pixels.count > 100,
+        "{label}: only {} flame pixels",
+        pixels.count
+    );
+    assert!(
+        pixels.centroid.y > wick.y + 0.2,
+        "{label}: centroid {}",
+        pixels.centroid
+    );
+    assert!(
+        pixels.outside * 50 <= pixels.count,
+        "{label}: {} of {} flame pixels outside the flame's region",
+        pixels.outside,
+        pixels.count
+    );
+    pixels
+}
+
+#[test]
+fn a_rendered_flame_sits_above_its_source_bends_downwind_and_hides_behind_a_wall() {
+    let Some((mut scene, target)) = rendered_scene(FireBackend::Gpu) else {
+        return;
+    };
+    scene.run_seconds(3.0);
+    let upright = capture(&mut scene.app, &target);
+    let still = check_upright_flame(&scene, &upright, "upright");
+
+    // A wall between the camera and the flame.
+    let world = scene.app.world_mut();
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::new(6.0, 10.0, 0.2));
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::from(Color::srgb(0.2, 0.2, 0.2)));
+    let wall = world
+        .spawn((
+            Mesh3d(mesh),
+            MeshMaterial3d(material),
+            Transform::from_xyz(0.0, 0.0, 4.0),
+        ))
+        .id();
+    scene.app.update();
+    let hidden = capture(&mut scene.app, &target);
+    let behind = flame_pixels(&hidden, 0.0, 10.0, -10.0, 10.0);
+    println!("behind a wall: {} flame pixels", behind.count);
+    assert!(
+        behind.count * 50 <= still.count,
+        "{} flame pixels behind a wall",
+        behind.count
+    );
+    scene.app.world_mut().despawn(wall);
+
+    // A gust to +x, gentle enough that the flame bends without reaching the box's face.
+    scene
+        .app
+        .world_mut()
+        .write_message(WindGust::new(Vec3::X, 6.0).with_envelope(0.3, 2.0, 0.5));
+    scene.run_seconds(0.9);
+    let bent = capture(&mut scene.app, &target);
+    let bent = flame_pixels(&bent, scene.wick.x, 10.0, -10.0, 10.0);
+    // The box is periodic: flame carried out of its +x face comes back in at −x, so compare
+    // how much lies downwind and upwind of the wick rather than a centroid the wrap drags back.
+    println!(
+        "in a gust to +x: {} flame pixels, {} downwind and {} upwind of the wick (upright: {} \
+         and {}); centroid x {:.2} (upright {:.2})",
+        bent.count,
+        bent.right,
+        bent.left,
+        still.right,
+        still.left,
+        bent.centroid.x,
+        still.centroid.x
+    );
+    assert!(bent.count > 50, "{} flame pixels in the gust", bent.count);
+    assert!(
+        bent.right > 2 * bent.left && bent.right > 2 * still.right,
+        "downwind {} / upwind {} (upright {} / {})",
+        bent.right,
+        bent.left,
+        still.right,
+        still.left
+    );
+}
+
+#[test]
+fn the_cpu_backend_draws_through_the_same_pipeline() {
+    let Some((mut scene, target)) = rendered_scene(FireBackend::Cpu) else {
+        return;
+    };
+    scene.run_seconds(3.0);
+    let image = capture(&mut scene.app, &target);
+    check_upright_flame(&scene, &image, "CPU backend");
+}
