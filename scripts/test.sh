@@ -1,25 +1,26 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh machine: installs what the tests need (Mesa's lavapipe
-# Vulkan driver for GPU tests, pkg-config), then runs unit, integration and doc tests, rustfmt,
-# clippy and rustdoc with warnings as errors. The build cache is shared across runs.
+# Vulkan driver for the GPU and render tests, pkg-config), then runs unit, integration and doc
+# tests, the candle room's scripted mode, rustfmt, clippy and rustdoc with warnings as errors.
+# GPU tests fail rather than skip without an adapter: CI is set here. The build cache is
+# shared across runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/bevy_sph_fire/target}"
-
-need=()
-for package in mesa-vulkan-drivers libvulkan1 pkg-config; do
-  dpkg -s "$package" >/dev/null 2>&1 || need+=("$package")
-done
-if [ ${#need[@]} -gt 0 ]; then
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${need[@]}"
+# Mesa's window-system probes complain on every start without one.
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  export XDG_RUNTIME_DIR="$(mktemp -d)"
 fi
+export CI="${CI:-true}"
+
+./scripts/install_deps.sh
 
 cargo test --all-targets
 cargo test --doc
+# The candle room's scripted mode renders a few frames off screen, opening the window on the
+# way, and must exit 0.
+cargo run --example candle_room -- --headless --frames 6 --open-at 3 \
+  --out "$CARGO_TARGET_DIR/candle_room_frames"
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps

@@ -51,7 +51,8 @@ pub struct FireAppearance {
     pub flame_opacity: f32,
     /// Opacity of hot air just below the threshold, `[0, 1]`; 0 hides hot air.
     pub hot_air_opacity: f32,
-    /// Edge length of a billboard in world units (before the volume's scale).
+    /// Edge length of a billboard in the volume's local units (it scales with the volume's
+    /// transform); about two rest spacings blends neighbours into one glow.
     pub billboard_size: f32,
     /// Exponent of the round falloff `(1 − r²)^softness`: higher is softer at the edge.
     pub softness: f32,

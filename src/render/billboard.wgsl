@@ -66,7 +66,8 @@ fn vertex(
     let center = (billboard.world_from_volume * vec4<f32>(particle.position, 1.0)).xyz;
     let right = view.world_from_view[0].xyz;
     let up = view.world_from_view[1].xyz;
-    let half_size = 0.5 * billboard.size;
+    // The size is in the volume's units, so it scales with the volume.
+    let half_size = 0.5 * billboard.size * length(billboard.world_from_volume[0].xyz);
     let world = center + (right * out.corner.x + up * out.corner.y) * half_size;
     out.clip_position = view.clip_from_world * vec4<f32>(world, 1.0);
     return out;

@@ -122,6 +122,21 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// Blows the standard test gust (15 units/s² to +x for 2 s) at a settled flame and returns
+    /// the flame's settled stats before it and its mean centroid x while bent.
+    pub fn blow_gust(&mut self) -> (Vec<FireStats>, f32) {
+        self.run_seconds(4.0);
+        let settled = self.sample(1.5);
+        self.app
+            .world_mut()
+            .write_message(WindGust::new(Vec3::X, 15.0).with_envelope(0.5, 2.0, 0.5));
+        let during = self.sample(3.0);
+        let bent = mean(during[30..70].iter().map(|s| s.centroid.x));
+        (settled, bent)
+    }
+}
+
 pub fn mean(values: impl IntoIterator<Item = f32>) -> f32 {
     let (sum, n) = values
         .into_iter()

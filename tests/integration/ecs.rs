@@ -36,14 +36,8 @@ fn a_heat_source_heats_the_air_and_the_hot_air_rises_above_it() {
 #[test]
 fn a_sideways_gust_bends_the_flame_downwind_and_it_straightens_after() {
     let mut scene = bench_scene(TestBench::Bench2);
-    scene.run_seconds(4.0);
-    let before = mean(scene.sample(1.5).iter().map(|s| s.centroid.x));
-    scene
-        .app
-        .world_mut()
-        .write_message(WindGust::new(Vec3::X, 15.0).with_envelope(0.5, 2.0, 0.5));
-    let during = scene.sample(3.0);
-    let bent = mean(during[30..70].iter().map(|s| s.centroid.x));
+    let (settled, bent) = scene.blow_gust();
+    let before = mean(settled.iter().map(|s| s.centroid.x));
     scene.run_seconds(3.0);
     let after = mean(scene.sample(1.5).iter().map(|s| s.centroid.x));
     println!("flame centroid x: before {before:.2}, during gust {bent:.2}, after {after:.2}");

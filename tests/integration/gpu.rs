@@ -357,18 +357,11 @@ fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
     let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
         return;
     };
-    scene.run_seconds(4.0);
-    let settled = scene.sample(1.5);
+    let (settled, bent) = scene.blow_gust();
     let last = settled.last().unwrap();
     assert!(last.is_lit(), "{last:?}");
     let centroid_y = mean(settled.iter().map(|s| s.centroid.y));
     let before = mean(settled.iter().map(|s| s.centroid.x));
-    scene
-        .app
-        .world_mut()
-        .write_message(WindGust::new(Vec3::X, 15.0).with_envelope(0.5, 2.0, 0.5));
-    let during = scene.sample(3.0);
-    let bent = mean(during[30..70].iter().map(|s| s.centroid.x));
     println!(
         "GPU flame: centroid {:.2} above the wick; centroid x before {before:.2}, during the \
          gust {bent:.2}",

@@ -1,7 +1,8 @@
 //! A headless Bevy app with a real render device: `DefaultPlugins` without a window, the fire
-//! plugin, and manual time. Shared by the GPU tests and the benchmark example (which includes
-//! this file by path).
+//! plugin, and manual time. Shared by the GPU tests and the examples (which include this file
+//! by path).
 
+use bevy::app::PluginGroupBuilder;
 use bevy::prelude::*;
 use bevy::render::RenderPlugin;
 use bevy::time::TimeUpdateStrategy;
@@ -21,23 +22,28 @@ pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
     }
 }
 
+/// `DefaultPlugins` for rendering with no window: no winit, pipelines compiled on the frame
+/// they are asked for.
+pub fn windowless_plugins() -> PluginGroupBuilder {
+    DefaultPlugins
+        .set(WindowPlugin {
+            primary_window: None,
+            exit_condition: ExitCondition::DontExit,
+            ..default()
+        })
+        .set(RenderPlugin {
+            synchronous_pipeline_compilation: true,
+            ..default()
+        })
+        .disable::<bevy::winit::WinitPlugin>()
+}
+
 /// The app with this fire plugin (on whichever backend it picks) and a render device.
 pub fn headless_app(plugin: FirePlugin, frame_time: f32) -> Result<App, String> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
         let mut app = App::new();
         app.add_plugins((
-            DefaultPlugins
-                .set(WindowPlugin {
-                    primary_window: None,
-                    exit_condition: ExitCondition::DontExit,
-                    ..default()
-                })
-                .set(RenderPlugin {
-                    synchronous_pipeline_compilation: true,
-                    ..default()
-                })
-                .disable::<bevy::winit::WinitPlugin>()
-                .disable::<bevy::log::LogPlugin>(),
+            windowless_plugins().disable::<bevy::log::LogPlugin>(),
             plugin,
         ));
         set_frame_time(&mut app, frame_time);

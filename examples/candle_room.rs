@@ -1,0 +1,431 @@
+//! A candle on a table in a small room with a window. Open the window and the draught bends
+//! the flame away from it; close it and the flame steadies. A point light at the flame follows
+//! its `FireStats`, so the room flickers with it.
+//!
+//! ```text
+//! cargo run --example candle_room                      # in a window: Space opens the window
+//! cargo run --example candle_room -- --headless --frames 150 --open-at 60 --out frames
+//! ```
+//!
+//! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
+//! `--out` for every frame; the window opens at frame `--open-at` (and closes again at
+//! `--close-at`, if given). Without `--headless` the window also opens and closes by itself
+//! every few seconds when `--scripted` is passed.
+
+#[path = "../tests/support/headless.rs"]
+#[allow(dead_code)]
+mod headless;
+
+use bevy::camera::RenderTarget;
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::post_process::bloom::Bloom;
+use bevy::prelude::*;
+use bevy::render::render_resource::TextureFormat;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_sph_fire::prelude::*;
+use std::path::PathBuf;
+
+/// The simulation's units are scaled down to the room's metres.
+const FIRE_SCALE: f32 = 0.05;
+/// The wick: the heat source's centre, just above the top of the candle (0.93 m) so the
+/// hottest air is not hidden in the wax.
+const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
+/// The window is in the +x wall; air comes in through it towards −x.
+const DRAUGHT: Vec3 = Vec3::NEG_X;
+/// Steady acceleration of the air while the window is open (simulation units/s²).
+const DRAUGHT_STRENGTH: f32 = 2.5;
+
+#[derive(Resource, Clone, Debug)]
+struct Options {
+    headless: bool,
+    scripted: bool,
+    frames: u32,
+    open_at: Option<u32>,
+    close_at: Option<u32>,
+    out: PathBuf,
+}
+
+impl Options {
+    fn from_args() -> Self {
+        let args: Vec<String> = std::env::args().collect();
+        let value = |name: &str| {
+            args.iter()
+                .position(|a| a == name)
+                .and_then(|i| args.get(i + 1))
+                .cloned()
+        };
+        let number = |name: &str| value(name).and_then(|v| v.parse().ok());
+        let headless = args.iter().any(|a| a == "--headless");
+        Self {
+            headless,
+            scripted: headless || args.iter().any(|a| a == "--scripted"),
+            frames: number("--frames").unwrap_or(150),
+            open_at: number("--open-at").or(Some(60)),
+            close_at: number("--close-at"),
+            out: value("--out")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| "frames".into()),
+        }
+    }
+}
+
+/// The window's state, toggled by Space or the script.
+#[derive(Resource, Default)]
+struct WindowState {
+    open: bool,
+    frame: u32,
+}
+
+#[derive(Component)]
+struct WindowPane;
+
+#[derive(Component)]
+struct CandleLight;
+
+#[derive(Component)]
+struct Orbit {
+    target: Vec3,
+    distance: f32,
+    yaw: f32,
+    pitch: f32,
+}
+
+#[derive(Resource)]
+struct Offscreen(Handle<Image>);
+
+fn main() -> AppExit {
+    let options = Options::from_args();
+    let mut app = App::new();
+    if options.headless {
+        app.add_plugins(headless::windowless_plugins());
+        // Frames of a fixed length, so the script plays the same however slow the machine.
+        headless::set_frame_time(&mut app, 1.0 / 30.0);
+    } else {
+        app.add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "bevy_sph_fire: candle room".into(),
+                ..default()
+            }),
+            ..default()
+        }));
+    }
+    app.add_plugins(FirePlugin::default())
+        .insert_resource(FireAppearance {
+            billboard_size: 1.1,
+            flame_opacity: 0.22,
+            softness: 2.0,
+            ..default()
+        })
+        .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
+        .insert_resource(GlobalAmbientLight {
+            color: Color::srgb(0.6, 0.7, 1.0),
+            brightness: 30.0,
+            ..default()
+        })
+        .insert_resource(options.clone())
+        .init_resource::<WindowState>()
+        .add_systems(Startup, (setup_room, setup_fire, setup_camera))
+        .add_systems(
+            Update,
+            (
+                toggle_window,
+                swing_window_pane,
+                follow_flame_with_light,
+                orbit_camera,
+            ),
+        );
+    if !options.headless {
+        return app.run();
+    }
+    std::fs::create_dir_all(&options.out).expect("the --out folder can be created");
+    app.add_systems(PostUpdate, capture_frame);
+    app.finish();
+    app.cleanup();
+    for _ in 0..options.frames {
+        app.update();
+    }
+    // Screenshots arrive a few frames after they are taken.
+    for _ in 0..10 {
+        app.update();
+    }
+    if let Some(backend) = app.world().get_resource::<FireBackend>() {
+        println!(
+            "wrote {} frames to {} (fire on the {backend:?} backend)",
+            options.frames,
+            options.out.display()
+        );
+    }
+    AppExit::Success
+}
+
+fn setup_room(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let plaster = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.75, 0.70, 0.62),
+        perceptual_roughness: 0.9,
+        ..default()
+    });
+    let floor = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.35, 0.22, 0.14),
+        perceptual_roughness: 0.7,
+        ..default()
+    });
+    let wood = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.45, 0.28, 0.16),
+        perceptual_roughness: 0.6,
+        ..default()
+    });
+    let wax = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.95, 0.92, 0.85),
+        perceptual_roughness: 0.4,
+        ..default()
+    });
+    let glass = materials.add(StandardMaterial {
+        base_color: Color::srgba(0.6, 0.75, 0.9, 0.25),
+        alpha_mode: AlphaMode::Blend,
+        ..default()
+    });
+    let mut block = |size: Vec3, at: Vec3, material: &Handle<StandardMaterial>| {
+        commands.spawn((
+            Mesh3d(meshes.add(Cuboid::from_size(size))),
+            MeshMaterial3d(material.clone()),
+            Transform::from_translation(at),
+        ));
+    };
+    // A 4 m × 2.6 m × 4 m room centred on the table.
+    block(
+        Vec3::new(4.0, 0.05, 4.0),
+        Vec3::new(0.0, -0.025, 0.0),
+        &floor,
+    );
+    block(
+        Vec3::new(4.0, 0.05, 4.0),
+        Vec3::new(0.0, 2.625, 0.0),
+        &plaster,
+    );
+    block(
+        Vec3::new(4.0, 2.6, 0.05),
+        Vec3::new(0.0, 1.3, -2.0),
+        &plaster,
+    );
+    block(
+        Vec3::new(0.05, 2.6, 4.0),
+        Vec3::new(-2.0, 1.3, 0.0),
+        &plaster,
+    );
+    // The +x wall, built around a 1 m × 1 m window opening centred at y = 1.2, z = 0.
+    block(
+        Vec3::new(0.05, 0.7, 4.0),
+        Vec3::new(2.0, 0.35, 0.0),
+        &plaster,
+    );
+    block(
+        Vec3::new(0.05, 0.9, 4.0),
+        Vec3::new(2.0, 2.15, 0.0),
+        &plaster,
+    );
+    block(
+        Vec3::new(0.05, 1.0, 1.5),
+        Vec3::new(2.0, 1.2, -1.25),
+        &plaster,
+    );
+    block(
+        Vec3::new(0.05, 1.0, 1.5),
+        Vec3::new(2.0, 1.2, 1.25),
+        &plaster,
+    );
+    // Table and candle.
+    block(Vec3::new(1.2, 0.05, 0.8), Vec3::new(0.0, 0.75, 0.0), &wood);
+    for (x, z) in [(-0.55, -0.35), (0.55, -0.35), (-0.55, 0.35), (0.55, 0.35)] {
+        block(Vec3::new(0.05, 0.75, 0.05), Vec3::new(x, 0.375, z), &wood);
+    }
+    commands.spawn((
+        Mesh3d(meshes.add(Cylinder::new(0.035, 0.155))),
+        MeshMaterial3d(wax),
+        Transform::from_translation(Vec3::new(0.0, 0.775 + 0.0775, 0.0)),
+    ));
+    // The window pane, hinged on its -z edge.
+    commands
+        .spawn((
+            Transform::from_xyz(2.0, 1.2, -0.5),
+            Visibility::default(),
+            WindowPane,
+        ))
+        .with_child((
+            Mesh3d(meshes.add(Cuboid::new(0.02, 1.0, 1.0))),
+            MeshMaterial3d(glass),
+            Transform::from_xyz(0.0, 0.0, 0.5),
+        ));
+}
+
+fn setup_fire(mut commands: Commands, options: Res<Options>) {
+    let bench = TestBench::Bench2;
+    let (wick_local, wick_size) = bench.heat_source();
+    // The volume is placed so that its heat source sits on the candle's wick.
+    commands.spawn((
+        FireVolume::for_bench(bench),
+        Transform::from_translation(WICK - wick_local * FIRE_SCALE)
+            .with_scale(Vec3::splat(FIRE_SCALE)),
+    ));
+    commands.spawn((
+        HeatSource::new(wick_size * FIRE_SCALE),
+        Transform::from_translation(WICK),
+    ));
+    commands.spawn((
+        PointLight {
+            color: Color::srgb(1.0, 0.62, 0.3),
+            intensity: 0.0,
+            range: 8.0,
+            shadow_maps_enabled: !options.headless,
+            ..default()
+        },
+        Transform::from_translation(WICK + Vec3::Y * 0.05),
+        CandleLight,
+    ));
+}
+
+fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMut<Assets<Image>>) {
+    let orbit = Orbit {
+        target: WICK + Vec3::Y * 0.05,
+        distance: 1.2,
+        yaw: -1.0,
+        pitch: -0.2,
+    };
+    let mut camera = commands.spawn((
+        Camera3d::default(),
+        Bloom::NATURAL,
+        Tonemapping::TonyMcMapface,
+        orbit_transform(&orbit),
+        orbit,
+    ));
+    if options.headless {
+        let target = images.add(Image::new_target_texture(
+            640,
+            400,
+            TextureFormat::Rgba8UnormSrgb,
+            None,
+        ));
+        camera.insert(RenderTarget::from(target.clone()));
+        commands.insert_resource(Offscreen(target));
+    } else {
+        commands.spawn((
+            Text::new("Space: open / close the window   ·   drag: orbit   ·   scroll: zoom"),
+            Node {
+                position_type: PositionType::Absolute,
+                top: Val::Px(12.0),
+                left: Val::Px(12.0),
+                ..default()
+            },
+        ));
+    }
+}
+
+fn orbit_transform(orbit: &Orbit) -> Transform {
+    let rotation = Quat::from_euler(EulerRot::YXZ, orbit.yaw, orbit.pitch, 0.0);
+    Transform::from_translation(orbit.target + rotation * Vec3::new(0.0, 0.0, orbit.distance))
+        .looking_at(orbit.target, Vec3::Y)
+}
+
+fn orbit_camera(
+    buttons: Option<Res<ButtonInput<MouseButton>>>,
+    motion: Option<Res<AccumulatedMouseMotion>>,
+    scroll: Option<Res<AccumulatedMouseScroll>>,
+    mut cameras: Query<(&mut Orbit, &mut Transform)>,
+) {
+    let (Some(buttons), Some(motion), Some(scroll)) = (buttons, motion, scroll) else {
+        return;
+    };
+    for (mut orbit, mut transform) in &mut cameras {
+        if buttons.pressed(MouseButton::Left) || buttons.pressed(MouseButton::Right) {
+            orbit.yaw -= motion.delta.x * 0.005;
+            orbit.pitch = (orbit.pitch - motion.delta.y * 0.005).clamp(-1.4, 1.4);
+        }
+        orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(0.3, 3.5);
+        *transform = orbit_transform(&orbit);
+    }
+}
+
+/// Opens or closes the window (Space, or the script), sending the gust of air that moves
+/// and setting the draught that stays while it is open.
+fn toggle_window(
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    options: Res<Options>,
+    time: Res<Time>,
+    mut state: ResMut<WindowState>,
+    mut wind: ResMut<Wind>,
+    mut gusts: MessageWriter<WindGust>,
+) {
+    let frame = state.frame;
+    state.frame += 1;
+    let pressed = keys.is_some_and(|k| k.just_pressed(KeyCode::Space));
+    let scripted = if options.headless {
+        Some(frame) == options.open_at || Some(frame) == options.close_at
+    } else {
+        // Every six seconds in a window with --scripted.
+        options.scripted && (time.elapsed_secs() % 6.0) < time.delta_secs() && frame > 0
+    };
+    if !(pressed || scripted) {
+        return;
+    }
+    state.open = !state.open;
+    if state.open {
+        gusts.write(WindGust::new(DRAUGHT, 6.0).with_envelope(0.3, 0.7, 1.0));
+        wind.base = DRAUGHT * DRAUGHT_STRENGTH;
+    } else {
+        // The last push of air as the window shuts.
+        gusts.write(WindGust::new(DRAUGHT, 2.0).with_envelope(0.1, 0.1, 0.4));
+        wind.base = Vec3::ZERO;
+    }
+}
+
+fn swing_window_pane(
+    state: Res<WindowState>,
+    time: Res<Time>,
+    mut panes: Query<&mut Transform, With<WindowPane>>,
+) {
+    let target = if state.open { -1.3 } else { 0.0 };
+    for mut transform in &mut panes {
+        let (angle, _, _) = transform.rotation.to_euler(EulerRot::YXZ);
+        let step = (target - angle).clamp(-3.0 * time.delta_secs(), 3.0 * time.delta_secs());
+        transform.rotation = Quat::from_rotation_y(angle + step);
+    }
+}
+
+/// The candle's light sits in the flame and burns as brightly as the flame is big.
+fn follow_flame_with_light(
+    volumes: Query<&FireStats>,
+    mut lights: Query<(&mut PointLight, &mut Transform), With<CandleLight>>,
+) {
+    let Some(stats) = volumes.iter().next() else {
+        return;
+    };
+    for (mut light, mut transform) in &mut lights {
+        if stats.is_lit() {
+            transform.translation = stats.centroid;
+        }
+        // About 40 flame particles is a calm candle.
+        light.intensity = 6_000.0 * stats.flame_particles as f32 / 40.0;
+    }
+}
+
+fn capture_frame(
+    mut commands: Commands,
+    offscreen: Option<Res<Offscreen>>,
+    options: Res<Options>,
+    state: Res<WindowState>,
+) {
+    let Some(offscreen) = offscreen else {
+        return;
+    };
+    if state.frame > options.frames {
+        return;
+    }
+    let path = options.out.join(format!("frame_{:04}.png", state.frame));
+    commands
+        .spawn(Screenshot::image(offscreen.0.clone()))
+        .observe(save_to_disk(path));
+}
