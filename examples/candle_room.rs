@@ -313,7 +313,7 @@ fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMu
         commands.insert_resource(Offscreen(target));
     } else {
         commands.spawn((
-            Text::new("Space: open / close the window   ·   drag: orbit   ·   scroll: zoom"),
+            Text::new("Space: open / close the window  |  drag: orbit  |  scroll: zoom"),
             Node {
                 position_type: PositionType::Absolute,
                 top: Val::Px(12.0),

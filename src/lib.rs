@@ -40,7 +40,10 @@
 //! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
 //!   need) the reference solver of [`sim`] runs in the main world.
 //!
-//! Both run the same equations; the GPU tests step one scene on each and compare.
+//! Both run the same equations; the GPU tests step one scene on each and compare. Whenever
+//! there is a renderer, the particles are drawn as temperature-coloured billboards in the
+//! transparent 3D phase ([`render::billboard`], styled by [`FireAppearance`]): from the GPU
+//! buffers directly, or uploaded from the CPU solver each frame.
 
 pub mod clock;
 pub mod cpu;

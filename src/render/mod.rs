@@ -7,7 +7,7 @@
 //! uniform-grid counting sort (atomic cell counts, a multi-level exclusive prefix sum, a
 //! scatter that copies the particles into cell order), density and pressure, then forces,
 //! heat, buoyancy, wind, the CFL clamp and integration, with periodic wrap-around neighbour
-//! lookup. After the last substep a reduction computes [`FireStats`](crate::FireStats), which
+//! lookup. After the last substep a reduction computes [`FireStats`], which
 //! reach the main world a frame or two later through an asynchronous readback that never
 //! stalls the frame.
 //!
@@ -69,6 +69,9 @@ pub struct FireGpuMemory {
 
 /// What the GPU last reported about a volume, beside its [`FireStats`]: how far it has been
 /// stepped and how many neighbours its particles have. Added by the GPU backend.
+///
+/// `steps` counts the substeps actually run: the [`FireClock`](crate::FireClock)'s steps of
+/// the first frames, while the shaders load and compile, are skipped.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
 #[reflect(Component, Debug, PartialEq)]
 pub struct GpuFireStatus {
@@ -118,6 +121,34 @@ impl FireParticleUpload {
         Self {
             particles: Arc::new(particles),
         }
+    }
+
+    /// Checks every particle: finite position and velocity, a temperature above absolute
+    /// zero. An upload that fails is not applied, so no NaN reaches the buffers.
+    pub fn validate(&self) -> Result<(), String> {
+        Self::check(&self.particles)
+    }
+
+    fn check(particles: &[GpuParticle]) -> Result<(), String> {
+        use crate::settings::{Rule, check, check_vec};
+        const OWNER: &str = "FireParticleUpload";
+        for (i, p) in particles.iter().enumerate() {
+            check_vec(
+                OWNER,
+                ["position.x", "position.y", "position.z"],
+                p.position(),
+            )
+            .and_then(|()| {
+                check_vec(
+                    OWNER,
+                    ["velocity.x", "velocity.y", "velocity.z"],
+                    p.velocity(),
+                )
+            })
+            .and_then(|()| check(OWNER, "temperature", p.temperature, Rule::AboveAbsoluteZero))
+            .map_err(|error| format!("{error} (particle {i})"))?;
+        }
+        Ok(())
     }
 }
 
@@ -382,6 +413,29 @@ mod tests {
         let error = check_device_limits(&small_workgroups).unwrap_err();
         assert!(
             error.contains("max_compute_invocations_per_workgroup is 128") && error.contains("256"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn an_upload_with_a_nan_or_frozen_particle_is_refused_with_its_field_and_index() {
+        let good = GpuParticle::at_rest(Vec3::ONE, 25.0);
+        assert_eq!(FireParticleUpload::new(vec![good; 3]).validate(), Ok(()));
+        let mut nan = good;
+        nan.velocity[1] = f32::NAN;
+        let error = FireParticleUpload::new(vec![good, nan])
+            .validate()
+            .unwrap_err();
+        assert!(
+            error.contains("FireParticleUpload.velocity.y") && error.contains("particle 1"),
+            "{error}"
+        );
+        let frozen = GpuParticle::at_rest(Vec3::ZERO, -300.0);
+        let error = FireParticleUpload::new(vec![frozen])
+            .validate()
+            .unwrap_err();
+        assert!(
+            error.contains("temperature") && error.contains("particle 0"),
             "{error}"
         );
     }

@@ -7,6 +7,7 @@ use bevy::render::render_resource::{
     CachedPipelineState, ComputePipeline, ComputePipelineDescriptor, PipelineCache, ShaderStages,
     binding_types::{storage_buffer_read_only_sized, storage_buffer_sized, uniform_buffer_sized},
 };
+use bevy::shader::ShaderCacheError;
 use std::borrow::Cow;
 
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
@@ -88,14 +89,16 @@ impl FirePipelines {
         self.passes.map(|&id| cache.get_compute_pipeline(id))
     }
 
-    /// Compilation errors, one line per failed pipeline.
+    /// Compilation errors, one line per failed pipeline. A shader that has not loaded yet is
+    /// not an error: the pipeline is retried once it has.
     pub fn errors(&self, cache: &PipelineCache) -> Vec<String> {
         let mut errors = Vec::new();
-        self.passes.for_each(|&id| {
-            if let CachedPipelineState::Err(error) = cache.get_compute_pipeline_state(id) {
-                errors.push(error.to_string());
-            }
-        });
+        self.passes
+            .for_each(|&id| match cache.get_compute_pipeline_state(id) {
+                CachedPipelineState::Err(ShaderCacheError::ShaderNotLoaded(_)) => {}
+                CachedPipelineState::Err(error) => errors.push(error.to_string()),
+                _ => {}
+            });
         errors
     }
 }

@@ -316,9 +316,28 @@ impl GpuFireVolume {
 pub struct GpuFireVolumes {
     /// The volumes being simulated.
     pub volumes: HashMap<Entity, GpuFireVolume>,
-    /// Volumes that could not be simulated, with the value that was rejected, so the error is
+    /// Volumes that could not be simulated, with what they were rejected for, so the error is
     /// reported once per change rather than every frame.
-    rejected: HashMap<Entity, FireVolume>,
+    rejected: HashMap<Entity, Rejection>,
+}
+
+/// What a volume was rejected with: a change to any of it is worth another try.
+struct Rejection {
+    volume: FireVolume,
+    upload: Option<Arc<Vec<GpuParticle>>>,
+    settings: FireSettings,
+}
+
+impl Rejection {
+    fn matches(&self, extracted: &ExtractedFireVolume, settings: &FireSettings) -> bool {
+        self.volume == extracted.volume
+            && self.settings == *settings
+            && match (&self.upload, &extracted.upload) {
+                (None, None) => true,
+                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+                _ => false,
+            }
+    }
 }
 
 fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
@@ -446,7 +465,10 @@ pub fn prepare_fire_buffers(
         };
         if stale {
             volumes.remove(&entity);
-            if rejected.get(&entity) == Some(&extracted.volume) {
+            if rejected
+                .get(&entity)
+                .is_some_and(|r| r.matches(extracted, settings))
+            {
                 continue;
             }
             let count = extracted
@@ -458,10 +480,21 @@ pub fn prepare_fire_buffers(
                 .volume
                 .validate(settings)
                 .map_err(|e| e.to_string())
+                .and_then(|()| match &extracted.upload {
+                    Some(upload) => FireParticleUpload::check(upload),
+                    None => Ok(()),
+                })
                 .and_then(|()| check_volume_fits(count, cells, &limits));
             if let Err(problem) = problem {
                 error!("{problem} on {entity}; the volume is not simulated on the GPU");
-                rejected.insert(entity, extracted.volume.clone());
+                rejected.insert(
+                    entity,
+                    Rejection {
+                        volume: extracted.volume.clone(),
+                        upload: extracted.upload.clone(),
+                        settings: settings.clone(),
+                    },
+                );
                 continue;
             }
             rejected.remove(&entity);

@@ -457,3 +457,66 @@ fn a_settings_change_reaches_the_gpu_without_a_restart() {
         "hottest particle {after} °C"
     );
 }
+
+#[test]
+fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_grids() {
+    let bench = TestBench::Bench2;
+    let Some(mut app) = create_gpu_app(bench.settings()) else {
+        return;
+    };
+    let (wick, wick_size) = bench.heat_source();
+    let volumes: Vec<(Entity, Vec3)> = [-6.0f32, 6.0]
+        .into_iter()
+        .map(|x| {
+            let at = Vec3::new(x, 0.0, 0.0);
+            let world = app.world_mut();
+            world.spawn((
+                HeatSource::new(wick_size),
+                Transform::from_translation(at + wick),
+            ));
+            let volume = world
+                .spawn((
+                    FireVolume::for_bench(bench),
+                    Transform::from_translation(at),
+                ))
+                .id();
+            (volume, at + wick)
+        })
+        .collect();
+    for _ in 0..60 {
+        app.update();
+    }
+    let status = |app: &App, volume| *app.world().get::<GpuFireStatus>(volume).unwrap();
+    let before: Vec<GpuFireStatus> = volumes.iter().map(|&(v, _)| status(&app, v)).collect();
+    for &(volume, wick) in &volumes {
+        let stats = *app.world().get::<FireStats>(volume).unwrap();
+        println!("volume at x = {:.0}: {stats:?}", wick.x);
+        assert!(stats.is_lit(), "{stats:?}");
+        assert!(
+            (stats.centroid.x - wick.x).abs() < 0.5,
+            "{stats:?} vs wick {wick}"
+        );
+        assert!(stats.centroid.y > wick.y, "{stats:?} vs wick {wick}");
+    }
+    // A wider kernel: fewer, larger grid cells and more neighbours, without a restart.
+    app.world_mut()
+        .resource_mut::<FireSettings>()
+        .smoothing_length *= 1.15;
+    for _ in 0..20 {
+        app.update();
+    }
+    for (&(volume, _), before) in volumes.iter().zip(&before) {
+        let after = status(&app, volume);
+        let stats = *app.world().get::<FireStats>(volume).unwrap();
+        println!(
+            "smoothing length ×1.15: neighbours {:.1} → {:.1}, steps {} → {}",
+            before.mean_neighbors, after.mean_neighbors, before.steps, after.steps
+        );
+        assert!(after.steps >= before.steps + 15, "{after:?} vs {before:?}");
+        assert!(
+            after.mean_neighbors > 1.3 * before.mean_neighbors,
+            "{after:?} vs {before:?}"
+        );
+        assert!(stats.max_temperature.is_finite() && stats.centroid.is_finite());
+    }
+}
