@@ -45,6 +45,8 @@
 //! transparent 3D phase ([`render::billboard`], styled by [`FireAppearance`]): from the GPU
 //! buffers directly, or uploaded from the CPU solver each frame.
 
+#![warn(missing_docs)]
+
 pub mod clock;
 pub mod cpu;
 pub mod heat;
