@@ -112,9 +112,9 @@ fn main() -> AppExit {
     }
     app.add_plugins(FirePlugin::default())
         .insert_resource(FireAppearance {
-            billboard_size: 1.1,
-            flame_opacity: 0.22,
-            softness: 2.0,
+            billboard_size: 1.6,
+            flame_opacity: 0.12,
+            softness: 2.5,
             ..default()
         })
         .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
