@@ -111,12 +111,6 @@ fn main() -> AppExit {
         }));
     }
     app.add_plugins(FirePlugin::default())
-        .insert_resource(FireAppearance {
-            billboard_size: 1.6,
-            flame_opacity: 0.12,
-            softness: 2.5,
-            ..default()
-        })
         .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
         .insert_resource(GlobalAmbientLight {
             color: Color::srgb(0.6, 0.7, 1.0),

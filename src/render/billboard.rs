@@ -64,10 +64,10 @@ impl Default for FireAppearance {
             core_color: LinearRgba::rgb(4.0, 2.6, 0.9),
             flame_color: LinearRgba::rgb(1.6, 0.25, 0.02),
             hot_air_color: LinearRgba::rgb(0.25, 0.08, 0.02),
-            flame_opacity: 0.35,
-            hot_air_opacity: 0.08,
-            billboard_size: 0.7,
-            softness: 1.5,
+            flame_opacity: 0.12,
+            hot_air_opacity: 0.05,
+            billboard_size: 1.6,
+            softness: 2.5,
         }
     }
 }

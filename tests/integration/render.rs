@@ -125,7 +125,16 @@ fn flame_pixels(image: &Image, x: f32, half_width: f32, y_min: f32, y_max: f32) 
 
 fn check_upright_flame(scene: &Scene, image: &Image, label: &str) -> FlamePixels {
     let wick = scene.wick;
-    let pixels = flame_pixels(image, wick.x, 1.5, wick.y - 0.8, wick.y + 4.5);
+    // Flame particles lie within the source (0.6 across each way from the wick) or above it;
+    // their billboards reach half a billboard further.
+    let reach = 0.5 * FireAppearance::default().billboard_size + 0.1;
+    let pixels = flame_pixels(
+        image,
+        wick.x,
+        0.7 + reach,
+        wick.y - 0.6 - reach,
+        wick.y + 4.5,
+    );
     println!(
         "{label}: {} flame pixels, centroid ({:.2}, {:.2}) with the wick at ({:.2}, {:.2}), {} \
          outside the region above the wick",
