@@ -9,7 +9,9 @@ use std::time::Duration;
 
 #[path = "../support/headless.rs"]
 mod headless;
-pub use headless::{headless_app, headless_gpu_app, set_frame_time};
+pub use headless::{
+    headless_app, headless_app_on, headless_gpu_app, set_frame_time, synchronous_render_plugin,
+};
 
 /// A headless app (`MinimalPlugins`, no renderer) with the fire plugin on `settings`, whose
 /// every `update()` advances time by exactly one simulation step.

@@ -1,7 +1,10 @@
 //! The GPU backend on a real device (Mesa's lavapipe on CI): parity with the CPU solver, the
 //! grid sort on uneven distributions, whole-scene behaviour, and buffer lifecycle.
 
-use crate::common::{Scene, bench_scene, create_gpu_app, gpu_bench_scene, mean, set_frame_time};
+use crate::common::{
+    Scene, bench_scene, bench_scene_in, create_gpu_app, gpu_bench_scene, gpu_or_skip,
+    headless_app_on, mean, set_frame_time, synchronous_render_plugin,
+};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::render::{
@@ -519,4 +522,46 @@ fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_g
         );
         assert!(stats.max_temperature.is_finite() && stats.centroid.is_finite());
     }
+}
+
+#[test]
+fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_burns() {
+    use bevy::render::render_resource::WgpuLimits;
+    use bevy::render::settings::WgpuSettings;
+    use bevy_sph_fire::cpu::CpuSimulation;
+    let bench = TestBench::Bench2;
+    // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
+    let small = WgpuLimits {
+        max_compute_invocations_per_workgroup: 128,
+        max_compute_workgroup_size_x: 128,
+        ..WgpuLimits::default()
+    };
+    let render = bevy::render::RenderPlugin {
+        render_creation: WgpuSettings {
+            constrained_limits: Some(small),
+            ..default()
+        }
+        .into(),
+        ..synchronous_render_plugin()
+    };
+    let plugin = FirePlugin::default().with_settings(bench.settings());
+    let Some(app) = gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step)) else {
+        return;
+    };
+    assert_eq!(*app.world().resource::<FireBackend>(), FireBackend::Cpu);
+    let mut scene = bench_scene_in(app, bench);
+    scene.run_seconds(1.5);
+    assert!(
+        scene
+            .app
+            .world()
+            .get::<CpuSimulation>(scene.volume)
+            .is_some(),
+        "the CPU solver runs the volume"
+    );
+    let stats = scene.stats();
+    assert!(
+        stats.is_lit() && stats.centroid.y > scene.wick.y,
+        "{stats:?}"
+    );
 }

@@ -31,19 +31,35 @@ pub fn windowless_plugins() -> PluginGroupBuilder {
             exit_condition: ExitCondition::DontExit,
             ..default()
         })
-        .set(RenderPlugin {
-            synchronous_pipeline_compilation: true,
-            ..default()
-        })
+        .set(synchronous_render_plugin())
         .disable::<bevy::winit::WinitPlugin>()
+}
+
+/// A render plugin whose pipelines are ready on the frame they are asked for.
+pub fn synchronous_render_plugin() -> RenderPlugin {
+    RenderPlugin {
+        synchronous_pipeline_compilation: true,
+        ..default()
+    }
 }
 
 /// The app with this fire plugin (on whichever backend it picks) and a render device.
 pub fn headless_app(plugin: FirePlugin, frame_time: f32) -> Result<App, String> {
+    headless_app_on(synchronous_render_plugin(), plugin, frame_time)
+}
+
+/// [`headless_app`] with a render plugin of its own (a constrained device, say).
+pub fn headless_app_on(
+    render: RenderPlugin,
+    plugin: FirePlugin,
+    frame_time: f32,
+) -> Result<App, String> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
         let mut app = App::new();
         app.add_plugins((
-            windowless_plugins().disable::<bevy::log::LogPlugin>(),
+            windowless_plugins()
+                .set(render)
+                .disable::<bevy::log::LogPlugin>(),
             plugin,
         ));
         set_frame_time(&mut app, frame_time);
