@@ -159,7 +159,10 @@ pub fn update_wind(time: Res<Time>, mut gusts: MessageReader<WindGust>, mut wind
         })
         .copied()
         .collect();
-    wind.advance(time.delta_secs(), new);
+    // Still air stays unchanged, so the render world is not sent it again.
+    if !new.is_empty() || !wind.active.is_empty() {
+        wind.advance(time.delta_secs(), new);
+    }
 }
 
 #[cfg(test)]

@@ -236,7 +236,7 @@ pub fn prepare_cpu_particle_buffers(
 ) {
     let alloc = Allocator::new(&device, &counter);
     let mut live = HashMap::new();
-    for volume in &frame.volumes {
+    for volume in frame.volumes.values() {
         let Some(particles) = &volume.cpu_particles else {
             continue;
         };
@@ -259,7 +259,7 @@ pub fn prepare_cpu_particle_buffers(
 struct VolumeBillboards {
     bind_group: BindGroup,
     count: u32,
-    _uniform: TrackedBuffer,
+    uniform: TrackedBuffer,
 }
 
 /// The bind groups of this frame's draw.
@@ -280,6 +280,7 @@ pub fn prepare_fire_billboards(
     pipeline_cache: Res<PipelineCache>,
     view_uniforms: Res<ViewUniforms>,
     device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
     counter: Res<GpuMemoryCounter>,
     mut bind_groups: ResMut<FireBillboardBindGroups>,
 ) {
@@ -293,8 +294,9 @@ pub fn prepare_fire_billboards(
     let alloc = Allocator::new(&device, &counter);
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.volume_layout);
     let look = &appearance.0;
-    bind_groups.volumes.clear();
-    for volume in &frame.volumes {
+    // Each volume keeps its uniform buffer from frame to frame; only its contents are written.
+    let mut previous = std::mem::take(&mut bind_groups.volumes);
+    for volume in frame.volumes.values() {
         let source: Option<(&Buffer, u32)> = gpu
             .as_ref()
             .and_then(|gpu| gpu.volumes.get(&volume.entity))
@@ -321,7 +323,13 @@ pub fn prepare_fire_billboards(
             softness: look.softness,
             _padding: 0.0,
         };
-        let uniform = alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params));
+        let uniform = match previous.remove(&volume.entity) {
+            Some(kept) => {
+                queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
+                kept.uniform
+            }
+            None => alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params)),
+        };
         let bind_group = device.create_bind_group(
             "fire_billboard_volume_bind_group",
             &layout,
@@ -335,7 +343,7 @@ pub fn prepare_fire_billboards(
             VolumeBillboards {
                 bind_group,
                 count,
-                _uniform: uniform,
+                uniform,
             },
         );
     }
@@ -364,7 +372,7 @@ pub fn queue_fire_billboards(
             samples: msaa.samples(),
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        for volume in &frame.volumes {
+        for volume in frame.volumes.values() {
             phase.add_transient(Transparent3d {
                 sorting_info: TransparentSortingInfo3d::Sorted {
                     mesh_center: volume.world_from_volume.w_axis.truncate(),

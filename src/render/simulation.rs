@@ -35,21 +35,27 @@ use bevy::render::renderer::{RenderContext, RenderDevice, RenderQueue};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// What the main world sent this frame: how many substeps to run and every volume's inputs.
+/// What the render world knows of the main world's fire: updated in place by
+/// [`extract_fire_volumes`] with what changed.
 #[derive(Resource, Default)]
 pub struct ExtractedFireFrame {
     /// Substeps every volume runs this frame ([`FireClock::steps_this_frame`]).
     pub steps: u32,
     /// The settings in force.
     pub settings: FireSettings,
-    /// One entry per volume.
-    pub volumes: Vec<ExtractedFireVolume>,
+    /// Every volume's inputs, by main-world entity.
+    pub volumes: HashMap<Entity, ExtractedFireVolume>,
+    /// Heat sources seen last frame, to notice one despawned.
+    source_count: usize,
 }
 
-/// One volume's inputs for a frame.
+/// One volume's inputs.
 pub struct ExtractedFireVolume {
     /// The main-world entity.
     pub entity: Entity,
+    /// Bumped whenever the inputs below change, so the render world rewrites its uniforms only
+    /// then.
+    pub revision: u64,
     /// The volume as spawned; a change refills it.
     pub volume: FireVolume,
     /// The uniform of this frame, less the particle count and grid the render world knows.
@@ -66,7 +72,10 @@ pub struct ExtractedFireVolume {
     pub cpu_particles: Option<Vec<GpuParticle>>,
 }
 
-/// Copies the fire's inputs out of the main world (`ExtractSchedule`).
+/// Copies what changed of the fire's inputs out of the main world (`ExtractSchedule`): the
+/// substep count every frame; a volume's uniform and heat boxes when it, its transform, the
+/// settings, the wind or any heat source changed; new and removed volumes. Particles cross
+/// only where the game uploads them, or where the CPU backend simulates them (to be drawn).
 #[allow(clippy::type_complexity)]
 pub fn extract_fire_volumes(
     mut frame: ResMut<ExtractedFireFrame>,
@@ -74,42 +83,77 @@ pub fn extract_fire_volumes(
     settings: Extract<Res<ActiveFireSettings>>,
     wind: Extract<Res<Wind>>,
     sources: Extract<Query<(&HeatSource, &GlobalTransform)>>,
+    changed_sources: Extract<
+        Query<
+            (),
+            (
+                With<HeatSource>,
+                Or<(Changed<HeatSource>, Changed<GlobalTransform>)>,
+            ),
+        >,
+    >,
     volumes: Extract<
         Query<(
             Entity,
-            &FireVolume,
-            &GlobalTransform,
-            Option<&FireParticleUpload>,
+            Ref<FireVolume>,
+            Ref<GlobalTransform>,
+            Option<Ref<FireParticleUpload>>,
             Has<ReadbackFireParticles>,
             Option<&CpuSimulation>,
         )>,
     >,
 ) {
-    let settings = settings.settings();
     frame.steps = clock.steps_this_frame();
-    frame.settings = settings.clone();
-    frame.volumes.clear();
+    let source_count = sources.iter().len();
+    let everything = settings.is_changed()
+        || wind.is_changed()
+        || !changed_sources.is_empty()
+        || source_count != frame.source_count;
+    frame.source_count = source_count;
+    if settings.is_changed() {
+        frame.settings = settings.settings().clone();
+    }
+    let live: HashSet<Entity> = volumes.iter().map(|(entity, ..)| entity).collect();
+    frame.volumes.retain(|entity, _| live.contains(entity));
+    let settings = settings.settings();
     for (entity, volume, transform, upload, readback, cpu) in &volumes {
+        let cpu_particles = cpu.map(|cpu| GpuParticle::from_particles(cpu.solver().particles()));
+        let changed = everything
+            || volume.is_changed()
+            || transform.is_changed()
+            || upload.as_ref().is_some_and(|u| u.is_changed());
+        if let Some(known) = frame.volumes.get_mut(&entity)
+            && !changed
+        {
+            known.readback = readback;
+            known.cpu_particles = cpu_particles;
+            continue;
+        }
         let to_local = transform.rotation().inverse();
         let sph = settings.sph_params(
             to_local * settings.gravity,
             to_local * (settings.external_acceleration + wind.acceleration()),
         );
         let heat: Vec<GpuHeatBox> =
-            heat_boxes(sources.iter(), transform, settings.heat_source_temperature)
+            heat_boxes(sources.iter(), &transform, settings.heat_source_temperature)
                 .iter()
                 .map(GpuHeatBox::from)
                 .collect();
-        frame.volumes.push(ExtractedFireVolume {
+        let revision = frame.volumes.get(&entity).map_or(0, |v| v.revision + 1);
+        frame.volumes.insert(
             entity,
-            volume: volume.clone(),
-            params: GpuSimParams::new(&sph, settings, volume.size, UVec3::ONE, 0, 0),
-            heat,
-            upload: upload.map(|u| u.particles.clone()),
-            readback,
-            world_from_volume: transform.to_matrix(),
-            cpu_particles: cpu.map(|cpu| GpuParticle::from_particles(cpu.solver().particles())),
-        });
+            ExtractedFireVolume {
+                entity,
+                revision,
+                volume: FireVolume::clone(&volume),
+                params: GpuSimParams::new(&sph, settings, volume.size, UVec3::ONE, 0, 0),
+                heat,
+                upload: upload.map(|u| u.particles.clone()),
+                readback,
+                world_from_volume: transform.to_matrix(),
+                cpu_particles,
+            },
+        );
     }
 }
 
@@ -296,6 +340,7 @@ pub struct GpuFireVolume {
     simulation_bind_group: Option<BindGroup>,
     scan_bind_groups: Vec<BindGroup>,
     steps: u64,
+    written_revision: Option<u64>,
 }
 
 impl GpuFireVolume {
@@ -427,6 +472,7 @@ fn create_volume(
         simulation_bind_group: None,
         scan_bind_groups: Vec::new(),
         steps: 0,
+        written_revision: None,
     }
 }
 
@@ -443,13 +489,14 @@ pub fn prepare_fire_buffers(
     pipeline_cache: Res<PipelineCache>,
 ) {
     let alloc = Allocator::new(&device, &counter);
-    let live: HashSet<Entity> = frame.volumes.iter().map(|v| v.entity).collect();
-    gpu.volumes.retain(|entity, _| live.contains(entity));
-    gpu.rejected.retain(|entity, _| live.contains(entity));
+    gpu.volumes
+        .retain(|entity, _| frame.volumes.contains_key(entity));
+    gpu.rejected
+        .retain(|entity, _| frame.volumes.contains_key(entity));
     let limits = device.limits();
     let settings = &frame.settings;
     let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
-    for extracted in &frame.volumes {
+    for extracted in frame.volumes.values() {
         let entity = extracted.entity;
         let cells = grid_cells(settings, extracted.volume.size);
         let stale = match volumes.get(&entity) {
@@ -505,25 +552,10 @@ pub fn prepare_fire_buffers(
         };
         if volume.grid.cells != cells {
             volume.grid = GpuGrid::new(&alloc, cells);
+            volume.written_revision = None;
         }
-        let params = GpuSimParams {
-            particle_count: volume.particle_count,
-            cells: cells.to_array(),
-            cell_count: cells.element_product(),
-            cell_size: (extracted.volume.size / cells.as_vec3()).to_array(),
-            heat_box_count: extracted.heat.len() as u32,
-            ..extracted.params
-        };
-        queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
-        if extracted.heat.len() > volume.heat_capacity {
-            volume.heat_capacity = extracted.heat.len().next_power_of_two();
-            volume.heat = alloc.storage(
-                "fire_heat_boxes",
-                (volume.heat_capacity * size_of::<GpuHeatBox>()) as u64,
-            );
-        }
-        if !extracted.heat.is_empty() {
-            queue.write_buffer(&volume.heat, 0, bytemuck::cast_slice(&extracted.heat));
+        if volume.written_revision != Some(extracted.revision) {
+            write_inputs(&alloc, &queue, volume, extracted, cells);
         }
         volume.simulation_bind_group = Some(device.create_bind_group(
             "fire_simulation_bind_group",
@@ -557,6 +589,36 @@ pub fn prepare_fire_buffers(
     }
 }
 
+/// Writes a volume's uniform and heat boxes from what was extracted.
+fn write_inputs(
+    alloc: &Allocator,
+    queue: &RenderQueue,
+    volume: &mut GpuFireVolume,
+    extracted: &ExtractedFireVolume,
+    cells: UVec3,
+) {
+    let params = GpuSimParams {
+        particle_count: volume.particle_count,
+        cells: cells.to_array(),
+        cell_count: cells.element_product(),
+        cell_size: (extracted.volume.size / cells.as_vec3()).to_array(),
+        heat_box_count: extracted.heat.len() as u32,
+        ..extracted.params
+    };
+    queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
+    if extracted.heat.len() > volume.heat_capacity {
+        volume.heat_capacity = extracted.heat.len().next_power_of_two();
+        volume.heat = alloc.storage(
+            "fire_heat_boxes",
+            (volume.heat_capacity * size_of::<GpuHeatBox>()) as u64,
+        );
+    }
+    if !extracted.heat.is_empty() {
+        queue.write_buffer(&volume.heat, 0, bytemuck::cast_slice(&extracted.heat));
+    }
+    volume.written_revision = Some(extracted.revision);
+}
+
 fn dispatch(pass: &mut ComputePass, pipeline: &ComputePipeline, items: u32, group: u32) {
     pass.set_pipeline(pipeline);
     pass.dispatch_workgroups(items.div_ceil(group).max(1), 1, 1);
@@ -586,7 +648,7 @@ pub fn simulate_fire(
     };
     let readback_requested: HashSet<Entity> = frame
         .volumes
-        .iter()
+        .values()
         .filter(|v| v.readback)
         .map(|v| v.entity)
         .collect();

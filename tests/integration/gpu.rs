@@ -565,3 +565,45 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
         "{stats:?}"
     );
 }
+
+#[test]
+fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame() {
+    use bevy::render::RenderApp;
+    use bevy_sph_fire::render::simulation::ExtractedFireFrame;
+    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+        return;
+    };
+    let revision = |scene: &Scene| {
+        let render = scene.app.get_sub_app(RenderApp).unwrap().world();
+        render.resource::<ExtractedFireFrame>().volumes[&scene.volume].revision
+    };
+    scene.run_seconds(2.0);
+    let settled = revision(&scene);
+    scene.run_seconds(0.5);
+    assert_eq!(
+        revision(&scene),
+        settled,
+        "nothing changed, nothing was re-sent"
+    );
+    let before = scene.stats().centroid;
+
+    // Move the wick 1 unit along +x: its heat box is re-sent and the flame follows.
+    scene
+        .app
+        .world_mut()
+        .get_mut::<Transform>(scene.source)
+        .unwrap()
+        .translation
+        .x += 1.0;
+    scene.run_seconds(0.1);
+    let moved = revision(&scene);
+    assert!(moved > settled, "the moved source was sent");
+    scene.run_seconds(2.0);
+    assert_eq!(revision(&scene), moved, "and only once");
+    let after = scene.stats().centroid;
+    println!(
+        "flame centroid x {:.2} → {:.2} after moving the wick by 1; revisions {settled} → {moved}",
+        before.x, after.x
+    );
+    assert!((after.x - before.x - 1.0).abs() < 0.3, "{before} → {after}");
+}

@@ -23,7 +23,8 @@ pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
 }
 
 /// `DefaultPlugins` for rendering with no window: no winit, pipelines compiled on the frame
-/// they are asked for.
+/// they are asked for, and the render world stepped in `update()` itself rather than on its
+/// own thread, so a test can look into it and frames are counted the same way every run.
 pub fn windowless_plugins() -> PluginGroupBuilder {
     DefaultPlugins
         .set(WindowPlugin {
@@ -33,6 +34,7 @@ pub fn windowless_plugins() -> PluginGroupBuilder {
         })
         .set(synchronous_render_plugin())
         .disable::<bevy::winit::WinitPlugin>()
+        .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
 }
 
 /// A render plugin whose pipelines are ready on the frame they are asked for.
