@@ -476,8 +476,9 @@ fn create_volume(
     }
 }
 
-/// Allocates, refills and frees volumes' buffers to match what was extracted, writes this
-/// frame's uniforms and heat boxes, and builds the bind groups (`PrepareResources`).
+/// Allocates, refills and frees volumes' buffers to match what was extracted, writes the
+/// uniforms and heat boxes that changed, and builds bind groups for new buffers
+/// (`PrepareResources`).
 #[allow(clippy::too_many_arguments)]
 pub fn prepare_fire_buffers(
     frame: Res<ExtractedFireFrame>,
@@ -553,9 +554,14 @@ pub fn prepare_fire_buffers(
         if volume.grid.cells != cells {
             volume.grid = GpuGrid::new(&alloc, cells);
             volume.written_revision = None;
+            volume.simulation_bind_group = None;
         }
         if volume.written_revision != Some(extracted.revision) {
             write_inputs(&alloc, &queue, volume, extracted, cells);
+        }
+        // The bind groups live as long as the buffers they bind.
+        if volume.simulation_bind_group.is_some() {
+            continue;
         }
         volume.simulation_bind_group = Some(device.create_bind_group(
             "fire_simulation_bind_group",
@@ -612,6 +618,7 @@ fn write_inputs(
             "fire_heat_boxes",
             (volume.heat_capacity * size_of::<GpuHeatBox>()) as u64,
         );
+        volume.simulation_bind_group = None;
     }
     if !extracted.heat.is_empty() {
         queue.write_buffer(&volume.heat, 0, bytemuck::cast_slice(&extracted.heat));
