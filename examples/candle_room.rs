@@ -13,7 +13,6 @@
 //! every few seconds when `--scripted` is passed.
 
 #[path = "../tests/support/headless.rs"]
-#[allow(dead_code)]
 mod headless;
 
 use bevy::camera::RenderTarget;

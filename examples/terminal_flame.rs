@@ -8,11 +8,13 @@
 //! `--gust` sends a sideways [`WindGust`] halfway through. The simulation runs as fast as the
 //! CPU allows, at the bench's time step, with no window or GPU.
 
+#[path = "../tests/support/headless.rs"]
+mod headless;
+
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -38,15 +40,7 @@ fn main() {
 
     let settings = bench.settings();
     let dt = settings.time_step;
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        FirePlugin::default().with_settings(settings),
-    ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-        dt,
-    )));
+    let mut app = headless::cpu_app(settings);
     let (wick, wick_size) = bench.heat_source();
     let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
     app.world_mut().spawn((

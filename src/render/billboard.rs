@@ -236,12 +236,12 @@ pub fn prepare_cpu_particle_buffers(
 ) {
     let alloc = Allocator::new(&device, &counter);
     let mut live = HashMap::new();
-    for volume in frame.volumes.values() {
+    for (&entity, volume) in &frame.volumes {
         let Some(particles) = &volume.cpu_particles else {
             continue;
         };
         let bytes = (particles.len() * size_of::<GpuParticle>()) as u64;
-        let buffer = match uploads.buffers.remove(&volume.entity) {
+        let buffer = match uploads.buffers.remove(&entity) {
             Some((buffer, _)) if buffer.size() >= bytes.max(16) => buffer,
             _ => alloc.zeroed(
                 "fire_cpu_particles",
@@ -250,7 +250,7 @@ pub fn prepare_cpu_particle_buffers(
             ),
         };
         queue.write_buffer(&buffer, 0, bytemuck::cast_slice(particles));
-        live.insert(volume.entity, (buffer, particles.len() as u32));
+        live.insert(entity, (buffer, particles.len() as u32));
     }
     uploads.buffers = live;
 }
@@ -296,14 +296,14 @@ pub fn prepare_fire_billboards(
     let look = &appearance.0;
     // Each volume keeps its uniform buffer from frame to frame; only its contents are written.
     let mut previous = std::mem::take(&mut bind_groups.volumes);
-    for volume in frame.volumes.values() {
+    for (&entity, volume) in &frame.volumes {
         let source: Option<(&Buffer, u32)> = gpu
             .as_ref()
-            .and_then(|gpu| gpu.volumes.get(&volume.entity))
+            .and_then(|gpu| gpu.volumes.get(&entity))
             .map(|v| (v.particles(), v.particle_count()))
             .or_else(|| {
                 cpu.as_ref()
-                    .and_then(|cpu| cpu.buffers.get(&volume.entity))
+                    .and_then(|cpu| cpu.buffers.get(&entity))
                     .map(|(buffer, count)| (&**buffer, *count))
             });
         let Some((particles, count)) = source else {
@@ -323,7 +323,7 @@ pub fn prepare_fire_billboards(
             softness: look.softness,
             _padding: 0.0,
         };
-        let uniform = match previous.remove(&volume.entity) {
+        let uniform = match previous.remove(&entity) {
             Some(kept) => {
                 queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
                 kept.uniform
@@ -339,7 +339,7 @@ pub fn prepare_fire_billboards(
             )),
         );
         bind_groups.volumes.insert(
-            volume.entity,
+            entity,
             VolumeBillboards {
                 bind_group,
                 count,
@@ -372,7 +372,7 @@ pub fn queue_fire_billboards(
             samples: msaa.samples(),
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        for volume in frame.volumes.values() {
+        for (&entity, volume) in &frame.volumes {
             phase.add_transient(Transparent3d {
                 sorting_info: TransparentSortingInfo3d::Sorted {
                     mesh_center: volume.world_from_volume.w_axis.truncate(),
@@ -382,7 +382,7 @@ pub fn queue_fire_billboards(
                 pipeline: id,
                 // Volumes have no render-world entity: the draw finds its buffers by the
                 // main-world one.
-                entity: (Entity::PLACEHOLDER, MainEntity::from(volume.entity)),
+                entity: (Entity::PLACEHOLDER, MainEntity::from(entity)),
                 draw_function: draw,
                 batch_range: 0..1,
                 extra_index: PhaseItemExtraIndex::None,

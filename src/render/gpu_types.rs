@@ -117,23 +117,16 @@ pub struct GpuSimParams {
 }
 
 impl GpuSimParams {
-    /// The uniform for a volume of `particle_count` particles on a grid of `cells` over
-    /// `domain_size`.
-    pub fn new(
-        params: &SphParams,
-        settings: &FireSettings,
-        domain_size: Vec3,
-        cells: UVec3,
-        particle_count: u32,
-        heat_box_count: u32,
-    ) -> Self {
+    /// The uniform of a volume over `domain_size`, with the particle count, grid and heat-box
+    /// count left for the render world to fill in ([`GpuSimParams::for_buffers`]).
+    pub fn new(params: &SphParams, settings: &FireSettings, domain_size: Vec3) -> Self {
         let s = settings.smoothing_length;
         Self {
             domain_size: domain_size.to_array(),
-            particle_count,
-            cells: cells.to_array(),
-            cell_count: cells.element_product(),
-            cell_size: (domain_size / cells.as_vec3()).to_array(),
+            particle_count: 0,
+            cells: [1; 3],
+            cell_count: 1,
+            cell_size: domain_size.to_array(),
             smoothing_length: s,
             gravity: params.gravity.to_array(),
             mass: params.mass,
@@ -148,9 +141,23 @@ impl GpuSimParams {
             background_pressure: params.background_pressure,
             cooling_rate: params.cooling_rate,
             air_drag: params.air_drag,
-            heat_box_count,
+            heat_box_count: 0,
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
+        }
+    }
+
+    /// These constants for `particle_count` particles and `heat_box_count` heat boxes on a
+    /// grid of `cells`.
+    pub fn for_buffers(self, particle_count: u32, cells: UVec3, heat_box_count: u32) -> Self {
+        let domain_size = Vec3::from_array(self.domain_size);
+        Self {
+            particle_count,
+            cells: cells.to_array(),
+            cell_count: cells.element_product(),
+            cell_size: (domain_size / cells.as_vec3()).to_array(),
+            heat_box_count,
+            ..self
         }
     }
 }

@@ -51,8 +51,6 @@ pub struct ExtractedFireFrame {
 
 /// One volume's inputs.
 pub struct ExtractedFireVolume {
-    /// The main-world entity.
-    pub entity: Entity,
     /// Bumped whenever the inputs below change, so the render world rewrites its uniforms only
     /// then.
     pub revision: u64,
@@ -143,10 +141,9 @@ pub fn extract_fire_volumes(
         frame.volumes.insert(
             entity,
             ExtractedFireVolume {
-                entity,
                 revision,
                 volume: FireVolume::clone(&volume),
-                params: GpuSimParams::new(&sph, settings, volume.size, UVec3::ONE, 0, 0),
+                params: GpuSimParams::new(&sph, settings, volume.size),
                 heat,
                 upload: upload.map(|u| u.particles.clone()),
                 readback,
@@ -497,8 +494,7 @@ pub fn prepare_fire_buffers(
     let limits = device.limits();
     let settings = &frame.settings;
     let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
-    for extracted in frame.volumes.values() {
-        let entity = extracted.entity;
+    for (&entity, extracted) in &frame.volumes {
         let cells = grid_cells(settings, extracted.volume.size);
         let stale = match volumes.get(&entity) {
             None => true,
@@ -603,14 +599,10 @@ fn write_inputs(
     extracted: &ExtractedFireVolume,
     cells: UVec3,
 ) {
-    let params = GpuSimParams {
-        particle_count: volume.particle_count,
-        cells: cells.to_array(),
-        cell_count: cells.element_product(),
-        cell_size: (extracted.volume.size / cells.as_vec3()).to_array(),
-        heat_box_count: extracted.heat.len() as u32,
-        ..extracted.params
-    };
+    let params =
+        extracted
+            .params
+            .for_buffers(volume.particle_count, cells, extracted.heat.len() as u32);
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
     if extracted.heat.len() > volume.heat_capacity {
         volume.heat_capacity = extracted.heat.len().next_power_of_two();
@@ -653,12 +645,6 @@ pub fn simulate_fire(
         }
         return;
     };
-    let readback_requested: HashSet<Entity> = frame
-        .volumes
-        .values()
-        .filter(|v| v.readback)
-        .map(|v| v.entity)
-        .collect();
     for (entity, volume) in gpu.volumes.iter_mut() {
         let Some(bind_group) = volume.simulation_bind_group.as_ref() else {
             continue;
@@ -706,7 +692,7 @@ pub fn simulate_fire(
             encoder.copy_buffer_to_buffer(&volume.stats, 0, &volume.stats_staging, 0, None);
             volume.stats_to_map = Some(volume.steps);
         }
-        if readback_requested.contains(entity)
+        if frame.volumes.get(entity).is_some_and(|v| v.readback)
             && volume.particles_to_map.is_none()
             && !volume.particles_in_flight.swap(true, Ordering::AcqRel)
         {

@@ -2,32 +2,15 @@
 //! them.
 
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
-use std::time::Duration;
 
 #[path = "../support/headless.rs"]
 mod headless;
 pub use headless::{
-    headless_app, headless_app_on, headless_gpu_app, set_frame_time, synchronous_render_plugin,
+    cpu_app as create_app, headless_app, headless_app_on, headless_gpu_app, set_frame_time,
+    synchronous_render_plugin,
 };
-
-/// A headless app (`MinimalPlugins`, no renderer) with the fire plugin on `settings`, whose
-/// every `update()` advances time by exactly one simulation step.
-pub fn create_app(settings: FireSettings) -> App {
-    let dt = settings.time_step;
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        FirePlugin::default().with_settings(settings),
-    ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-        dt,
-    )));
-    app
-}
 
 /// A headless app with a real render device (`DefaultPlugins`, no window), the fire plugin on
 /// `settings`, and manual time stepping one simulation step per `update()`; finished and

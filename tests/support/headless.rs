@@ -1,6 +1,9 @@
-//! A headless Bevy app with a real render device: `DefaultPlugins` without a window, the fire
-//! plugin, and manual time. Shared by the GPU tests and the examples (which include this file
-//! by path).
+//! Headless Bevy apps with the fire plugin and manual time: one on the CPU backend
+//! (`MinimalPlugins`, no renderer) and one with a real render device (`DefaultPlugins` without
+//! a window). Shared by the tests and the examples (which include this file by path).
+
+// Each includer uses only some of these helpers.
+#![allow(dead_code)]
 
 use bevy::app::PluginGroupBuilder;
 use bevy::prelude::*;
@@ -9,6 +12,20 @@ use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use bevy_sph_fire::prelude::*;
 use std::time::Duration;
+
+/// An app without a renderer (`MinimalPlugins`), so on the CPU backend, with the fire plugin on
+/// `settings`, whose every `update()` advances time by exactly one simulation step.
+pub fn cpu_app(settings: FireSettings) -> App {
+    let dt = settings.time_step;
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        FirePlugin::default().with_settings(settings),
+    ));
+    set_frame_time(&mut app, dt);
+    app
+}
 
 /// The app with the fire on the GPU backend, finished and ready to pump with `update()`, each
 /// of which advances time by `frame_time` seconds. Fails with the reason when no adapter is
