@@ -25,14 +25,15 @@ use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
 use std::path::PathBuf;
 
-/// The simulation's units are scaled down to the room's metres.
+/// The candle is the paper's bench 2 made a twentieth the size (a flame about 20 cm tall, a
+/// storybook candle), with the same gravity: it burns √20 times faster than the bench.
 const FIRE_SCALE: f32 = 0.05;
 /// The wick: the heat source's centre, just above the top of the candle (0.93 m) so the
 /// hottest air is not hidden in the wax.
 const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
 /// The window is in the +x wall; air comes in through it towards −x.
 const DRAUGHT: Vec3 = Vec3::NEG_X;
-/// Steady acceleration of the air while the window is open (simulation units/s²).
+/// Steady acceleration of the air while the window is open, m/s².
 const DRAUGHT_STRENGTH: f32 = 2.5;
 
 #[derive(Resource, Clone, Debug)]
@@ -109,25 +110,28 @@ fn main() -> AppExit {
             ..default()
         }));
     }
-    app.add_plugins(FirePlugin::default())
-        .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
-        .insert_resource(GlobalAmbientLight {
-            color: Color::srgb(0.6, 0.7, 1.0),
-            brightness: 30.0,
-            ..default()
-        })
-        .insert_resource(options.clone())
-        .init_resource::<WindowState>()
-        .add_systems(Startup, (setup_room, setup_fire, setup_camera))
-        .add_systems(
-            Update,
-            (
-                toggle_window,
-                swing_window_pane,
-                follow_flame_with_light,
-                orbit_camera,
-            ),
-        );
+    app.add_plugins(
+        FirePlugin::default()
+            .with_settings(TestBench::Bench2.settings().at_length_scale(FIRE_SCALE)),
+    )
+    .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
+    .insert_resource(GlobalAmbientLight {
+        color: Color::srgb(0.6, 0.7, 1.0),
+        brightness: 30.0,
+        ..default()
+    })
+    .insert_resource(options.clone())
+    .init_resource::<WindowState>()
+    .add_systems(Startup, (setup_room, setup_fire, setup_camera))
+    .add_systems(
+        Update,
+        (
+            toggle_window,
+            swing_window_pane,
+            follow_flame_with_light,
+            orbit_camera,
+        ),
+    );
     if !options.headless {
         return app.run();
     }
@@ -259,10 +263,13 @@ fn setup_fire(mut commands: Commands, options: Res<Options>) {
     let bench = TestBench::Bench2;
     let (wick_local, wick_size) = bench.heat_source();
     // The volume is placed so that its heat source sits on the candle's wick.
+    let bench_volume = FireVolume::for_bench(bench);
     commands.spawn((
-        FireVolume::for_bench(bench),
-        Transform::from_translation(WICK - wick_local * FIRE_SCALE)
-            .with_scale(Vec3::splat(FIRE_SCALE)),
+        FireVolume {
+            size: bench_volume.size * FIRE_SCALE,
+            ..bench_volume
+        },
+        Transform::from_translation(WICK - wick_local * FIRE_SCALE),
     ));
     commands.spawn((
         HeatSource::new(wick_size * FIRE_SCALE),

@@ -2,8 +2,8 @@
 # The whole test suite, from a fresh machine: installs what the tests need (Mesa's lavapipe
 # Vulkan driver for the GPU and render tests, pkg-config), then runs unit, integration and doc
 # tests, the candle room's scripted mode, rustfmt, clippy and rustdoc with warnings as errors.
-# GPU tests fail rather than skip without an adapter: CI is set here. The build cache is
-# shared across runs.
+# GPU tests fail without a usable adapter unless BEVY_SPH_FIRE_SKIP_GPU_TESTS=1 is set (then
+# each prints a SKIPPED line). The build cache is shared across runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/bevy_sph_fire/target}"
@@ -11,7 +11,6 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/bevy_sph_fire/target}"
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR="$(mktemp -d)"
 fi
-export CI="${CI:-true}"
 
 ./scripts/install_deps.sh
 

@@ -3,11 +3,13 @@
 use crate::settings::ActiveFireSettings;
 use bevy::prelude::*;
 
-/// Keeps the simulation in step with game time at a fixed `Δt`, independent of frame rate.
+/// Keeps the simulation in step with game time in fixed solver steps of
+/// [`FireSettings::solver_step`](crate::FireSettings::solver_step), independent of frame rate.
 ///
 /// Each frame adds the frame's delta to an accumulator and takes as many whole steps as it
-/// holds, at most [`FireSettings::max_substeps`](crate::FireSettings::max_substeps); a backlog
-/// beyond that is dropped, so one slow frame cannot make the next one slower.
+/// holds, at most [`FireSettings::max_substeps`](crate::FireSettings::max_substeps) steps of
+/// `Δt` (each of [`substeps`](crate::FireSettings::substeps) solver steps); a backlog beyond
+/// that is dropped, so one slow frame cannot make the next one slower.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct FireClock {
     accumulator: f32,
@@ -48,7 +50,11 @@ pub fn advance_fire_clock(
     settings: Res<ActiveFireSettings>,
     mut clock: ResMut<FireClock>,
 ) {
-    clock.advance(time.delta_secs(), settings.time_step, settings.max_substeps);
+    clock.advance(
+        time.delta_secs(),
+        settings.solver_step(),
+        settings.max_substeps * settings.substeps(),
+    );
 }
 
 #[cfg(test)]

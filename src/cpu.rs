@@ -3,11 +3,13 @@
 
 use crate::clock::FireClock;
 use crate::heat::HeatSource;
-use crate::settings::ActiveFireSettings;
+use crate::settings::{ActiveFireSettings, FireSettings};
 use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, lattice_fill, summarize_flame};
-use crate::volume::{FireStats, FireVolume};
+use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
 use crate::wind::Wind;
+use bevy::math::Affine3A;
+use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 
 /// The CPU solver state of one [`FireVolume`], on the volume's entity. Created when the volume
@@ -29,33 +31,71 @@ impl CpuSimulation {
     }
 }
 
-/// Fills every new or changed [`FireVolume`] with particles at rest.
+/// Fills every new or changed [`FireVolume`] with particles at rest, refills one whose
+/// transform's scale changed its size in world units, and re-checks every volume when the
+/// settings change: one they make invalid is refused (and freed) with an error, once per
+/// reason, while the others keep running.
 pub fn create_cpu_simulations(
     mut commands: Commands,
     settings: Res<ActiveFireSettings>,
-    volumes: Query<(Entity, &FireVolume), Changed<FireVolume>>,
+    volumes: Query<(
+        Entity,
+        Ref<FireVolume>,
+        &GlobalTransform,
+        Option<&CpuSimulation>,
+    )>,
+    mut refused: Local<HashMap<Entity, String>>,
 ) {
-    for (entity, volume) in &volumes {
-        if let Err(error) = volume.validate(&settings) {
-            warn!("{error} on {entity}; the volume is not simulated");
-            commands.entity(entity).remove::<CpuSimulation>();
+    refused.retain(|entity, _| volumes.contains(*entity));
+    for (entity, volume, transform, simulation) in &volumes {
+        let volume_in_world = volume.in_world(transform);
+        // Bitwise, so that a NaN size counts as unchanged once reported.
+        let resized = simulation.is_none_or(|s| {
+            s.solver.domain().size.to_array().map(f32::to_bits)
+                != volume_in_world.size.to_array().map(f32::to_bits)
+        });
+        if !volume.is_changed() && !resized && !settings.is_changed() {
             continue;
         }
-        let domain = Domain::periodic(volume.size);
-        let spacing = settings.rest_spacing();
-        let (positions, used) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
-        if used.max_element() > spacing * 1.05 {
-            warn!(
-                "FireVolume.particle_budget {} is too small to fill {entity} at rest density \
-                 (spacing {spacing}); filled at spacing {used}, below rest density",
-                volume.particle_budget
-            );
+        let checked =
+            check_volume_transform(transform).and_then(|()| volume_in_world.validate(&settings));
+        if let Err(error) = checked {
+            let reason = error.to_string();
+            if refused.get(&entity) != Some(&reason) {
+                warn!("{reason} on {entity}; the volume is not simulated");
+                refused.insert(entity, reason);
+            }
+            if simulation.is_some() {
+                commands.entity(entity).remove::<CpuSimulation>();
+            }
+            continue;
         }
-        let particles = Particles::at_rest(positions, settings.ambient_temperature);
+        refused.remove(&entity);
+        if simulation.is_some() && !volume.is_changed() && !resized {
+            continue;
+        }
         commands.entity(entity).insert(CpuSimulation {
-            solver: FireSolver::new(domain, particles),
+            solver: fill_volume(entity, &volume_in_world, &settings),
         });
     }
+}
+
+/// A solver over `volume` (its size in world units) filled with particles at rest.
+fn fill_volume(entity: Entity, volume: &FireVolume, settings: &FireSettings) -> FireSolver {
+    let domain = Domain::periodic(volume.size);
+    let spacing = settings.rest_spacing();
+    let (positions, used) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
+    if used.max_element() > spacing * 1.05 {
+        warn!(
+            "FireVolume.particle_budget {} is too small to fill {entity} at rest density \
+             (spacing {spacing}); filled at spacing {used}, below rest density",
+            volume.particle_budget
+        );
+    }
+    FireSolver::new(
+        domain,
+        Particles::at_rest(positions, settings.ambient_temperature),
+    )
 }
 
 /// Frees the particles of entities that lost their [`FireVolume`].
@@ -67,16 +107,22 @@ pub fn remove_cpu_simulations(mut commands: Commands, mut removed: RemovedCompon
     }
 }
 
-/// The enabled, valid heat sources, as boxes in the frame of a volume at `volume`.
+/// The enabled, valid heat sources, as boxes in a volume's [`simulation_frame`]
+/// `world_from_sim`.
 pub(crate) fn heat_boxes<'a>(
     sources: impl Iterator<Item = (&'a HeatSource, &'a GlobalTransform)>,
-    volume: &GlobalTransform,
+    world_from_sim: &Affine3A,
     default_temperature: f32,
 ) -> Vec<HeatBox> {
     sources
-        .filter(|(source, _)| source.enabled && source.validate().is_ok())
+        .filter(|(source, transform)| {
+            source.enabled
+                && source.validate().is_ok()
+                && transform.affine().is_finite()
+                && transform.affine().matrix3.determinant().is_normal()
+        })
         .map(|(source, transform)| HeatBox {
-            volume_to_box: transform.affine().inverse() * volume.affine(),
+            volume_to_box: transform.affine().inverse() * *world_from_sim,
             half_extents: source.size * 0.5,
             temperature: source.temperature.unwrap_or(default_temperature),
         })
@@ -89,21 +135,30 @@ pub fn step_cpu_simulations(
     settings: Res<ActiveFireSettings>,
     wind: Res<Wind>,
     sources: Query<(&HeatSource, &GlobalTransform)>,
-    mut volumes: Query<(&GlobalTransform, &mut CpuSimulation)>,
+    mut volumes: Query<(Entity, &GlobalTransform, &mut CpuSimulation)>,
 ) {
     if clock.steps_this_frame() == 0 {
         return;
     }
     let kernel = settings.kernel();
-    for (transform, mut simulation) in &mut volumes {
-        let to_local = transform.rotation().inverse();
-        let params = settings.sph_params(
-            to_local * settings.gravity,
-            to_local * (settings.external_acceleration + wind.acceleration()),
+    for (entity, transform, mut simulation) in &mut volumes {
+        let world_from_sim = simulation_frame(transform);
+        let params = settings.sph_params_in(&world_from_sim, wind.acceleration());
+        let heat = heat_boxes(
+            sources.iter(),
+            &world_from_sim,
+            settings.heat_source_temperature,
         );
-        let heat = heat_boxes(sources.iter(), transform, settings.heat_source_temperature);
         for _ in 0..clock.steps_this_frame() {
             simulation.solver.step(&params, &kernel, &heat);
+        }
+        // Every input is checked, so only a bug (or a cosmic ray) gets here: start the volume
+        // afresh rather than let the NaN spread.
+        if !simulation.solver.particles().is_finite() {
+            error!("a particle of {entity} became non-finite; the volume is refilled at rest");
+            let domain = *simulation.solver.domain();
+            let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32);
+            simulation.solver = fill_volume(entity, &volume, &settings);
         }
     }
 }
@@ -120,6 +175,10 @@ pub fn update_fire_stats(
             simulation.solver.domain(),
             settings.flame_threshold,
         );
-        *stats = FireStats::from_summary(&summary, particles.len() as u32, transform);
+        *stats = FireStats::from_summary(
+            &summary,
+            particles.len() as u32,
+            &simulation_frame(transform),
+        );
     }
 }

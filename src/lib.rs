@@ -6,8 +6,19 @@
 //! neighbours, and particles above a temperature threshold are the flame. This crate follows
 //! that paper and goes past it where its conclusion asks: a uniform-grid neighbour search
 //! with periodic support across the faces, a pluggable kernel, absolute-temperature buoyancy,
-//! an unconditionally stable viscosity step, and cooling and drag so a closed box reaches a
-//! steady flame.
+//! and cooling and drag so a closed box reaches a steady flame.
+//!
+//! # Units
+//!
+//! Everything is in world units: metres, seconds, °C, and [`FireSettings`] says what each
+//! term means physically, at any time step and spacing. Viscosity `ν` and thermal
+//! diffusivity `κ` are in m²/s (a step past their explicit limit is split into
+//! [`substeps`](FireSettings::substeps)); buoyancy is the acceleration `g (T_0 − T)/T`,
+//! independent of the particle mass; gravity and wind are in m/s², in world space, and a
+//! volume's rotation turns them into its frame while its scale only sizes the box. The same
+//! fire at a finer spacing is [`FireSettings::with_spacing`]; the same fire at another size
+//! is [`FireSettings::at_length_scale`]. The paper's Table 1 benches ([`TestBench`]) map onto
+//! this description line by line.
 //!
 //! # Quick start
 //!
@@ -171,6 +182,7 @@ impl Plugin for FirePlugin {
                 (settings::apply_fire_settings, clock::advance_fire_clock).chain(),
                 wind::update_wind,
                 heat::warn_invalid_heat_sources,
+                render::restore_fire_backend,
             )
                 .in_set(FireSystems::Configure),
         )
@@ -183,13 +195,13 @@ impl Plugin for FirePlugin {
             )
                 .chain()
                 .in_set(FireSystems::Simulate)
-                .run_if(resource_equals(FireBackend::Cpu)),
+                .run_if(render::runs_on(FireBackend::Cpu)),
         )
         .add_systems(
             self.schedule,
             (
-                cpu::update_fire_stats.run_if(resource_equals(FireBackend::Cpu)),
-                render::receive_gpu_results.run_if(resource_equals(FireBackend::Gpu)),
+                cpu::update_fire_stats.run_if(render::runs_on(FireBackend::Cpu)),
+                render::receive_gpu_results.run_if(render::runs_on(FireBackend::Gpu)),
             )
                 .in_set(FireSystems::Stats),
         );
@@ -197,6 +209,7 @@ impl Plugin for FirePlugin {
 
     fn finish(&self, app: &mut App) {
         let backend = render::setup_render(app, self.backend);
-        app.insert_resource(backend);
+        app.insert_resource(backend)
+            .insert_resource(render::ActiveFireBackend(backend));
     }
 }

@@ -3,9 +3,27 @@
 
 use crate::sim::SphParams;
 use crate::sim::equations::{self, ABSOLUTE_ZERO_CELSIUS};
-use crate::sim::kernel::CubicSpline;
+use crate::sim::kernel::{CubicSpline, SmoothingKernel};
+use bevy::math::Affine3A;
 use bevy::prelude::*;
 use std::fmt;
+use std::sync::OnceLock;
+
+/// The hottest temperature any setting, source or particle may have, °C: far past any flame,
+/// and low enough that no sum of temperatures can overflow.
+pub const MAX_TEMPERATURE_CELSIUS: f32 = 1.0e5;
+
+/// The largest acceleration (gravity, wind, a gust), m/s², a setting may ask for: far past any
+/// draught, and low enough that no sum of them overflows.
+pub const MAX_ACCELERATION: f32 = 1.0e6;
+
+/// Most solver steps one `Δt` is split into (see [`FireSettings::substeps`]); settings that
+/// would need more are refused.
+pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
+
+/// Most solver steps one frame may take, substeps included; settings that could ask for more
+/// are refused, so no frame stalls on them.
+pub const MAX_STEPS_PER_FRAME: u32 = 256;
 
 /// The constants of the fire simulation, shared by every [`FireVolume`](crate::FireVolume).
 ///
@@ -13,8 +31,21 @@ use std::fmt;
 /// and if the new values are impossible it logs a [`ConfigError`] once and keeps
 /// simulating with the last good settings (see [`ActiveFireSettings`]).
 ///
-/// Lengths are in the volume's local units, times in seconds, temperatures in °C. The default
-/// is [`TestBench::Bench2`], the paper's best-looking parameters.
+/// Everything is in world units: metres, kilograms, seconds, °C, whatever the volume's
+/// transform (its scale sizes the box, it does not shrink the physics). Each term means what
+/// it says at any `Δt` and spacing: `ν` and `κ` are rates in m²/s, buoyancy is an
+/// acceleration independent of the particle mass, gravity and wind are in m/s². What follows
+/// from them:
+///
+/// - the rest spacing `(m/ρ_0)^(1/3)` ([`rest_spacing`](Self::rest_spacing)), the kernel
+///   support `2s`, and the CFL speed limit `0.4 D/Δt` ([`max_speed`](Self::max_speed));
+/// - the speed of sound `√k` of eq. (9), which sets how compressible the air is;
+/// - the explicit limit of viscosity and diffusion, `Δt·max(ν, κ)·W ≤ 1` with `W ≈ 5.9/s²`,
+///   past which each `Δt` is taken in [`substeps`](Self::substeps).
+///
+/// [`with_spacing`](Self::with_spacing) is the same fire at another resolution and
+/// [`at_length_scale`](Self::at_length_scale) the same fire at another size. The default is
+/// [`TestBench::Bench2`], the paper's best-looking parameters.
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Default, Debug, PartialEq)]
 pub struct FireSettings {
@@ -32,11 +63,13 @@ pub struct FireSettings {
     /// its heat source never refills, so the flame goes out. A positive background pressure
     /// keeps every pair pushing apart, so air flows back into the source.
     pub background_pressure: f32,
-    /// Kinematic viscosity `ν` (eqs. 5, 11).
+    /// Kinematic viscosity `ν`, m²/s (eqs. 5, 11): the viscous acceleration is `ν∇²u`,
+    /// whatever the step and spacing (the step is split into [`substeps`](Self::substeps)
+    /// where `Δt` is past the explicit limit).
     pub viscosity: f32,
-    /// Thermal diffusion coefficient `α` (eq. 12): the fraction of the way each particle's
-    /// temperature moves to its neighbourhood's mean per step, so it lies in `[0, 1]`.
-    pub thermal_diffusion: f32,
+    /// Thermal diffusivity `κ`, m²/s: `dT/dt = κ∇²T`. The paper's eq. (12) has instead a
+    /// fraction `α` per step; [`TestBench`] converts it.
+    pub thermal_diffusivity: f32,
     /// Reference (rest) density `ρ_0` (eq. 9). Volumes are filled at this density.
     pub rest_density: f32,
     /// Ambient temperature `T_0`, °C (eq. 13).
@@ -44,15 +77,21 @@ pub struct FireSettings {
     /// Constant external acceleration `a_ext` (eq. 14), in world space. The [`Wind`](crate::Wind)
     /// resource adds to it.
     pub external_acceleration: Vec3,
-    /// Gravity `g` of the buoyancy term (eq. 13), in world space.
+    /// Gravity `g` of the buoyancy term (eq. 13), in world space, m/s².
     pub gravity: Vec3,
+    /// Multiplier on the buoyancy `g (T_0 − T)/T` of air at `T` in air at `T_0`: 1 is the
+    /// physical value, an acceleration independent of the particle mass. The paper's eq. (13)
+    /// divides by the mass `m`; its presets reproduce that with `1/m`.
+    pub buoyancy_scale: f32,
     /// Kernel smoothing length `s`; the kernel support is `2s` (eq. 2).
     pub smoothing_length: f32,
-    /// Simulated time per step `Δt`.
+    /// Simulated time per step `Δt`, s. It sets the CFL speed limit (eq. 15); where it is past
+    /// the explicit limit of viscosity or diffusion, each step is taken as
+    /// [`substeps`](Self::substeps) shorter ones.
     pub time_step: f32,
-    /// Most steps taken in one frame. The simulation keeps pace with game time in steps of
-    /// `Δt`; after a slow frame it takes at most this many and drops the rest of the backlog,
-    /// so a slow frame cannot make the next one slower.
+    /// Most steps of `Δt` taken in one frame. The simulation keeps pace with game time; after a
+    /// slow frame it takes at most this many and drops the rest of the backlog, so a slow
+    /// frame cannot make the next one slower.
     pub max_substeps: u32,
     /// Temperature a [`HeatSource`](crate::HeatSource) sets, °C, unless the source overrides it
     /// (the paper uses 2000 °C).
@@ -85,6 +124,15 @@ pub enum ConfigProblem {
     Negative,
     /// A temperature at or below absolute zero (−273.15 °C); eq. (13) divides by it.
     AtOrBelowAbsoluteZero,
+    /// The value would need more of a bounded resource than the plugin allows.
+    ExceedsLimit {
+        /// What it needs too much of.
+        what: &'static str,
+        /// How much it would need.
+        needed: f32,
+        /// The most allowed.
+        limit: f32,
+    },
     /// The value must lie in the closed range.
     OutOfRange {
         /// Smallest allowed value.
@@ -125,6 +173,14 @@ impl fmt::Display for ConfigError {
                 "{owner}.{field} must be above absolute zero, {ABSOLUTE_ZERO_CELSIUS} °C \
                  (got {value} °C); the buoyancy term divides by it"
             ),
+            ConfigProblem::ExceedsLimit {
+                what,
+                needed,
+                limit,
+            } => write!(
+                f,
+                "{owner}.{field} = {value} needs {needed} {what}, more than the limit of {limit}"
+            ),
             ConfigProblem::OutOfRange { min, max } => {
                 write!(
                     f,
@@ -152,7 +208,20 @@ pub(crate) fn check(
             Rule::Positive => (value <= 0.0).then_some(ConfigProblem::NotPositive),
             Rule::NonNegative => (value < 0.0).then_some(ConfigProblem::Negative),
             Rule::AboveAbsoluteZero => {
-                (value <= ABSOLUTE_ZERO_CELSIUS).then_some(ConfigProblem::AtOrBelowAbsoluteZero)
+                if value <= ABSOLUTE_ZERO_CELSIUS {
+                    Some(ConfigProblem::AtOrBelowAbsoluteZero)
+                } else {
+                    (value > MAX_TEMPERATURE_CELSIUS).then_some(ConfigProblem::OutOfRange {
+                        min: ABSOLUTE_ZERO_CELSIUS,
+                        max: MAX_TEMPERATURE_CELSIUS,
+                    })
+                }
+            }
+            Rule::Acceleration => {
+                (value.abs() > MAX_ACCELERATION).then_some(ConfigProblem::OutOfRange {
+                    min: -MAX_ACCELERATION,
+                    max: MAX_ACCELERATION,
+                })
             }
             Rule::Range(min, max) => {
                 (!(min..=max).contains(&value)).then_some(ConfigProblem::OutOfRange { min, max })
@@ -176,18 +245,22 @@ pub(crate) enum Rule {
     Finite,
     Positive,
     NonNegative,
+    /// Above absolute zero and at most [`MAX_TEMPERATURE_CELSIUS`].
     AboveAbsoluteZero,
+    /// At most [`MAX_ACCELERATION`] in magnitude.
+    Acceleration,
     Range(f32, f32),
 }
 
-/// Checks that every component of a vector is finite.
+/// Checks every component of a vector against `rule`.
 pub(crate) fn check_vec(
     owner: &'static str,
     fields: [&'static str; 3],
     value: Vec3,
+    rule: Rule,
 ) -> Result<(), ConfigError> {
     for (field, v) in fields.into_iter().zip(value.to_array()) {
-        check(owner, field, v, Rule::Finite)?;
+        check(owner, field, v, rule)?;
     }
     Ok(())
 }
@@ -226,9 +299,9 @@ impl FireSettings {
         check(OWNER, "viscosity", self.viscosity, Rule::NonNegative)?;
         check(
             OWNER,
-            "thermal_diffusion",
-            self.thermal_diffusion,
-            Rule::Range(0.0, 1.0),
+            "thermal_diffusivity",
+            self.thermal_diffusivity,
+            Rule::NonNegative,
         )?;
         check(OWNER, "rest_density", self.rest_density, Rule::Positive)?;
         check(
@@ -245,8 +318,20 @@ impl FireSettings {
                 "external_acceleration.z",
             ],
             self.external_acceleration,
+            Rule::Acceleration,
         )?;
-        check_vec(OWNER, ["gravity.x", "gravity.y", "gravity.z"], self.gravity)?;
+        check_vec(
+            OWNER,
+            ["gravity.x", "gravity.y", "gravity.z"],
+            self.gravity,
+            Rule::Acceleration,
+        )?;
+        check(
+            OWNER,
+            "buoyancy_scale",
+            self.buoyancy_scale,
+            Rule::NonNegative,
+        )?;
         check(
             OWNER,
             "smoothing_length",
@@ -254,12 +339,6 @@ impl FireSettings {
             Rule::Positive,
         )?;
         check(OWNER, "time_step", self.time_step, Rule::Positive)?;
-        check(
-            OWNER,
-            "max_substeps",
-            self.max_substeps as f32,
-            Rule::Positive,
-        )?;
         check(
             OWNER,
             "heat_source_temperature",
@@ -274,7 +353,95 @@ impl FireSettings {
         )?;
         check(OWNER, "cooling_rate", self.cooling_rate, Rule::NonNegative)?;
         check(OWNER, "air_drag", self.air_drag, Rule::NonNegative)?;
-        Ok(())
+        // Viscosity or diffusion past what MAX_SUBSTEPS_PER_STEP explicit steps can take
+        // would stall every frame: name the one that asks for it.
+        let limit = MAX_SUBSTEPS_PER_STEP as f32 / (self.time_step * self.laplacian_weight_sum());
+        check(OWNER, "viscosity", self.viscosity, Rule::Range(0.0, limit))?;
+        check(
+            OWNER,
+            "thermal_diffusivity",
+            self.thermal_diffusivity,
+            Rule::Range(0.0, limit),
+        )?;
+        let most = (MAX_STEPS_PER_FRAME / self.substeps()).max(1);
+        check(
+            OWNER,
+            "max_substeps",
+            self.max_substeps as f32,
+            Rule::Range(1.0, most as f32),
+        )
+    }
+
+    /// `W`, what the Laplacian weights of a particle at rest sum to for this smoothing length
+    /// ([`SmoothingKernel::laplacian_weight_sum`]): `≈ 5.9 / s²` for the cubic spline.
+    pub fn laplacian_weight_sum(&self) -> f32 {
+        static UNIT: OnceLock<f32> = OnceLock::new();
+        let unit = *UNIT.get_or_init(|| CubicSpline::new(1.0).laplacian_weight_sum());
+        unit / (self.smoothing_length * self.smoothing_length)
+    }
+
+    /// How many explicit solver steps each `Δt` is taken in: the fewest that keep
+    /// `dt·max(ν, κ)·W ≤ 1`, the bound within which an explicit viscous or diffusive step is a
+    /// weighted average (stable, with no overshoot; the stability limit itself is 2).
+    pub fn substeps(&self) -> u32 {
+        let stiffness = self.time_step * self.viscosity.max(self.thermal_diffusivity);
+        let n = (stiffness * self.laplacian_weight_sum()).ceil();
+        if n.is_finite() {
+            (n as u32).clamp(1, MAX_SUBSTEPS_PER_STEP)
+        } else {
+            MAX_SUBSTEPS_PER_STEP
+        }
+    }
+
+    /// The length of one solver step, `Δt /` [`substeps`](Self::substeps).
+    pub fn solver_step(&self) -> f32 {
+        self.time_step / self.substeps() as f32
+    }
+
+    /// The same fire at another resolution: particles `spacing` apart at rest (so mass
+    /// `ρ_0·spacing³`), the smoothing length and particle diameter in the same proportion to
+    /// the spacing, and `Δt` in proportion too, which keeps the CFL speed limit
+    /// `0.4 D/Δt`. Everything physical (`ν`, `κ`, gravity, buoyancy, pressure, temperatures,
+    /// cooling, drag) is unchanged, so the flame should be too, in more detail; the particle
+    /// count of [`FireVolume::for_settings`](crate::FireVolume::for_settings) and the step cap
+    /// follow. Heat sources and volumes are sized in world units, so they stay as they are.
+    pub fn with_spacing(&self, spacing: f32) -> FireSettings {
+        let ratio = spacing / self.rest_spacing();
+        FireSettings {
+            particle_count: (self.particle_count as f32 / ratio.powi(3))
+                .round()
+                .max(1.0) as u32,
+            particle_mass: self.rest_density * spacing.powi(3),
+            particle_diameter: self.particle_diameter * ratio,
+            smoothing_length: self.smoothing_length * ratio,
+            time_step: self.time_step * ratio,
+            max_substeps: (self.max_substeps as f32 / ratio).ceil().max(1.0) as u32,
+            ..self.clone()
+        }
+    }
+
+    /// A geometrically similar fire `scale` times the size, under the same gravity
+    /// (Froude similarity, `u ∝ √L`): lengths and the spacing times `scale`, times times
+    /// `√scale`, viscosity and diffusivity times `scale^1.5`, pressure (per unit density, a
+    /// speed squared) times `scale`, rates over `√scale`. The flame keeps its shape and burns
+    /// `1/√scale` times faster, as a small flame does. Volumes and heat sources must be made
+    /// `scale` times the size too (the bench helpers take a scale).
+    pub fn at_length_scale(&self, scale: f32) -> FireSettings {
+        let root = scale.sqrt();
+        FireSettings {
+            particle_mass: self.particle_mass * scale.powi(3),
+            particle_diameter: self.particle_diameter * scale,
+            smoothing_length: self.smoothing_length * scale,
+            pressure_stiffness: self.pressure_stiffness * scale,
+            background_pressure: self.background_pressure * scale,
+            viscosity: self.viscosity * scale * root,
+            thermal_diffusivity: self.thermal_diffusivity * scale * root,
+            time_step: self.time_step * root,
+            max_substeps: (self.max_substeps as f32 / root).ceil().max(1.0) as u32,
+            cooling_rate: self.cooling_rate / root,
+            air_drag: self.air_drag / root,
+            ..self.clone()
+        }
     }
 
     /// The lattice spacing at which particles of mass `m` make the rest density `ρ_0`:
@@ -298,6 +465,17 @@ impl FireSettings {
         CubicSpline::new(self.smoothing_length)
     }
 
+    /// The per-step constants for a volume simulated in the frame `world_from_sim` (see
+    /// [`simulation_frame`](crate::volume::simulation_frame)) under the world-space wind `wind`:
+    /// gravity, wind and the constant external acceleration rotated into that frame.
+    pub fn sph_params_in(&self, world_from_sim: &Affine3A, wind: Vec3) -> SphParams {
+        let sim_from_world = world_from_sim.matrix3.transpose();
+        self.sph_params(
+            sim_from_world * self.gravity,
+            sim_from_world * (self.external_acceleration + wind),
+        )
+    }
+
     /// The per-step constants for a volume whose local frame sees gravity `gravity` and the
     /// total external acceleration `external` (both already rotated into that frame).
     pub fn sph_params(&self, gravity: Vec3, external: Vec3) -> SphParams {
@@ -307,11 +485,12 @@ impl FireSettings {
             stiffness: self.pressure_stiffness,
             background_pressure: self.background_pressure,
             viscosity: self.viscosity,
-            thermal_diffusion: self.thermal_diffusion,
+            thermal_diffusivity: self.thermal_diffusivity,
             ambient_temperature: self.ambient_temperature,
             gravity,
+            buoyancy_scale: self.buoyancy_scale,
             external_acceleration: external,
-            time_step: self.time_step,
+            time_step: self.solver_step(),
             max_speed: self.max_speed(),
             cooling_rate: self.cooling_rate,
             air_drag: self.air_drag,
@@ -319,18 +498,40 @@ impl FireSettings {
     }
 }
 
-/// The paper's Table 1 test benches.
+/// The paper's Table 1 test benches, mapped onto [`FireSettings`]' physical description.
 ///
-/// Table 1 gives `N, m, ν, k, ρ_0, T_0, α, Δt, D`; the paper leaves the smoothing length,
-/// domain and heat source unstated, and its `D = 0.001` with eq. (15) caps speed at
-/// `0.4·0.001/0.03 ≈ 0.013` units/s, at which a flame would take half a minute to rise one
-/// particle spacing. What each preset chooses instead, the same for every bench:
+/// Table 1 gives `N, m, ν, k, ρ_0, T_0, α, Δt, D` in the paper's own units (call them metres,
+/// kilograms and seconds: it uses `g = 9.81`). Line by line, each preset takes:
 ///
-/// - `D` = the rest spacing `(m/ρ_0)^(1/3)`, the diameter a particle actually has at rest;
-///   bench 2's speed limit is then `0.4·0.397/0.03 ≈ 5.3` units/s.
+/// - `N` → [`particle_count`](FireSettings::particle_count), as given.
+/// - `m` → [`particle_mass`](FireSettings::particle_mass), as given, and also
+///   [`buoyancy_scale`](FireSettings::buoyancy_scale) `= 1/m`: eq. (13) divides the buoyancy
+///   by the mass, which the physical description does not, so this keeps the paper's force.
+/// - `ν` → [`viscosity`](FireSettings::viscosity) `= ν / (1 + Δt ν W)`, `W ≈ 5.9/s²` the
+///   Laplacian weight sum ([`FireSettings::laplacian_weight_sum`]). An explicit eq. (11) at
+///   Table 1's `ν` and `Δt` is 50–100× past its stability limit, so the paper's flame cannot
+///   have felt that viscosity; this is the viscosity its flame did feel under the
+///   unconditionally stable (point-implicit) step the first version of this crate tuned the
+///   benches with, ≈ 1.27 m²/s for bench 2 and ≈ 2.1 for bench 1. It is now honoured exactly.
+/// - `k` → [`pressure_stiffness`](FireSettings::pressure_stiffness), as given (the speed of
+///   sound is `√k`).
+/// - `ρ_0` → [`rest_density`](FireSettings::rest_density), as given.
+/// - `T_0` → [`ambient_temperature`](FireSettings::ambient_temperature), as given, °C.
+/// - `α` → [`thermal_diffusivity`](FireSettings::thermal_diffusivity) `= α M₂ / (6 Δt)`,
+///   `M₂ = 0.9 s²` the kernel's second moment: the rate at which eq. (12)'s fraction per step
+///   diffuses a long wave (a test checks this against eq. 12 itself).
+/// - `Δt` → [`time_step`](FireSettings::time_step), as given.
+/// - `D` → [`particle_diameter`](FireSettings::particle_diameter) `=` the rest spacing
+///   `(m/ρ_0)^(1/3)`, the diameter a particle actually has at rest. Table 1's `D = 0.001`
+///   with eq. (15) caps speed at `0.4·0.001/0.03 ≈ 0.013` m/s, at which a flame would take
+///   half a minute to rise one particle spacing; with the rest spacing bench 2's limit is
+///   `0.4·0.397/0.03 ≈ 5.3` m/s.
+///
+/// And what the paper leaves unstated, the same for every bench:
+///
 /// - `s` = 1.2 × the rest spacing: about 50 neighbours in the support `2s`, the usual SPH
 ///   choice, and a lattice density within a few per cent of `ρ_0`.
-/// - heat source 2000 °C and flame threshold 800 °C, as in §4.
+/// - heat source 2000 °C and flame threshold 800 °C, as in §4; gravity `(0, −9.81, 0)`.
 /// - background pressure `k ρ_0 / 2`, cooling 1/s and air drag 1.5/s (not in the paper; see
 ///   the fields' docs).
 /// - a domain twice as tall as it is wide that holds `N` particles at `ρ_0` (see
@@ -371,19 +572,23 @@ impl TestBench {
                 TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
             };
         let spacing: f32 = (m / rho0).cbrt();
+        let smoothing_length = 1.2 * spacing;
+        let kernel = CubicSpline::new(smoothing_length);
+        let weight_sum = kernel.laplacian_weight_sum();
         FireSettings {
             particle_count: n,
             particle_mass: m,
             particle_diameter: spacing,
             pressure_stiffness: k,
             background_pressure: 0.5 * k * rho0,
-            viscosity: nu,
-            thermal_diffusion: alpha,
+            viscosity: nu / (1.0 + dt * nu * weight_sum),
+            thermal_diffusivity: alpha * kernel.second_moment() / (6.0 * dt),
             rest_density: rho0,
             ambient_temperature: t0,
             external_acceleration: Vec3::ZERO,
             gravity: Vec3::new(0.0, -9.81, 0.0),
-            smoothing_length: 1.2 * spacing,
+            buoyancy_scale: 1.0 / m,
+            smoothing_length,
             time_step: dt,
             max_substeps: 4,
             heat_source_temperature: 2000.0,
@@ -472,23 +677,69 @@ mod tests {
         for bench in TestBench::ALL {
             let s = bench.settings();
             assert_eq!(s.validate(), Ok(()), "{bench:?}");
-            assert_eq!((s.ambient_temperature, s.thermal_diffusion), (25.0, 0.1));
+            assert_eq!(s.ambient_temperature, 25.0);
+            assert_eq!(s.buoyancy_scale, 1.0 / s.particle_mass, "eq. (13)'s 1/m");
         }
         let b2 = TestBench::Bench2.settings();
         assert_eq!(
-            (
-                b2.particle_count,
-                b2.particle_mass,
-                b2.viscosity,
-                b2.pressure_stiffness
-            ),
-            (3000, 0.5, 80.0, 10.0)
+            (b2.particle_count, b2.particle_mass, b2.pressure_stiffness),
+            (3000, 0.5, 10.0)
         );
         assert_eq!((b2.rest_density, b2.time_step), (8.0, 0.03));
         assert_eq!(TestBench::Bench3.settings().particle_mass, 0.02);
         assert_eq!(TestBench::Bench4.settings().pressure_stiffness, 80.0);
         assert_eq!(TestBench::Bench5.settings().rest_density, 80.0);
         assert_eq!(FireSettings::default(), b2);
+        // By hand: s = 1.2 (0.5/8)^(1/3) = 0.47622; α = 0.1 per Δt = 0.03 is
+        // κ = 0.1 · 0.9 s² / (6 · 0.03) = 0.11339 m²/s.
+        assert!((b2.thermal_diffusivity / 0.11339 - 1.0).abs() < 1e-3);
+        // ν = 80 / (1 + 0.03 · 80 · W) with W s² ≈ 5.8: between 1.1 and 1.3 m²/s, and within
+        // the explicit limit at Table 1's Δt, so bench 2 takes one solver step per Δt.
+        assert!(b2.viscosity > 1.1 && b2.viscosity < 1.3, "{}", b2.viscosity);
+        assert_eq!(b2.substeps(), 1);
+    }
+
+    #[test]
+    fn substeps_keep_explicit_viscosity_and_diffusion_within_their_limit() {
+        let mut s = FireSettings::default();
+        for nu in [0.0, 1.0, 10.0, 50.0] {
+            s.viscosity = nu;
+            let dt = s.solver_step();
+            assert!(dt * nu * s.laplacian_weight_sum() <= 1.0 + 1e-5, "ν = {nu}");
+            assert!((dt * s.substeps() as f32 - s.time_step).abs() < 1e-6);
+        }
+        // ν = 100 at Δt = 0.03 and W = 26 m⁻²: dtνW = 78, and 78 substeps > 64 are refused.
+        s.viscosity = 100.0;
+        assert_eq!(s.validate().unwrap_err().field, "viscosity");
+        s.viscosity = 10.0;
+        s.thermal_diffusivity = f32::MAX;
+        assert_eq!(s.validate().unwrap_err().field, "thermal_diffusivity");
+    }
+
+    #[test]
+    fn a_finer_spacing_is_the_same_physical_fire() {
+        let coarse = FireSettings::default();
+        let fine = coarse.with_spacing(0.5 * coarse.rest_spacing());
+        assert!((fine.rest_spacing() / coarse.rest_spacing() - 0.5).abs() < 1e-5);
+        assert!((fine.particle_count as f32 / coarse.particle_count as f32 - 8.0).abs() < 1e-3);
+        assert!((fine.max_speed() - coarse.max_speed()).abs() < 1e-4 * coarse.max_speed());
+        let same = |f: &FireSettings| {
+            (
+                f.viscosity,
+                f.thermal_diffusivity,
+                f.gravity,
+                f.buoyancy_scale,
+                f.pressure_stiffness,
+                f.rest_density,
+            )
+        };
+        assert_eq!(same(&fine), same(&coarse));
+        assert_eq!(fine.validate(), Ok(()));
+        // Froude similarity: a fire a twentieth the size runs √20 times faster.
+        let small = coarse.at_length_scale(0.05);
+        assert!((small.rest_spacing() / coarse.rest_spacing() - 0.05).abs() < 1e-4);
+        assert!((coarse.time_step / small.time_step - 20f32.sqrt()).abs() < 1e-3);
+        assert_eq!(small.validate(), Ok(()));
     }
 
     #[test]
@@ -555,14 +806,22 @@ mod tests {
             ConfigProblem::AtOrBelowAbsoluteZero,
         );
         reject(
-            |s| s.thermal_diffusion = 1.5,
-            "thermal_diffusion",
-            ConfigProblem::OutOfRange { min: 0.0, max: 1.0 },
+            |s| s.thermal_diffusivity = -0.1,
+            "thermal_diffusivity",
+            ConfigProblem::Negative,
+        );
+        reject(
+            |s| s.buoyancy_scale = f32::NAN,
+            "buoyancy_scale",
+            ConfigProblem::NotFinite,
         );
         reject(
             |s| s.max_substeps = 0,
             "max_substeps",
-            ConfigProblem::NotPositive,
+            ConfigProblem::OutOfRange {
+                min: 1.0,
+                max: MAX_STEPS_PER_FRAME as f32,
+            },
         );
         let mut cold_but_fine = base.clone();
         cold_but_fine.ambient_temperature = -40.0;

@@ -1,11 +1,26 @@
 //! [`FireVolume`], the simulated air domain, and [`FireStats`], what the simulation reports
 //! back about the flame in it.
 
-use crate::settings::{ConfigError, FireSettings, Rule, TestBench, check};
+use crate::settings::{
+    ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
+};
+use bevy::math::Affine3A;
 use bevy::prelude::*;
+
+/// Most particles one [`FireVolume`] may hold.
+pub const MAX_PARTICLES_PER_VOLUME: u32 = 1 << 24;
+
+/// Most cells a [`FireVolume`]'s neighbour grid (cells one kernel support wide) may have.
+pub const MAX_GRID_CELLS: u32 = 1 << 24;
 
 /// A box of air simulated with SPH. Spawn it on an entity; its [`Transform`] places the box,
 /// whose [`size`](FireVolume::size) is given in the entity's local space.
+///
+/// The simulation itself runs in world units: a volume scaled by 0.5 is a box half the size,
+/// filled at the settings' spacing, under the same gravity in metres per second squared, not a
+/// shrunken copy of a bigger fire (use [`FireSettings::at_length_scale`](crate::FireSettings::at_length_scale) for that). Its frame
+/// is the entity's rotation and translation ([`simulation_frame`]), so gravity and wind, given
+/// in world space, are rotated into it and nothing else.
 ///
 /// When spawned (or changed) the box is filled with particles at rest at the
 /// [rest density](FireSettings::rest_density) and ambient temperature. Any number of volumes
@@ -65,9 +80,20 @@ impl FireVolume {
         self
     }
 
+    /// The volume as the simulation sees it at `transform`: its [`size`](Self::size) in world
+    /// units, times the magnitude of the transform's scale on each axis.
+    pub fn in_world(&self, transform: &GlobalTransform) -> FireVolume {
+        FireVolume {
+            size: self.size * transform.scale().abs(),
+            ..self.clone()
+        }
+    }
+
     /// Checks the volume against the settings it will run with: a finite, positive size at
     /// least two kernel supports wide on every axis (so that a particle never meets two
-    /// periodic images of one neighbour), and a non-zero budget.
+    /// periodic images of one neighbour), a budget of 1 to [`MAX_PARTICLES_PER_VOLUME`]
+    /// particles, and at most [`MAX_GRID_CELLS`] neighbour-grid cells, so that no volume can
+    /// ask for unbounded memory.
     pub fn validate(&self, settings: &FireSettings) -> Result<(), ConfigError> {
         const OWNER: &str = "FireVolume";
         let min = 2.0 * settings.kernel_support();
@@ -82,9 +108,60 @@ impl FireVolume {
             OWNER,
             "particle_budget",
             self.particle_budget as f32,
-            Rule::Positive,
-        )
+            Rule::Range(1.0, MAX_PARTICLES_PER_VOLUME as f32),
+        )?;
+        let cells = (self.size / settings.kernel_support()).floor();
+        let count = cells.x as f64 * cells.y as f64 * cells.z as f64;
+        if count > MAX_GRID_CELLS as f64 {
+            // Name the longest axis: it is the one to shorten.
+            let axis = self.size.max_position();
+            return Err(ConfigError {
+                owner: OWNER,
+                field: ["size.x", "size.y", "size.z"][axis],
+                value: self.size[axis],
+                problem: ConfigProblem::ExceedsLimit {
+                    what: "neighbour-grid cells",
+                    needed: count as f32,
+                    limit: MAX_GRID_CELLS as f32,
+                },
+            });
+        }
+        Ok(())
     }
+}
+
+/// Checks that a volume's transform is finite, so that nothing it places (gravity in its frame,
+/// its heat boxes, its stats) can be NaN.
+pub fn check_volume_transform(transform: &GlobalTransform) -> Result<(), ConfigError> {
+    const OWNER: &str = "FireVolume's GlobalTransform";
+    let (scale, rotation, translation) = transform.to_scale_rotation_translation();
+    check_vec(
+        OWNER,
+        ["translation.x", "translation.y", "translation.z"],
+        translation,
+        Rule::Finite,
+    )?;
+    check_vec(
+        OWNER,
+        ["scale.x", "scale.y", "scale.z"],
+        scale,
+        Rule::Finite,
+    )?;
+    check_vec(
+        OWNER,
+        ["rotation.x", "rotation.y", "rotation.z"],
+        rotation.xyz(),
+        Rule::Finite,
+    )?;
+    check(OWNER, "rotation.w", rotation.w, Rule::Finite)
+}
+
+/// The frame a volume at `transform` is simulated in, to world space: the transform's rotation
+/// and translation, without its scale (the simulation works in world units; see
+/// [`FireVolume::in_world`]).
+pub fn simulation_frame(transform: &GlobalTransform) -> Affine3A {
+    let (_, rotation, translation) = transform.to_scale_rotation_translation();
+    Affine3A::from_rotation_translation(rotation, translation)
 }
 
 /// What the simulation reports about the flame in a [`FireVolume`]: the particles hotter than
@@ -122,12 +199,12 @@ impl FireStats {
 }
 
 impl FireStats {
-    /// World-space statistics from a volume-local [`FlameSummary`](crate::sim::FlameSummary) of
-    /// a volume with `particles` particles placed at `transform`.
+    /// World-space statistics from a [`FlameSummary`](crate::sim::FlameSummary) in the
+    /// [`simulation_frame`] `world_from_sim` of a volume with `particles` particles.
     pub fn from_summary(
         summary: &crate::sim::FlameSummary,
         particles: u32,
-        transform: &GlobalTransform,
+        world_from_sim: &Affine3A,
     ) -> Self {
         let (min, max) = if summary.count == 0 {
             (Vec3::ZERO, Vec3::ZERO)
@@ -141,7 +218,7 @@ impl FireStats {
                         pick(2, summary.min.y, summary.max.y),
                         pick(4, summary.min.z, summary.max.z),
                     );
-                    let world = transform.transform_point(local);
+                    let world = world_from_sim.transform_point3(local);
                     (lo.min(world), hi.max(world))
                 },
             )
@@ -152,7 +229,7 @@ impl FireStats {
             centroid: if summary.count == 0 {
                 Vec3::ZERO
             } else {
-                transform.transform_point(summary.centroid)
+                world_from_sim.transform_point3(summary.centroid)
             },
             min,
             max,

@@ -14,8 +14,13 @@ use bevy::prelude::*;
 #[derive(Resource, Reflect, Clone, Debug, Default, PartialEq)]
 #[reflect(Resource, Debug, Default)]
 pub struct Wind {
-    /// Steady acceleration, units/s².
+    /// Steady acceleration, m/s². Checked every frame: a value that is not finite or is past
+    /// [`MAX_ACCELERATION`](crate::settings::MAX_ACCELERATION) is reported once and the last
+    /// good one stays in effect.
     pub base: Vec3,
+    /// The `base` in effect: the last one that passed the check.
+    #[reflect(ignore)]
+    applied_base: Vec3,
     gusts: Vec3,
     #[reflect(ignore)]
     active: Vec<ActiveGust>,
@@ -30,7 +35,22 @@ struct ActiveGust {
 impl Wind {
     /// A steady wind.
     pub fn steady(base: Vec3) -> Self {
-        Self { base, ..default() }
+        Self {
+            base,
+            applied_base: base,
+            ..default()
+        }
+    }
+
+    /// Checks [`base`](Self::base): finite, and within
+    /// [`MAX_ACCELERATION`](crate::settings::MAX_ACCELERATION) on every axis.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_vec(
+            "Wind",
+            ["base.x", "base.y", "base.z"],
+            self.base,
+            Rule::Acceleration,
+        )
     }
 
     /// The acceleration from gusts alone, as of this frame.
@@ -38,9 +58,9 @@ impl Wind {
         self.gusts
     }
 
-    /// The total acceleration the air feels this frame: base plus gusts.
+    /// The total acceleration the air feels this frame: the base in effect plus gusts.
     pub fn acceleration(&self) -> Vec3 {
-        self.base + self.gusts
+        self.applied_base + self.gusts
     }
 
     /// Number of gusts still blowing.
@@ -137,17 +157,35 @@ impl WindGust {
             OWNER,
             ["direction.x", "direction.y", "direction.z"],
             self.direction,
+            Rule::Finite,
         )?;
-        check(OWNER, "strength", self.strength, Rule::Finite)?;
+        check(OWNER, "strength", self.strength, Rule::Acceleration)?;
         check(OWNER, "rise", self.rise, Rule::NonNegative)?;
         check(OWNER, "hold", self.hold, Rule::NonNegative)?;
         check(OWNER, "fall", self.fall, Rule::NonNegative)
     }
 }
 
-/// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`].
-/// An invalid gust is logged and ignored.
-pub fn update_wind(time: Res<Time>, mut gusts: MessageReader<WindGust>, mut wind: ResMut<Wind>) {
+/// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`], and
+/// puts a changed [`Wind::base`] into effect once it passes [`Wind::validate`]. An invalid gust
+/// is logged and ignored; an invalid base is logged once and the last good one kept.
+pub fn update_wind(
+    time: Res<Time>,
+    mut gusts: MessageReader<WindGust>,
+    mut wind: ResMut<Wind>,
+    mut reported: Local<Option<[u32; 3]>>,
+) {
+    // Compared bit for bit, so that a NaN base counts as unchanged once reported.
+    let base = wind.base.to_array().map(f32::to_bits);
+    if base != wind.applied_base.to_array().map(f32::to_bits) && *reported != Some(base) {
+        match wind.validate() {
+            Ok(()) => wind.applied_base = wind.base,
+            Err(error) => {
+                error!("{error}; the wind keeps its last good base");
+                *reported = Some(base);
+            }
+        }
+    }
     let new: Vec<WindGust> = gusts
         .read()
         .filter(|gust| match gust.validate() {

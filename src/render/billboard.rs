@@ -51,9 +51,10 @@ pub struct FireAppearance {
     pub flame_opacity: f32,
     /// Opacity of hot air just below the threshold, `[0, 1]`; 0 hides hot air.
     pub hot_air_opacity: f32,
-    /// Edge length of a billboard in the volume's local units (it scales with the volume's
-    /// transform); about two rest spacings blends neighbours into one glow.
-    pub billboard_size: f32,
+    /// Edge length of a billboard, in rest spacings of the fire's particles
+    /// ([`FireSettings::rest_spacing`](crate::FireSettings::rest_spacing)), so that a billboard
+    /// covers the same share of the flame at any resolution and scale.
+    pub billboard_spacings: f32,
     /// Exponent of the round falloff `(1 − r²)^softness`: higher is softer at the edge.
     pub softness: f32,
 }
@@ -66,7 +67,7 @@ impl Default for FireAppearance {
             hot_air_color: LinearRgba::rgb(0.25, 0.08, 0.02),
             flame_opacity: 0.12,
             hot_air_opacity: 0.05,
-            billboard_size: 1.6,
+            billboard_spacings: 4.0,
             softness: 2.5,
         }
     }
@@ -99,7 +100,12 @@ impl FireAppearance {
             self.hot_air_opacity,
             Rule::Range(0.0, 1.0),
         )?;
-        check(OWNER, "billboard_size", self.billboard_size, Rule::Positive)?;
+        check(
+            OWNER,
+            "billboard_spacings",
+            self.billboard_spacings,
+            Rule::Positive,
+        )?;
         check(OWNER, "softness", self.softness, Rule::Positive)
     }
 }
@@ -219,8 +225,8 @@ pub fn init_fire_billboard_pipeline(mut commands: Commands, asset_server: Res<As
     });
 }
 
-/// The particles of volumes simulated on the CPU, uploaded each frame so the same pipeline
-/// draws them.
+/// The particles of volumes simulated on the CPU, uploaded on the frames they step so the
+/// same pipeline draws them.
 #[derive(Resource, Default)]
 pub struct CpuParticleBuffers {
     buffers: HashMap<Entity, (TrackedBuffer, u32)>,
@@ -237,7 +243,13 @@ pub fn prepare_cpu_particle_buffers(
     let alloc = Allocator::new(&device, &counter);
     let mut live = HashMap::new();
     for (&entity, volume) in &frame.volumes {
+        if !volume.cpu_simulated {
+            continue;
+        }
         let Some(particles) = &volume.cpu_particles else {
+            if let Some(kept) = uploads.buffers.remove(&entity) {
+                live.insert(entity, kept);
+            }
             continue;
         };
         let bytes = (particles.len() * size_of::<GpuParticle>()) as u64;
@@ -317,7 +329,7 @@ pub fn prepare_fire_billboards(
             flame_threshold: volume.params.flame_threshold,
             core_temperature: frame.settings.heat_source_temperature,
             ambient_temperature: volume.params.ambient_temperature,
-            size: look.billboard_size,
+            size: look.billboard_spacings * frame.settings.rest_spacing(),
             flame_opacity: look.flame_opacity,
             hot_air_opacity: look.hot_air_opacity,
             softness: look.softness,

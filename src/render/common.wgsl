@@ -20,13 +20,14 @@ struct GpuSimParams {
     cell_count: u32,
     cell_size: vec3<f32>,
     smoothing_length: f32,
-    gravity: vec3<f32>,
+    // Gravity times the buoyancy scale.
+    buoyancy: vec3<f32>,
     mass: f32,
     external_acceleration: vec3<f32>,
     rest_density: f32,
     stiffness: f32,
     viscosity: f32,
-    thermal_diffusion: f32,
+    thermal_diffusivity: f32,
     ambient_temperature: f32,
     time_step: f32,
     max_speed: f32,
@@ -45,8 +46,11 @@ struct GpuHeatBox {
     temperature: f32,
 }
 
-// Particle passes run one invocation per particle in workgroups of this size.
+// Particle passes run one invocation per particle in workgroups of this size, and the
+// Laplacian's softening is eta^2 = LAPLACIAN_SOFTENING s^2. Each constant here has a Rust
+// twin of the same name; a test reads both and compares them.
 const PARTICLE_WORKGROUP: u32 = 64u;
+const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 
 // Cubic spline w(r), eq. (2).

@@ -82,8 +82,9 @@ pub struct GpuSimParams {
     pub cell_size: [f32; 3],
     /// Smoothing length `s`.
     pub smoothing_length: f32,
-    /// Gravity in the volume's frame.
-    pub gravity: [f32; 3],
+    /// Gravity times the buoyancy scale, in the volume's frame: what the buoyancy
+    /// `(T_0 − T)/T` multiplies.
+    pub buoyancy: [f32; 3],
     /// Particle mass.
     pub mass: f32,
     /// Wind and constant external acceleration in the volume's frame.
@@ -94,11 +95,11 @@ pub struct GpuSimParams {
     pub stiffness: f32,
     /// Kinematic viscosity `ν`.
     pub viscosity: f32,
-    /// Thermal diffusion `α`.
-    pub thermal_diffusion: f32,
+    /// Thermal diffusivity `κ`, m²/s.
+    pub thermal_diffusivity: f32,
     /// Ambient temperature, °C.
     pub ambient_temperature: f32,
-    /// Substep length `Δt`.
+    /// Solver step length ([`FireSettings::solver_step`]).
     pub time_step: f32,
     /// CFL speed limit.
     pub max_speed: f32,
@@ -128,13 +129,13 @@ impl GpuSimParams {
             cell_count: 1,
             cell_size: domain_size.to_array(),
             smoothing_length: s,
-            gravity: params.gravity.to_array(),
+            buoyancy: (params.gravity * params.buoyancy_scale).to_array(),
             mass: params.mass,
             external_acceleration: params.external_acceleration.to_array(),
             rest_density: params.rest_density,
             stiffness: params.stiffness,
             viscosity: params.viscosity,
-            thermal_diffusion: params.thermal_diffusion,
+            thermal_diffusivity: params.thermal_diffusivity,
             ambient_temperature: params.ambient_temperature,
             time_step: params.time_step,
             max_speed: params.max_speed,
@@ -213,13 +214,17 @@ pub struct GpuFlameStats {
     pub neighbor_total: u32,
     /// Upper corner of their bounding box.
     pub max: [f32; 3],
-    /// Particles reduced.
+    /// Particles reduced whose position, velocity and temperature are all finite.
     pub particle_count: u32,
 }
 
 impl GpuFlameStats {
-    /// The same summary [`summarize_flame`](crate::sim::summarize_flame) makes on the CPU.
+    /// The same summary [`summarize_flame`](crate::sim::summarize_flame) makes on the CPU (an
+    /// empty volume's is the default, as there).
     pub fn summary(&self) -> FlameSummary {
+        if self.particle_count == 0 {
+            return FlameSummary::default();
+        }
         let count = self.flame_count;
         let (centroid, min, max) = if count == 0 {
             (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)
@@ -253,7 +258,7 @@ impl GpuFlameStats {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuBillboardParams {
-    /// The volume's transform (column-major).
+    /// The volume's simulation frame to world space (column-major).
     pub world_from_volume: [[f32; 4]; 4],
     /// Linear colour of the hottest flame.
     pub core_color: [f32; 4],
@@ -284,31 +289,42 @@ mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
 
-    /// Parses `common.wgsl` followed by `source` (dropping the preprocessor lines naga does not know)
-    /// and returns `(size, [(member, offset)])` of the named struct.
-    fn wgsl_layout(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
-        let strip = |s: &str| {
-            let mut out = String::new();
-            let mut in_import = false;
-            for line in s.lines() {
-                let t = line.trim_start();
-                if t.starts_with("#import") {
-                    in_import = !t.ends_with('}') && t.contains('{');
-                    continue;
-                }
-                if in_import {
-                    in_import = !t.ends_with('}');
-                    continue;
-                }
-                if !t.starts_with('#') {
-                    out.push_str(line);
-                    out.push('\n');
-                }
+    /// `source` without the preprocessor lines naga does not know (`#import` blocks included).
+    fn strip_preprocessor(source: &str) -> String {
+        let mut out = String::new();
+        let mut in_import = false;
+        for line in source.lines() {
+            let t = line.trim_start();
+            if t.starts_with("#import") {
+                in_import = !t.ends_with('}') && t.contains('{');
+                continue;
             }
-            out
-        };
-        let text = format!("{}\n{}", strip(include_str!("common.wgsl")), strip(source));
-        let module = naga::front::wgsl::parse_str(&text).expect("WGSL parses");
+            if in_import {
+                in_import = !t.ends_with('}');
+                continue;
+            }
+            if !t.starts_with('#') {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+        out
+    }
+
+    /// `common.wgsl` followed by `source`, parsed.
+    fn parse_with_common(source: &str) -> naga::Module {
+        let text = format!(
+            "{}\n{}",
+            strip_preprocessor(include_str!("common.wgsl")),
+            strip_preprocessor(source)
+        );
+        naga::front::wgsl::parse_str(&text).expect("WGSL parses")
+    }
+
+    /// Parses `common.wgsl` followed by `source` and returns `(size, [(member, offset)])` of
+    /// the named struct.
+    fn wgsl_layout(source: &str, name: &str) -> (u32, Vec<(String, u32)>) {
+        let module = parse_with_common(source);
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();
         let (handle, ty) = module
@@ -327,6 +343,47 @@ mod tests {
                 .map(|m| (m.name.clone().unwrap(), m.offset))
                 .collect(),
         )
+    }
+
+    /// The value of the WGSL constant `name` in `common.wgsl` followed by `source`.
+    fn wgsl_constant(source: &str, name: &str) -> f64 {
+        let module = parse_with_common(source);
+        let (_, constant) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("const {name} not found"));
+        match module.global_expressions[constant.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v as f64,
+            naga::Expression::Literal(naga::Literal::F32(v)) => v as f64,
+            ref other => panic!("const {name} is {other:?}"),
+        }
+    }
+
+    #[test]
+    fn wgsl_constants_are_the_rust_ones() {
+        use crate::render::pipelines::{PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP};
+        use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
+        use crate::sim::kernel::LAPLACIAN_SOFTENING;
+        let scan = include_str!("scan.wgsl");
+        let stats = include_str!("stats.wgsl");
+        assert_eq!(
+            wgsl_constant("", "PARTICLE_WORKGROUP"),
+            PARTICLE_WORKGROUP as f64
+        );
+        assert_eq!(
+            wgsl_constant("", "LAPLACIAN_SOFTENING"),
+            LAPLACIAN_SOFTENING as f64
+        );
+        assert_eq!(
+            wgsl_constant("", "ABSOLUTE_ZERO_CELSIUS"),
+            ABSOLUTE_ZERO_CELSIUS as f64
+        );
+        assert_eq!(wgsl_constant(scan, "SCAN_BLOCK"), SCAN_BLOCK as f64);
+        assert_eq!(
+            wgsl_constant(stats, "STATS_WORKGROUP"),
+            STATS_WORKGROUP as f64
+        );
     }
 
     macro_rules! assert_layout {
@@ -370,13 +427,13 @@ mod tests {
                 cell_count,
                 cell_size,
                 smoothing_length,
-                gravity,
+                buoyancy,
                 mass,
                 external_acceleration,
                 rest_density,
                 stiffness,
                 viscosity,
-                thermal_diffusion,
+                thermal_diffusivity,
                 ambient_temperature,
                 time_step,
                 max_speed,

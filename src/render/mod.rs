@@ -31,20 +31,25 @@ pub use gpu_types::{
     GpuBillboardParams, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams,
 };
 
-use crate::volume::FireStats;
+use crate::volume::{FireStats, simulation_frame};
 use bevy::asset::embedded_asset;
 use bevy::core_pipeline::core_3d::Transparent3d;
 use bevy::core_pipeline::schedule::camera_driver;
+use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::render_phase::{AddRenderCommand, DrawFunctions};
-use bevy::render::render_resource::{SpecializedRenderPipelines, WgpuLimits};
-use bevy::render::renderer::{RenderDevice, RenderGraph};
+use bevy::render::render_resource::{DownlevelFlags, SpecializedRenderPipelines, WgpuLimits};
+use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderGraph};
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::load_shader_library;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
-/// Where the simulation runs, chosen when the app is built.
+/// Where the simulation runs, chosen when the app is built (see
+/// [`FirePlugin::with_backend`](crate::FirePlugin::with_backend)).
+///
+/// A report, not a switch: the backend cannot change in a running app, so the plugin puts
+/// back a value written here and logs an error saying so.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Resource, Debug, PartialEq)]
 pub enum FireBackend {
@@ -54,6 +59,33 @@ pub enum FireBackend {
     Cpu,
     /// Compute shaders in the render world.
     Gpu,
+}
+
+/// The backend the app was built with, which [`FireBackend`] reports.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct ActiveFireBackend(pub(crate) FireBackend);
+
+/// Whether the fire runs on `backend` (a run condition).
+pub(crate) fn runs_on(backend: FireBackend) -> impl Fn(Option<Res<ActiveFireBackend>>) -> bool {
+    move |active: Option<Res<ActiveFireBackend>>| active.is_some_and(|a| a.0 == backend)
+}
+
+/// Puts back a [`FireBackend`] that game code changed, with an error: it is not a switch.
+pub(crate) fn restore_fire_backend(
+    active: Option<Res<ActiveFireBackend>>,
+    mut backend: ResMut<FireBackend>,
+) {
+    let Some(active) = active else {
+        return;
+    };
+    if *backend != active.0 {
+        error!(
+            "FireBackend is where the fire runs, {:?}, and cannot be switched at run time \
+             (choose it with FirePlugin::with_backend); {:?} was written and is undone",
+            active.0, *backend
+        );
+        *backend = active.0;
+    }
 }
 
 /// GPU memory the fire holds right now: every buffer it has allocated and not yet freed,
@@ -137,12 +169,14 @@ impl FireParticleUpload {
                 OWNER,
                 ["position.x", "position.y", "position.z"],
                 p.position(),
+                Rule::Finite,
             )
             .and_then(|()| {
                 check_vec(
                     OWNER,
                     ["velocity.x", "velocity.y", "velocity.z"],
                     p.velocity(),
+                    Rule::Range(-1.0e6, 1.0e6),
                 )
             })
             .and_then(|()| check(OWNER, "temperature", p.temperature, Rule::AboveAbsoluteZero))
@@ -183,6 +217,9 @@ pub struct GpuStatsReport {
     pub stats: GpuFlameStats,
     /// Substeps run when it was taken.
     pub steps: u64,
+    /// Which filling of the volume's buffers it was taken from: every (re)allocation gets a
+    /// larger one, so a report still in flight from freed buffers can be told apart.
+    pub generation: u64,
 }
 
 #[derive(Default)]
@@ -262,6 +299,24 @@ pub fn check_device_limits(limits: &WgpuLimits) -> Result<(), String> {
     Ok(())
 }
 
+/// Why this device cannot draw the billboards, if it cannot: they read the particles from a
+/// storage buffer in the vertex stage, which WebGL 2 class devices lack.
+pub(crate) fn check_billboard_support(
+    limits: &WgpuLimits,
+    flags: DownlevelFlags,
+) -> Result<(), String> {
+    if !flags.contains(DownlevelFlags::VERTEX_STORAGE)
+        || limits.max_storage_buffers_per_shader_stage == 0
+    {
+        return Err(
+            "this device cannot read storage buffers in the vertex stage, which the \
+                    fire's billboards draw from"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 /// Sets up the render-world side of the fire (called from [`FirePlugin`]'s `finish`, after
 /// the render plugin has created the device) and returns the backend chosen: the billboards
 /// whenever there is a render app, and the GPU simulation when `preferred` is
@@ -284,9 +339,27 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
             FireBackend::Cpu
         }
     };
-    let draws = render_app
+    let vertex_storage = render_app
         .world()
-        .contains_resource::<DrawFunctions<Transparent3d>>();
+        .get_resource::<RenderAdapter>()
+        .map(|adapter| adapter.get_downlevel_capabilities().flags)
+        .unwrap_or(DownlevelFlags::empty());
+    let draws = match (
+        render_app
+            .world()
+            .contains_resource::<DrawFunctions<Transparent3d>>(),
+        check_billboard_support(&device.limits(), vertex_storage),
+    ) {
+        (false, _) => {
+            warn!("the app has no 3D core pipeline; the fire is simulated but not drawn");
+            false
+        }
+        (true, Err(reason)) => {
+            warn!("{reason}; the fire is simulated but not drawn");
+            false
+        }
+        (true, Ok(())) => true,
+    };
     load_shader_library!(app, "common.wgsl");
     embedded_asset!(app, "grid.wgsl");
     embedded_asset!(app, "scan.wgsl");
@@ -328,8 +401,6 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
                     billboard::queue_fire_billboards.in_set(RenderSystems::Queue),
                 ),
             );
-    } else {
-        warn!("the app has no 3D core pipeline; the fire is simulated but not drawn");
     }
     match backend {
         FireBackend::Gpu => {
@@ -366,14 +437,26 @@ pub fn receive_gpu_results(
     counter: Res<GpuMemoryCounter>,
     mut memory: ResMut<FireGpuMemory>,
     mut volumes: Query<(&GlobalTransform, &mut FireStats, Option<&mut GpuFireStatus>)>,
+    mut latest: Local<HashMap<Entity, u64>>,
 ) {
     let Outbox { stats, particles } = outbox.take();
+    latest.retain(|entity, _| volumes.contains(*entity));
     for (entity, report) in stats {
         let Ok((transform, mut fire_stats, status)) = volumes.get_mut(entity) else {
             continue;
         };
+        // Stats of buffers since refilled describe particles that no longer exist.
+        let generation = latest.entry(entity).or_default();
+        if report.generation < *generation {
+            continue;
+        }
+        *generation = report.generation;
         let summary = report.stats.summary();
-        *fire_stats = FireStats::from_summary(&summary, report.stats.particle_count, transform);
+        *fire_stats = FireStats::from_summary(
+            &summary,
+            report.stats.particle_count,
+            &simulation_frame(transform),
+        );
         let new_status = GpuFireStatus {
             steps: report.steps,
             mean_neighbors: report.stats.mean_neighbors(),
@@ -415,6 +498,19 @@ mod tests {
             error.contains("max_compute_invocations_per_workgroup is 128") && error.contains("256"),
             "{error}"
         );
+    }
+
+    #[test]
+    fn billboards_need_storage_buffers_in_the_vertex_stage() {
+        assert_eq!(
+            check_billboard_support(&WgpuLimits::default(), DownlevelFlags::all()),
+            Ok(())
+        );
+        let webgl2 = WgpuLimits::downlevel_webgl2_defaults();
+        let flags = DownlevelFlags::all() - DownlevelFlags::VERTEX_STORAGE;
+        let error = check_billboard_support(&webgl2, flags).unwrap_err();
+        assert!(error.contains("vertex stage"), "{error}");
+        assert!(check_billboard_support(&WgpuLimits::default(), flags).is_err());
     }
 
     #[test]

@@ -18,10 +18,10 @@ use super::{
 use crate::clock::FireClock;
 use crate::cpu::{CpuSimulation, heat_boxes};
 use crate::heat::HeatSource;
-use crate::settings::{ActiveFireSettings, FireSettings};
+use crate::settings::{ActiveFireSettings, ConfigError, FireSettings};
 use crate::sim::grid::{Domain, UniformGrid};
 use crate::sim::lattice_fill;
-use crate::volume::FireVolume;
+use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
 use crate::wind::Wind;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
@@ -33,7 +33,7 @@ use bevy::render::render_resource::{
 };
 use bevy::render::renderer::{RenderContext, RenderDevice, RenderQueue};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// What the render world knows of the main world's fire: updated in place by
 /// [`extract_fire_volumes`] with what changed.
@@ -54,7 +54,8 @@ pub struct ExtractedFireVolume {
     /// Bumped whenever the inputs below change, so the render world rewrites its uniforms only
     /// then.
     pub revision: u64,
-    /// The volume as spawned; a change refills it.
+    /// The volume as simulated, its size in world units ([`FireVolume::in_world`]); a change
+    /// refills it.
     pub volume: FireVolume,
     /// The uniform of this frame, less the particle count and grid the render world knows.
     pub params: GpuSimParams,
@@ -64,9 +65,14 @@ pub struct ExtractedFireVolume {
     pub upload: Option<Arc<Vec<GpuParticle>>>,
     /// Whether the game asked for the particles this frame.
     pub readback: bool,
-    /// The volume's transform.
+    /// The volume's [`simulation_frame`]: its rotation and translation.
     pub world_from_volume: Mat4,
-    /// The particles, when the CPU backend simulates this volume (for drawing).
+    /// Why the volume's transform cannot be simulated, if it cannot.
+    pub transform_error: Option<ConfigError>,
+    /// Whether the CPU backend simulates this volume.
+    pub cpu_simulated: bool,
+    /// Its particles, on frames where the CPU backend stepped or refilled it (for drawing;
+    /// the last ones sent are drawn until then).
     pub cpu_particles: Option<Vec<GpuParticle>>,
 }
 
@@ -97,7 +103,7 @@ pub fn extract_fire_volumes(
             Ref<GlobalTransform>,
             Option<Ref<FireParticleUpload>>,
             Has<ReadbackFireParticles>,
-            Option<&CpuSimulation>,
+            Option<Ref<CpuSimulation>>,
         )>,
     >,
 ) {
@@ -115,7 +121,12 @@ pub fn extract_fire_volumes(
     frame.volumes.retain(|entity, _| live.contains(entity));
     let settings = settings.settings();
     for (entity, volume, transform, upload, readback, cpu) in &volumes {
-        let cpu_particles = cpu.map(|cpu| GpuParticle::from_particles(cpu.solver().particles()));
+        // A CPU simulation changes when it steps or is refilled: only then are its particles
+        // worth sending to be drawn.
+        let cpu_simulated = cpu.is_some();
+        let cpu_particles = cpu
+            .filter(|cpu| cpu.is_changed())
+            .map(|cpu| GpuParticle::from_particles(cpu.solver().particles()));
         let changed = everything
             || volume.is_changed()
             || transform.is_changed()
@@ -124,30 +135,35 @@ pub fn extract_fire_volumes(
             && !changed
         {
             known.readback = readback;
+            known.cpu_simulated = cpu_simulated;
             known.cpu_particles = cpu_particles;
             continue;
         }
-        let to_local = transform.rotation().inverse();
-        let sph = settings.sph_params(
-            to_local * settings.gravity,
-            to_local * (settings.external_acceleration + wind.acceleration()),
-        );
-        let heat: Vec<GpuHeatBox> =
-            heat_boxes(sources.iter(), &transform, settings.heat_source_temperature)
-                .iter()
-                .map(GpuHeatBox::from)
-                .collect();
+        let world_from_sim = simulation_frame(&transform);
+        let sph = settings.sph_params_in(&world_from_sim, wind.acceleration());
+        let heat: Vec<GpuHeatBox> = heat_boxes(
+            sources.iter(),
+            &world_from_sim,
+            settings.heat_source_temperature,
+        )
+        .iter()
+        .map(GpuHeatBox::from)
+        .collect();
+        let transform_error = check_volume_transform(&transform).err();
+        let volume = volume.in_world(&transform);
         let revision = frame.volumes.get(&entity).map_or(0, |v| v.revision + 1);
         frame.volumes.insert(
             entity,
             ExtractedFireVolume {
                 revision,
-                volume: FireVolume::clone(&volume),
                 params: GpuSimParams::new(&sph, settings, volume.size),
+                volume,
                 heat,
                 upload: upload.map(|u| u.particles.clone()),
                 readback,
-                world_from_volume: transform.to_matrix(),
+                world_from_volume: Mat4::from(world_from_sim),
+                transform_error,
+                cpu_simulated,
                 cpu_particles,
             },
         );
@@ -337,8 +353,14 @@ pub struct GpuFireVolume {
     simulation_bind_group: Option<BindGroup>,
     scan_bind_groups: Vec<BindGroup>,
     steps: u64,
+    generation: u64,
+    /// Set by the stats readback when it counted fewer finite particles than the volume has.
+    corrupted: Arc<AtomicBool>,
     written_revision: Option<u64>,
 }
+
+/// The generation of the next volume's buffers (see [`GpuStatsReport::generation`]).
+static NEXT_GENERATION: AtomicU64 = AtomicU64::new(0);
 
 impl GpuFireVolume {
     /// The buffer holding the particles as of the last substep, in cell order: what the
@@ -358,28 +380,16 @@ impl GpuFireVolume {
 pub struct GpuFireVolumes {
     /// The volumes being simulated.
     pub volumes: HashMap<Entity, GpuFireVolume>,
-    /// Volumes that could not be simulated, with what they were rejected for, so the error is
-    /// reported once per change rather than every frame.
+    /// Volumes that could not be simulated, with why, so the error is reported once per
+    /// reason rather than every frame.
     rejected: HashMap<Entity, Rejection>,
 }
 
-/// What a volume was rejected with: a change to any of it is worth another try.
+/// Why a volume is not simulated, and the upload that was refused, if that was the reason
+/// (checking an upload is a pass over every particle, so the same one is not checked again).
 struct Rejection {
-    volume: FireVolume,
+    reason: String,
     upload: Option<Arc<Vec<GpuParticle>>>,
-    settings: FireSettings,
-}
-
-impl Rejection {
-    fn matches(&self, extracted: &ExtractedFireVolume, settings: &FireSettings) -> bool {
-        self.volume == extracted.volume
-            && self.settings == *settings
-            && match (&self.upload, &extracted.upload) {
-                (None, None) => true,
-                (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-                _ => false,
-            }
-    }
 }
 
 fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
@@ -469,6 +479,8 @@ fn create_volume(
         simulation_bind_group: None,
         scan_bind_groups: Vec::new(),
         steps: 0,
+        generation: NEXT_GENERATION.fetch_add(1, Ordering::Relaxed),
+        corrupted: Arc::new(AtomicBool::new(false)),
         written_revision: None,
     }
 }
@@ -495,9 +507,16 @@ pub fn prepare_fire_buffers(
     let settings = &frame.settings;
     let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
     for (&entity, extracted) in &frame.volumes {
-        let cells = grid_cells(settings, extracted.volume.size);
         let stale = match volumes.get(&entity) {
             None => true,
+            // Every input is checked, so only a bug (or a cosmic ray) gets here: start the
+            // volume afresh rather than let the NaN spread.
+            Some(v) if v.corrupted.load(Ordering::Acquire) => {
+                error!(
+                    "a particle of {entity} became non-finite on the GPU; the volume is refilled"
+                );
+                true
+            }
             Some(v) => {
                 v.volume != extracted.volume
                     || match (&v.upload, &extracted.upload) {
@@ -507,41 +526,57 @@ pub fn prepare_fire_buffers(
                     }
             }
         };
-        if stale {
-            volumes.remove(&entity);
-            if rejected
-                .get(&entity)
-                .is_some_and(|r| r.matches(extracted, settings))
-            {
-                continue;
-            }
-            let count = extracted
-                .upload
-                .as_ref()
-                .map(|u| u.len() as u32)
-                .unwrap_or(extracted.volume.particle_budget);
-            let problem = extracted
-                .volume
-                .validate(settings)
-                .map_err(|e| e.to_string())
-                .and_then(|()| match &extracted.upload {
-                    Some(upload) => FireParticleUpload::check(upload),
-                    None => Ok(()),
-                })
-                .and_then(|()| check_volume_fits(count, cells, &limits));
-            if let Err(problem) = problem {
-                error!("{problem} on {entity}; the volume is not simulated on the GPU");
+        // Every frame, as the settings may have changed under a running volume: its size
+        // against the kernel, then its grid and dispatches against the device (the cell
+        // count is only computed once the size is known to be bounded).
+        let count = match (volumes.get(&entity), &extracted.upload) {
+            (Some(v), _) if !stale => v.particle_count,
+            (_, Some(upload)) => upload.len() as u32,
+            _ => extracted.volume.particle_budget,
+        };
+        let checked = extracted
+            .transform_error
+            .clone()
+            .map_or(Ok(()), Err)
+            .and_then(|()| extracted.volume.validate(settings))
+            .map_err(|e| e.to_string())
+            .and_then(|()| {
+                let cells = grid_cells(settings, extracted.volume.size);
+                check_volume_fits(count, cells, &limits).map(|()| cells)
+            })
+            .and_then(|cells| match &extracted.upload {
+                Some(upload) if stale => {
+                    let refused_before = rejected
+                        .get(&entity)
+                        .and_then(|r| r.upload.as_ref())
+                        .is_some_and(|old| Arc::ptr_eq(old, upload));
+                    if refused_before {
+                        Err(rejected[&entity].reason.clone())
+                    } else {
+                        FireParticleUpload::check(upload).map(|()| cells)
+                    }
+                }
+                _ => Ok(cells),
+            });
+        let cells = match checked {
+            Ok(cells) => cells,
+            Err(reason) => {
+                volumes.remove(&entity);
+                if rejected.get(&entity).is_none_or(|r| r.reason != reason) {
+                    error!("{reason} on {entity}; the volume is not simulated on the GPU");
+                }
                 rejected.insert(
                     entity,
                     Rejection {
-                        volume: extracted.volume.clone(),
+                        reason,
                         upload: extracted.upload.clone(),
-                        settings: settings.clone(),
                     },
                 );
                 continue;
             }
-            rejected.remove(&entity);
+        };
+        rejected.remove(&entity);
+        if stale {
             volumes.insert(entity, create_volume(&alloc, settings, extracted, cells));
         }
         let Some(volume) = volumes.get_mut(&entity) else {
@@ -739,8 +774,11 @@ pub fn map_fire_readbacks(
 ) {
     for (&entity, volume) in gpu.volumes.iter_mut() {
         let count = volume.particle_count as usize;
+        let generation = volume.generation;
         if let Some(steps) = volume.stats_to_map.take() {
             let staging = volume.stats_staging.clone();
+            let corrupted = volume.corrupted.clone();
+            let expected = volume.particle_count;
             let busy = volume.stats_busy.clone();
             let outbox = outbox.clone();
             volume
@@ -751,7 +789,17 @@ pub fn map_fire_readbacks(
                         let stats: GpuFlameStats =
                             bytemuck::pod_read_unaligned(&staging.slice(..).get_mapped_range());
                         staging.unmap();
-                        outbox.send_stats(entity, GpuStatsReport { stats, steps });
+                        if stats.particle_count < expected {
+                            corrupted.store(true, Ordering::Release);
+                        }
+                        outbox.send_stats(
+                            entity,
+                            GpuStatsReport {
+                                stats,
+                                steps,
+                                generation,
+                            },
+                        );
                     }
                     busy.store(false, Ordering::Release);
                 });

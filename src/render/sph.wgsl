@@ -2,7 +2,8 @@
 // neighbours found in the 27 cells around it with periodic wrap-around. The same equations as
 // `src/sim/equations.rs`, which is what the parity tests compare against.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, cell_coord,
+    GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
+    cell_coord,
     neighbor_cell, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient
 }
@@ -47,10 +48,10 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     neighbor_counts[i] = count - 1u;
 }
 
-// For every particle: diffusion (12) and cooling, acceleration (14) with pressure (10),
-// implicit Morris viscosity (11), buoyancy (13) and wind, drag, the CFL clamp (15) and
-// integration (1) with periodic wrap-around. Reads `sorted`, writes the next state to
-// `particles` at the same index.
+// For every particle: diffusion (12, as kappa * laplacian T) and cooling, acceleration (14)
+// with pressure (10), explicit Morris viscosity (11, nu * laplacian u), buoyancy (13) and
+// wind, drag, the CFL clamp (15) and integration (1) with periodic wrap-around. Reads
+// `sorted`, writes the next state to `particles` at the same index.
 @compute @workgroup_size(PARTICLE_WORKGROUP)
 fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -59,12 +60,11 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let me = sorted[i];
     let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
-    let eta2 = 0.01 * params.smoothing_length * params.smoothing_length;
+    let eta2 = LAPLACIAN_SOFTENING * params.smoothing_length * params.smoothing_length;
     let own_pressure = me.pressure / (me.density * me.density);
     let base = cell_coord(params, me.position);
-    var heat_sum = 0.0;
-    var viscous_weight = 0.0;
-    var viscous_velocity = vec3<f32>(0.0);
+    var temperature_laplacian = 0.0;
+    var velocity_laplacian = vec3<f32>(0.0);
     var pressure_sum = vec3<f32>(0.0);
     for (var k = 0u; k < 27u; k++) {
         let cell = neighbor_cell(params, base, k);
@@ -79,11 +79,10 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
                 continue;
             }
             let r = sqrt(r2);
-            heat_sum += (other.temperature - me.temperature) * kernel_value(params, r);
             let radial = -r * kernel_derivative(params, r);
             let c = 2.0 * params.mass / other.density * radial / (r2 + eta2);
-            viscous_weight += c;
-            viscous_velocity += c * other.velocity;
+            temperature_laplacian += c * (other.temperature - me.temperature);
+            velocity_laplacian += c * (other.velocity - me.velocity);
             pressure_sum += (own_pressure + other.pressure / (other.density * other.density))
                 * kernel_gradient(params, d, r);
         }
@@ -91,17 +90,15 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let dt = params.time_step;
     let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
     let drag = 1.0 / (1.0 + params.air_drag * dt);
-    let heat_change = params.thermal_diffusion * params.mass / me.density * heat_sum;
     let temperature = params.ambient_temperature
-        + (me.temperature + heat_change - params.ambient_temperature) * cooling;
+        + (me.temperature + dt * params.thermal_diffusivity * temperature_laplacian
+            - params.ambient_temperature) * cooling;
 
-    let dt_nu = dt * params.viscosity;
-    let viscous = (me.velocity + dt_nu * viscous_velocity) / (1.0 + dt_nu * viscous_weight);
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
-    let buoyancy = params.gravity / params.mass * ((t0 - t) / t);
-    let acceleration = (viscous - me.velocity) / dt - params.mass * pressure_sum + buoyancy
-        + params.external_acceleration;
+    let buoyancy = params.buoyancy * ((t0 - t) / t);
+    let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
+        + buoyancy + params.external_acceleration;
     var u = (me.velocity + acceleration * dt) * drag;
     let speed = length(u);
     if speed > params.max_speed {

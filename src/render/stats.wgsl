@@ -79,8 +79,22 @@ fn reduce_hottest(
     }
 }
 
+// Whether a float is neither infinite nor NaN, from its exponent bits (a comparison such as
+// `x == x` may be folded away by the shader compiler).
+fn is_finite_f32(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn is_finite_particle(p: GpuParticle) -> bool {
+    return is_finite_f32(p.position.x) && is_finite_f32(p.position.y)
+        && is_finite_f32(p.position.z) && is_finite_f32(p.velocity.x)
+        && is_finite_f32(p.velocity.y) && is_finite_f32(p.velocity.z)
+        && is_finite_f32(p.temperature);
+}
+
 // Flame particles relative to `stats.anchor`, and every particle's neighbour count, per
-// workgroup.
+// workgroup. Only finite particles are counted, so a count short of the volume's tells the
+// CPU that one has gone bad.
 @compute @workgroup_size(STATS_WORKGROUP)
 fn reduce_flame(
     @builtin(global_invocation_id) id: vec3<u32>,
@@ -90,9 +104,10 @@ fn reduce_flame(
     var value = empty();
     if id.x < params.particle_count {
         let p = particles[id.x];
+        let finite = is_finite_particle(p);
         value.neighbor_total = neighbor_counts[id.x];
-        value.particle_count = 1u;
-        if p.temperature > params.flame_threshold {
+        value.particle_count = select(0u, 1u, finite);
+        if finite && p.temperature > params.flame_threshold {
             let x = stats.anchor + periodic_offset(params, p.position, stats.anchor);
             value.position_sum = x;
             value.flame_count = 1u;

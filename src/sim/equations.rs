@@ -5,7 +5,7 @@
 //! [`buoyancy_acceleration`] converts to kelvin where it divides by temperature.
 
 use super::grid::Neighbor;
-use super::kernel::SmoothingKernel;
+use super::kernel::{LAPLACIAN_SOFTENING, SmoothingKernel};
 use glam::Vec3;
 
 /// Absolute zero in degrees Celsius.
@@ -46,20 +46,23 @@ pub fn pressure_acceleration(
 }
 
 /// The weights `c_ij ≥ 0` of an SPH Laplacian, `∇²A_i ≈ Σ_j c_ij (A_j − A_i)`, in Morris's
-/// (1997) form `c_ij = 2 (m/ρ_j) (−x_ij·∇w_ij) / (|x_ij|² + η²)`, `η = 0.1 s`.
+/// (1997) form `c_ij = 2 (m/ρ_j) (−x_ij·∇w_ij) / (|x_ij|² + η²)`, `η² =`
+/// [`LAPLACIAN_SOFTENING`]` · s²`.
 ///
 /// The paper's eq. (11) uses the kernel's own Laplacian, which for the cubic spline is negative
 /// for every `r < s`: close pairs would then push their velocities apart instead of evening
 /// them out. Morris's form approximates the same operator (a test checks it on a quadratic
-/// field) with weights that are never negative, which also lets the solver apply viscosity
-/// without a time-step limit (see [`viscous_velocity`]).
+/// field) with weights that are never negative, so an explicit step of `dt` with coefficient
+/// `D` is a weighted average, stable and free of overshoot, while `dt·D·Σ_j c_ij ≤ 1`
+/// (see [`FireSettings::substeps`](crate::FireSettings::substeps)). Viscosity and thermal
+/// diffusion both use it.
 pub fn laplacian_weights<'a>(
     mass: f32,
     kernel: &'a impl SmoothingKernel,
     neighbors: &'a [Neighbor],
     densities: &'a [f32],
 ) -> impl Iterator<Item = (usize, f32)> + 'a {
-    let eta2 = 0.01 * (0.5 * kernel.support()).powi(2);
+    let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
     neighbors.iter().map(move |n| {
         let j = n.index as usize;
         let radial = -n.distance * kernel.derivative(n.distance);
@@ -70,7 +73,7 @@ pub fn laplacian_weights<'a>(
     })
 }
 
-/// Eq. (11)'s `∇²u_i` with [`laplacian_weights`].
+/// Eq. (11)'s `∇²u_i` with [`laplacian_weights`]; the viscous acceleration is `ν ∇²u_i`.
 pub fn velocity_laplacian(
     mass: f32,
     kernel: &impl SmoothingKernel,
@@ -84,34 +87,29 @@ pub fn velocity_laplacian(
         .sum()
 }
 
-/// The velocity after one viscous step of length `dt`, `u_i + dt ν ∇²u_i`, taken implicitly in
-/// `u_i` (neighbours held fixed): `(u_i + dtν Σ c_ij u_j) / (1 + dtν Σ c_ij)`.
-///
-/// For small `dt ν Σ c_ij` this is eq. (11)'s explicit step; for large values (the paper's
-/// ν = 80 is far past the explicit limit) it stays a weighted average of the particle's and its
-/// neighbours' velocities, so viscosity can never make a velocity grow.
-pub fn viscous_velocity(
+/// `∇²T_i` with [`laplacian_weights`]: thermal diffusion is `dT_i/dt = κ ∇²T_i`, with the
+/// diffusivity `κ` in m²/s whatever the step and spacing (Cleary & Monaghan's form of the
+/// paper's eq. 12).
+pub fn temperature_laplacian(
     mass: f32,
     kernel: &impl SmoothingKernel,
     i: usize,
     neighbors: &[Neighbor],
     densities: &[f32],
-    velocities: &[Vec3],
-    dt_viscosity: f32,
-) -> Vec3 {
-    let (weight, weighted) = laplacian_weights(mass, kernel, neighbors, densities)
-        .fold((0.0, Vec3::ZERO), |(w, wu), (j, c)| {
-            (w + c, wu + c * velocities[j])
-        });
-    (velocities[i] + dt_viscosity * weighted) / (1.0 + dt_viscosity * weight)
+    temperatures: &[f32],
+) -> f32 {
+    laplacian_weights(mass, kernel, neighbors, densities)
+        .map(|(j, c)| c * (temperatures[j] - temperatures[i]))
+        .sum()
 }
 
-/// Eq. (12): the temperature change of one step,
+/// Eq. (12) as printed: the temperature change of one step,
 /// `ΔT_i = α m Σ_j (T_j − T_i)/ρ_i · w(|x_i − x_j|)`.
 ///
-/// Because `m Σ_j w_ij / ρ_i = 1`, this moves `T_i` the fraction `α` of the way to the
-/// kernel-weighted mean temperature around it: for `0 ≤ α ≤ 1` it can never overshoot.
-pub fn temperature_change(
+/// Not what the solver steps with: `α` is a fraction per step, so the diffusivity it gives,
+/// `κ = α M₂ / (6 Δt)` for the kernel's second moment `M₂`, changes with `Δt` and the
+/// spacing. It is kept to check that conversion, which the paper's presets use.
+pub fn paper_temperature_change(
     diffusion: f32,
     mass: f32,
     kernel: &impl SmoothingKernel,
@@ -128,21 +126,23 @@ pub fn temperature_change(
             .sum::<f32>()
 }
 
-/// Eqs. (13)–(14): the thermal buoyancy acceleration `(g/m)(T_0 − T)/T`.
+/// Eqs. (13)–(14): the thermal buoyancy acceleration `scale · g (T_0 − T)/T`.
 ///
 /// The ratio is taken on absolute temperatures (kelvin): it is the ideal-gas density
-/// contrast of hot air, it does not blow up at 0 °C, and a temperature can only be invalid at
-/// or below absolute zero. With the paper's 25 °C and 2000 °C the hot-particle value is 87 %
-/// of what degrees Celsius give. The division by `m` is the paper's.
+/// contrast of hot air, so with `scale = 1` this is the physical buoyancy of air at `T` in
+/// air at `T_0`, an acceleration independent of the particle mass. The paper's eq. (13) also
+/// divides by `m`; its presets reproduce that with `scale = 1/m` (see
+/// [`TestBench`](crate::TestBench)). With 25 °C and 2000 °C the hot-particle value is 87 % of
+/// what degrees Celsius give.
 pub fn buoyancy_acceleration(
     gravity: Vec3,
-    mass: f32,
+    scale: f32,
     ambient_celsius: f32,
     temperature_celsius: f32,
 ) -> Vec3 {
     let t = temperature_celsius - ABSOLUTE_ZERO_CELSIUS;
     let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
-    gravity / mass * ((t0 - t) / t)
+    gravity * (scale * (t0 - t) / t)
 }
 
 /// Eq. (15): the largest speed the CFL condition allows, `0.4 D / Δt`.
@@ -216,12 +216,25 @@ mod tests {
     fn pressure_forces_conserve_momentum_on_a_random_cloud() {
         let k = CubicSpline::new(S);
         let domain = Domain::periodic(Vec3::splat(3.0));
-        let positions: Vec<Vec3> = (0..300)
+        // 300 independent uniform positions (an integer hash per coordinate).
+        let uniform = |seed: u32| {
+            let mut x = seed.wrapping_mul(0x9e37_79b9) ^ 0x85eb_ca6b;
+            x ^= x >> 15;
+            x = x.wrapping_mul(0x2c1b_3c6d);
+            x ^= x >> 12;
+            x = x.wrapping_mul(0x297a_2d39);
+            x ^= x >> 15;
+            x as f32 / 4_294_967_296.0 - 0.5
+        };
+        let positions: Vec<Vec3> = (0..300u32)
             .map(|i| {
-                let f = |m: u32| ((i * m + 17) % 101) as f32 / 101.0 - 0.5;
-                domain.wrap_position(Vec3::new(f(37), f(53), f(71)) * 3.0)
+                let p = Vec3::new(uniform(3 * i), uniform(3 * i + 1), uniform(3 * i + 2));
+                domain.wrap_position(p * 3.0)
             })
             .collect();
+        let distinct: std::collections::HashSet<_> =
+            positions.iter().map(|p| p.x.to_bits()).collect();
+        assert_eq!(distinct.len(), 300);
         let mut grid = UniformGrid::new(domain, k.support());
         grid.build(&positions);
         let mut list = NeighborList::default();
@@ -282,69 +295,76 @@ mod tests {
     }
 
     #[test]
-    fn implicit_viscosity_matches_the_explicit_step_when_small_and_never_overshoots() {
+    fn an_explicit_viscous_step_within_its_limit_stays_between_the_neighbours() {
         let (positions, list, densities, i, k) = lattice(0.4);
         let velocities: Vec<Vec3> = (0..positions.len())
             .map(|j| Vec3::new((j % 7) as f32 - 3.0, (j % 5) as f32, 0.0))
             .collect();
         let neighbors = list.of(i);
         let lap = velocity_laplacian(M, &k, i, neighbors, &densities, &velocities);
-        let small = 1e-5;
-        let implicit = viscous_velocity(M, &k, i, neighbors, &densities, &velocities, small);
-        let explicit = velocities[i] + small * lap;
-        assert!((implicit - explicit).length() < 1e-3 * (small * lap).length());
-        // With the paper's ν = 80 and Δt = 0.03 the explicit step overshoots wildly; the
-        // implicit one stays inside the neighbours' range.
+        let weight: f32 = laplacian_weights(M, &k, neighbors, &densities)
+            .map(|(_, c)| c)
+            .sum();
+        // The coarse lattice (s = 1.2 spacings) sums to 15 % under the continuum integral the
+        // substep rule uses, which is therefore the cautious bound.
+        assert!(
+            weight < k.laplacian_weight_sum() && weight > 0.8 * k.laplacian_weight_sum(),
+            "Σc = {weight}, W = {}",
+            k.laplacian_weight_sum()
+        );
         let (lo, hi) = neighbors
             .iter()
             .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), n| {
                 let u = velocities[n.index as usize];
                 (lo.min(u), hi.max(u))
             });
-        let large = viscous_velocity(M, &k, i, neighbors, &densities, &velocities, 2.4);
+        let inside = |u: Vec3| u.cmpge(lo - 1e-4).all() && u.cmple(hi + 1e-4).all();
+        // dt·ν·Σc = 1 is the limit: the step is a weighted average of the neighbours.
         assert!(
-            large.cmpge(lo).all() && large.cmple(hi).all(),
-            "{large} outside {lo}..{hi}"
+            inside(velocities[i] + lap / weight),
+            "{}",
+            velocities[i] + lap / weight
         );
-        assert!(
-            (velocities[i] + 2.4 * lap).cmpgt(hi).any()
-                || (velocities[i] + 2.4 * lap).cmplt(lo).any()
-        );
+        // The paper's ν = 80 and Δt = 0.03 are 2.4 / Σc ≈ 100× past it.
+        assert!(!inside(velocities[i] + 2.4 * lap));
     }
 
     #[test]
-    fn diffusion_moves_a_pair_towards_each_other() {
+    fn diffusion_evens_out_a_pair() {
         let k = CubicSpline::new(S);
-        let [n0, n1] = pair(S);
-        let rho = density(M, &k, &n0);
+        let neighbors = pair(S);
+        let rho = density(M, &k, &neighbors[0]);
+        let densities = [rho, rho];
         let temperatures = [1000.0, 0.0];
-        let dt0 = temperature_change(0.1, M, &k, 0, &n0, rho, &temperatures);
-        let dt1 = temperature_change(0.1, M, &k, 1, &n1, rho, &temperatures);
-        // α (T_j − T_i) w(s) / (w(0) + w(s)) = 0.1 · (−1000) · 0.25 / 1.25.
-        assert!(close(dt0, -20.0, 1e-5), "{dt0}");
-        assert!(close(dt1, 20.0, 1e-5), "{dt1}");
-        // α = 1 brings each to the kernel-weighted mean, never past it.
-        let full = temperature_change(1.0, M, &k, 0, &n0, rho, &temperatures);
-        assert!(1000.0 + full >= 0.0 && full < 0.0);
+        let lap0 = temperature_laplacian(M, &k, 0, &neighbors[0], &densities, &temperatures);
+        let lap1 = temperature_laplacian(M, &k, 1, &neighbors[1], &densities, &temperatures);
+        // c = 2 (m/ρ) (−s w'(s)) / (s² + η²), −s w'(s) = 3/(4π s³), η² = 0.01 s².
+        let c = 2.0 * M / rho * 0.75 / (PI * S.powi(3)) / (1.01 * S * S);
+        assert!(close(lap0, -1000.0 * c, 1e-5), "{lap0} vs {}", -1000.0 * c);
+        assert!(close(lap1, 1000.0 * c, 1e-5), "heat is conserved: {lap1}");
+        // Eq. (12) as printed: α (T_j − T_i) w(s) / (w(0) + w(s)) = 0.1 · (−1000) · 0.25 / 1.25.
+        let paper = paper_temperature_change(0.1, M, &k, 0, &neighbors[0], rho, &temperatures);
+        assert!(close(paper, -20.0, 1e-5), "{paper}");
     }
 
     #[test]
-    fn buoyancy_lifts_hot_air_and_leaves_ambient_air_alone() {
+    fn buoyancy_lifts_hot_air_by_its_density_contrast_whatever_the_mass() {
         let g = Vec3::new(0.0, -9.81, 0.0);
-        assert_eq!(buoyancy_acceleration(g, 0.5, 25.0, 25.0), Vec3::ZERO);
-        // (g/m)(T0 − T)/T in kelvin: 19.62 · 1975 / 2273.15 upwards.
-        let hot = buoyancy_acceleration(g, 0.5, 25.0, 2000.0);
-        assert!(close(hot.y, 19.62 * 1975.0 / 2273.15, 1e-5), "{hot}");
-        assert!(
-            buoyancy_acceleration(g, 0.5, 25.0, 0.0).y < 0.0,
-            "cold air sinks, finitely"
-        );
-        assert!(buoyancy_acceleration(g, 0.5, 25.0, 0.0).is_finite());
+        assert_eq!(buoyancy_acceleration(g, 1.0, 25.0, 25.0), Vec3::ZERO);
+        // g (T0 − T)/T in kelvin: 9.81 · 1975 / 2273.15 upwards.
+        let hot = buoyancy_acceleration(g, 1.0, 25.0, 2000.0);
+        assert!(close(hot.y, 9.81 * 1975.0 / 2273.15, 1e-5), "{hot}");
+        // The paper's presets use scale 1/m: bench 2's m = 0.5 doubles it.
+        let paper = buoyancy_acceleration(g, 1.0 / 0.5, 25.0, 2000.0);
+        assert!(close(paper.y, 2.0 * hot.y, 1e-6));
+        let cold = buoyancy_acceleration(g, 1.0, 25.0, 0.0);
+        assert!(cold.y < 0.0 && cold.is_finite(), "cold air sinks, finitely");
     }
 
     #[test]
     fn cfl_speed_limit_and_clamp() {
-        assert!(close(max_speed(0.001, 0.03), 0.4 * 0.001 / 0.03, 1e-6));
+        // Table 1's D = 0.001 and Δt = 0.03: 0.4 · 0.001 / 0.03 = 1/75 m/s.
+        assert!(close(max_speed(0.001, 0.03), 0.013_333, 1e-4));
         let u = clamp_speed(Vec3::new(3.0, 4.0, 0.0), 1.0);
         assert!(close(u.length(), 1.0, 1e-6) && close(u.x / u.y, 0.75, 1e-6));
         assert_eq!(

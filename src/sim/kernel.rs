@@ -7,6 +7,33 @@
 use glam::Vec3;
 use std::f32::consts::PI;
 
+/// The softening `η² = LAPLACIAN_SOFTENING · (support/2)²` in the denominator of Morris's
+/// Laplacian weights (see [`laplacian_weights`](super::equations::laplacian_weights)), which
+/// keeps a close pair's weight finite. The WGSL reads the same value (a shader def).
+pub const LAPLACIAN_SOFTENING: f32 = 0.01;
+
+/// `∫ 4π r² f(r) dr` over `[0, r_max]`: a radially symmetric function integrated over 3D space
+/// (Simpson's rule in f64).
+pub fn radial_integral(f: impl Fn(f32) -> f32, r_max: f32) -> f64 {
+    let n = 4_000;
+    let h = r_max as f64 / n as f64;
+    (0..=n)
+        .map(|i| {
+            let r = i as f64 * h;
+            let weight = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            weight * 4.0 * std::f64::consts::PI * r * r * f(r as f32) as f64
+        })
+        .sum::<f64>()
+        * h
+        / 3.0
+}
+
 /// A radially symmetric SPH kernel `w(r)` with compact support.
 ///
 /// Implementations give the scalar profile and its first two radial derivatives; the vector
@@ -46,6 +73,24 @@ pub trait SmoothingKernel: Send + Sync + 'static {
         } else {
             self.second_derivative(r) + 2.0 * self.derivative(r) / r
         }
+    }
+
+    /// The second moment `M₂ = ∫ r² w dV`. A long wave's kernel-weighted mean differs from the
+    /// field by `(M₂/6)·∇²`, which is how the paper's per-step diffusion fraction `α` (eq. 12)
+    /// converts to a diffusivity (see [`TestBench`](crate::TestBench)).
+    fn second_moment(&self) -> f32 {
+        radial_integral(|r| r * r * self.value(r), self.support()) as f32
+    }
+
+    /// `W = ∫ 2 (−r dw/dr) / (r² + η²) dV`: what Morris's Laplacian weights of a particle in
+    /// air at rest density sum to. An explicit diffusion step of `dt` with coefficient `D`
+    /// is stable and never overshoots while `dt·D·W ≤ 1`.
+    fn laplacian_weight_sum(&self) -> f32 {
+        let eta2 = LAPLACIAN_SOFTENING * (0.5 * self.support()).powi(2);
+        radial_integral(
+            |r| 2.0 * (-r * self.derivative(r)) / (r * r + eta2),
+            self.support(),
+        ) as f32
     }
 }
 
@@ -125,32 +170,22 @@ mod tests {
 
     const S: f32 = 0.7;
 
-    /// Integrates `f(r)` over 3D space as `∫ 4π r² f(r) dr` (Simpson's rule in f64).
-    fn radial_integral(f: impl Fn(f32) -> f32, r_max: f32) -> f64 {
-        let n = 20_000;
-        let h = r_max as f64 / n as f64;
-        (0..=n)
-            .map(|i| {
-                let r = i as f64 * h;
-                let weight = if i == 0 || i == n {
-                    1.0
-                } else if i % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                weight * 4.0 * std::f64::consts::PI * r * r * f(r as f32) as f64
-            })
-            .sum::<f64>()
-            * h
-            / 3.0
-    }
-
     #[test]
     fn integrates_to_one_over_its_support() {
         let k = CubicSpline::new(S);
         let total = radial_integral(|r| k.value(r), k.support());
         assert!((total - 1.0).abs() < 1e-4, "∫w = {total}");
+    }
+
+    #[test]
+    fn moments_match_their_closed_forms() {
+        // ∫ r² w dV = 4 s² ∫₀² q⁴ f(q) dq = 4 s² (1/5 − 3/14 + 3/32 + 0.5821/4) = 0.9 s².
+        let k = CubicSpline::new(S);
+        assert!((k.second_moment() / (0.9 * S * S) - 1.0).abs() < 1e-4);
+        // Without the softening W = (8/s²) ∫₀² −f'(q) q dq = 6/s²; η² = 0.01 s² lowers it a
+        // few per cent.
+        let w = k.laplacian_weight_sum() * S * S;
+        assert!(w < 6.0 && w > 5.6, "W s² = {w}");
     }
 
     #[test]

@@ -25,15 +25,19 @@ pub struct SphParams {
     pub stiffness: f32,
     /// Kinematic viscosity `ν` of eq. (5).
     pub viscosity: f32,
-    /// Thermal diffusion coefficient `α` of eq. (12), per step.
-    pub thermal_diffusion: f32,
+    /// Thermal diffusivity `κ`, m²/s: `dT/dt = κ ∇²T` (eq. 12 as a rate).
+    pub thermal_diffusivity: f32,
     /// Ambient temperature `T_0`, °C.
     pub ambient_temperature: f32,
     /// Gravity `g` of eq. (13).
     pub gravity: Vec3,
+    /// Multiplier on the buoyancy `g (T_0 − T)/T`: 1 is physical; the paper's presets use
+    /// `1/m`, its eq. (13)'s division by the particle mass.
+    pub buoyancy_scale: f32,
     /// External acceleration `a_ext` of eq. (14): the settings' constant plus the wind.
     pub external_acceleration: Vec3,
-    /// Time step `Δt`.
+    /// Length of one solver step: the settings' `Δt` divided into
+    /// [`FireSettings::substeps`](crate::FireSettings::substeps).
     pub time_step: f32,
     /// Speed limit `u_max`, eq. (15).
     pub max_speed: f32,
@@ -110,6 +114,13 @@ impl Particles {
         self.positions.is_empty()
     }
 
+    /// Whether every position, velocity and temperature is finite.
+    pub fn is_finite(&self) -> bool {
+        self.positions.iter().all(|x| x.is_finite())
+            && self.velocities.iter().all(|u| u.is_finite())
+            && self.temperatures.iter().all(|t| t.is_finite())
+    }
+
     /// Particles at rest at the given positions and temperature.
     pub fn at_rest(positions: Vec<Vec3>, temperature: f32) -> Self {
         let n = positions.len();
@@ -131,17 +142,21 @@ impl Particles {
 /// for `spacing`, the lattice is coarsened uniformly until it fits. A tiny deterministic
 /// jitter (1 % of the spacing) breaks the lattice's perfect symmetry, as real air has none.
 pub fn lattice_fill(domain: &Domain, spacing: f32, budget: usize) -> (Vec<Vec3>, Vec3) {
-    let mut target = spacing;
-    let counts = loop {
-        let c = (domain.size / target).round().max(Vec3::ONE).as_uvec3();
-        if (c.element_product() as usize) <= budget.max(1) {
-            break c;
-        }
+    let budget = budget.max(1) as f64;
+    let cells = |target: f32| (domain.size / target).round().max(Vec3::ONE);
+    // Counted in f64: a huge box at a fine spacing has more cells than any integer holds.
+    let count = |c: Vec3| c.x as f64 * c.y as f64 * c.z as f64;
+    // Start from the coarsest of the wanted spacing and the one the budget allows, so a
+    // tiny budget does not take thousands of tries.
+    let volume = domain.size.x as f64 * domain.size.y as f64 * domain.size.z as f64;
+    let mut target = spacing.max((volume / budget).cbrt() as f32 * 0.9);
+    while count(cells(target)) > budget {
         target *= 1.01;
-    };
+    }
+    let counts = cells(target).as_uvec3();
     let step = domain.size / counts.as_vec3();
     let origin = -domain.size * 0.5 + step * 0.5;
-    let mut positions = Vec::with_capacity(counts.element_product() as usize);
+    let mut positions = Vec::with_capacity(count(cells(target)) as usize);
     for z in 0..counts.z {
         for y in 0..counts.y {
             for x in 0..counts.x {
@@ -280,8 +295,12 @@ impl FireSolver {
     }
 
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
-    /// diffusion (12) and cooling, acceleration (14) with viscosity (11), drag, the CFL clamp (15)
-    /// and integration (1), with periodic wrap-around.
+    /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
+    /// (11, `ν∇²u`), drag, the CFL clamp (15) and integration (1), with periodic wrap-around.
+    ///
+    /// Viscosity and diffusion are explicit, so `params.time_step` must be within their limit
+    /// (`dt·max(ν, κ)·W ≤ 1`); [`FireSettings::substeps`](crate::FireSettings::substeps) splits
+    /// a settings' `Δt` into such steps.
     pub fn step(&mut self, params: &SphParams, kernel: &impl SmoothingKernel, heat: &[HeatBox]) {
         self.apply_heat(heat);
         self.find_neighbors(kernel.support());
@@ -296,29 +315,26 @@ impl FireSolver {
         let drag = 1.0 / (1.0 + params.air_drag * dt);
         for i in 0..n {
             let neighbors = self.neighbors.of(i);
-            let rho = p.densities[i];
-            let heat_change = equations::temperature_change(
-                params.thermal_diffusion,
-                params.mass,
-                kernel,
-                i,
-                neighbors,
-                rho,
-                &p.temperatures,
-            );
+            let diffusion = params.thermal_diffusivity
+                * equations::temperature_laplacian(
+                    params.mass,
+                    kernel,
+                    i,
+                    neighbors,
+                    &p.densities,
+                    &p.temperatures,
+                );
             let t_new = params.ambient_temperature
-                + (p.temperatures[i] + heat_change - params.ambient_temperature) * cooling;
-
-            let viscous = equations::viscous_velocity(
-                params.mass,
-                kernel,
-                i,
-                neighbors,
-                &p.densities,
-                &p.velocities,
-                dt * params.viscosity,
-            );
-            let acceleration = (viscous - p.velocities[i]) / dt
+                + (p.temperatures[i] + dt * diffusion - params.ambient_temperature) * cooling;
+            let acceleration = params.viscosity
+                * equations::velocity_laplacian(
+                    params.mass,
+                    kernel,
+                    i,
+                    neighbors,
+                    &p.densities,
+                    &p.velocities,
+                )
                 + equations::pressure_acceleration(
                     params.mass,
                     kernel,
@@ -329,7 +345,7 @@ impl FireSolver {
                 )
                 + equations::buoyancy_acceleration(
                     params.gravity,
-                    params.mass,
+                    params.buoyancy_scale,
                     params.ambient_temperature,
                     t_new,
                 )

@@ -8,31 +8,50 @@ use bevy_sph_fire::prelude::*;
 #[path = "../support/headless.rs"]
 mod headless;
 pub use headless::{
-    cpu_app as create_app, headless_app, headless_app_on, headless_gpu_app, set_frame_time,
-    synchronous_render_plugin,
+    cpu_app as create_app, headless_app, headless_app_on, headless_gpu_app, pipelined_gpu_app,
+    read_particles, set_frame_time, settle, synchronous_render_plugin,
 };
 
 /// A headless app with a real render device (`DefaultPlugins`, no window), the fire plugin on
 /// `settings`, and manual time stepping one simulation step per `update()`; finished and
-/// ready to pump.
-///
-/// Returns `None` (and says so) when there is no GPU adapter, unless `CI` is set: there the
-/// test fails, so a CI machine without its Vulkan driver cannot pass by skipping.
+/// ready to pump. See [`gpu_or_skip`] for what happens without a usable GPU.
 pub fn create_gpu_app(settings: FireSettings) -> Option<App> {
     let dt = settings.time_step;
     gpu_or_skip(headless_gpu_app(settings, dt))
 }
 
-/// The app, or `None` with a message when there is no usable GPU (a failure under `CI`).
+/// [`create_gpu_app`] with pipelined rendering on, as games run.
+pub fn create_pipelined_gpu_app(settings: FireSettings) -> Option<App> {
+    let dt = settings.time_step;
+    gpu_or_skip(pipelined_gpu_app(settings, dt))
+}
+
+/// The environment variable that lets GPU tests skip when there is no usable GPU adapter.
+pub const SKIP_GPU_TESTS: &str = "BEVY_SPH_FIRE_SKIP_GPU_TESTS";
+
+/// The app, or, without a usable GPU adapter, a failure: unless [`SKIP_GPU_TESTS`] is set to
+/// `1`, in which case `None` and a `SKIPPED` line written straight to the terminal, past the
+/// test harness's output capture, so the skip shows in the test output.
 pub fn gpu_or_skip(app: Result<App, String>) -> Option<App> {
     let reason = match app {
         Ok(app) => return Some(app),
         Err(reason) => reason,
     };
-    if std::env::var_os("CI").is_some() {
-        panic!("no usable GPU adapter and CI is set (install mesa-vulkan-drivers): {reason}");
+    if std::env::var(SKIP_GPU_TESTS).as_deref() != Ok("1") {
+        panic!(
+            "no usable GPU adapter (install mesa-vulkan-drivers for lavapipe, or set \
+             {SKIP_GPU_TESTS}=1 to skip GPU tests): {reason}"
+        );
     }
-    eprintln!("skipping GPU test, no usable adapter: {reason}");
+    let test = std::thread::current()
+        .name()
+        .unwrap_or("a GPU test")
+        .to_string();
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "SKIPPED {test}: no usable GPU adapter and {SKIP_GPU_TESTS}=1 ({reason})"
+    );
     None
 }
 

@@ -5,7 +5,7 @@ use crate::common::{bench_scene, create_app, mean};
 use bevy::prelude::*;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::{ActiveFireSettings, ConfigProblem};
+use bevy_sph_fire::{ActiveFireSettings, ConfigProblem, FireClock};
 
 #[test]
 fn a_heat_source_heats_the_air_and_the_hot_air_rises_above_it() {
@@ -17,7 +17,13 @@ fn a_heat_source_heats_the_air_and_the_hot_air_rises_above_it() {
     let samples = scene.sample(3.0);
     let last = samples.last().unwrap();
     assert!(last.is_lit(), "{last:?}");
-    assert!(last.max_temperature > 1500.0);
+    // The source sets 2000 °C at the start of a step; the stats are taken after that step's
+    // cooling (a factor 1/(1 + 0.03)) and diffusion, which leave the hottest particle just
+    // below, never above.
+    assert!(
+        (1850.0..=2000.0).contains(&last.max_temperature),
+        "{last:?}"
+    );
     let centroid_y = mean(samples[50..].iter().map(|s| s.centroid.y));
     let top = mean(samples[50..].iter().map(|s| s.max.y));
     println!(
@@ -232,5 +238,276 @@ fn a_heat_source_follows_its_entity() {
         (x - moved.x).abs() < 0.4,
         "flame at x = {x}, source at {}",
         moved.x
+    );
+}
+
+/// Bench 2 at a twentieth of its size, in two volumes at `x = ±1`: one made small
+/// (`size × 0.05`, unrotated), one made of the bench's own size, rotated 90° about x and
+/// scaled by 0.05, its heat source rotated and scaled with it. Returns the app and, per
+/// volume, its entity and its wick in world space.
+fn twin_small_flames() -> (App, [(Entity, Vec3); 2]) {
+    let scale = 0.05;
+    let bench = TestBench::Bench2;
+    let mut app = create_app(bench.settings().at_length_scale(scale));
+    let size = FireVolume::for_bench(bench).size;
+    let (wick, wick_size) = bench.heat_source();
+    let small_centre = Vec3::new(-1.0, 0.0, 0.0);
+    let small = app
+        .world_mut()
+        .spawn((
+            FireVolume::new(size * scale, bench.settings().particle_count),
+            Transform::from_translation(small_centre),
+        ))
+        .id();
+    app.world_mut().spawn((
+        HeatSource::new(wick_size * scale),
+        Transform::from_translation(small_centre + wick * scale),
+    ));
+    // Rotated 90° about x, local y points along world z and local z along world −y: a box
+    // of local size (x, z, y) fills the same world box.
+    let rotation = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let turned_centre = Vec3::new(1.0, 0.0, 0.0);
+    let turned = app
+        .world_mut()
+        .spawn((
+            FireVolume::new(
+                Vec3::new(size.x, size.z, size.y),
+                bench.settings().particle_count,
+            ),
+            Transform::from_translation(turned_centre)
+                .with_rotation(rotation)
+                .with_scale(Vec3::splat(scale)),
+        ))
+        .id();
+    app.world_mut().spawn((
+        HeatSource::new(wick_size),
+        Transform::from_translation(turned_centre + wick * scale)
+            .with_rotation(rotation)
+            .with_scale(Vec3::splat(scale)),
+    ));
+    let wicks = [
+        (small, small_centre + wick * scale),
+        (turned, turned_centre + wick * scale),
+    ];
+    (app, wicks)
+}
+
+#[test]
+fn a_rotated_scaled_volume_burns_the_same_flame_in_world_space_as_an_unrotated_small_one() {
+    let (mut app, volumes) = twin_small_flames();
+    let dt = app.world().resource::<FireSettings>().time_step;
+    for _ in 0..(4.0 / dt) as u32 {
+        app.update();
+    }
+    // (height, width, centroid above the wick, centroid beside it) averaged over 3 s.
+    let mut sums = [[0.0f32; 4]; 2];
+    let frames = (3.0 / dt) as u32;
+    for _ in 0..frames {
+        app.update();
+        for (k, (entity, wick)) in volumes.iter().enumerate() {
+            let s = *app.world().get::<FireStats>(*entity).unwrap();
+            assert!(s.is_lit(), "volume {k} is lit");
+            let d = s.centroid - *wick;
+            let shape = [
+                s.size().y,
+                s.size().x.max(s.size().z),
+                d.y,
+                d.x.abs() + d.z.abs(),
+            ];
+            for (sum, v) in sums[k].iter_mut().zip(shape) {
+                *sum += v / frames as f32;
+            }
+        }
+    }
+    let [small, turned] = sums;
+    println!(
+        "height, width, centroid rise, centroid offset (m): small volume {small:.3?}, rotated \
+         and scaled volume {turned:.3?}"
+    );
+    // Bench 2's flame is about 4 units tall: 0.2 m at this scale.
+    assert!(small[0] > 0.1, "a flame in metres: {small:?}");
+    for (i, name) in ["height", "width", "rise"].iter().enumerate() {
+        assert!(
+            (turned[i] / small[i] - 1.0).abs() < 0.1,
+            "{name}: {} vs {}",
+            turned[i],
+            small[i]
+        );
+    }
+    // The rotated flame rises in world +y, not along its local y (world z).
+    assert!(turned[3] < 0.3 * turned[2], "{turned:?}");
+}
+
+#[test]
+fn overlapping_heat_sources_with_their_own_temperatures_heat_what_they_cover() {
+    let mut scene = bench_scene(TestBench::Bench2);
+    // A cooler source beside the wick, overlapping it, and a third far from both.
+    let (_, wick_size) = TestBench::Bench2.heat_source();
+    let beside = scene.wick + Vec3::X * 0.5 * wick_size.x;
+    scene.app.world_mut().spawn((
+        HeatSource::new(wick_size).with_temperature(1200.0),
+        Transform::from_translation(beside),
+    ));
+    let far = scene.wick + Vec3::new(-1.5, 3.0, 0.0);
+    scene.app.world_mut().spawn((
+        HeatSource::new(wick_size).with_temperature(900.0),
+        Transform::from_translation(far),
+    ));
+    // One step: a particle takes the temperature of the last source that covers it.
+    scene.app.update();
+    let p = scene.simulation().solver().particles();
+    // Particles well inside a source's box (after one step's motion), and clear of `beside`.
+    let inside = |c: Vec3, i: usize| {
+        ((p.positions[i] - c).abs() - 0.5 * wick_size).max_element() < -0.05
+            && p.positions[i].x < scene.wick.x - 0.05
+    };
+    let temperatures = |c: Vec3| {
+        (0..p.len())
+            .filter(|&i| inside(c, i))
+            .map(|i| p.temperatures[i])
+            .collect::<Vec<f32>>()
+    };
+    let only_wick = temperatures(scene.wick);
+    let only_far = temperatures(far);
+    let max = |v: &[f32]| v.iter().fold(f32::MIN, |m, t| m.max(*t));
+    let min = |v: &[f32]| v.iter().fold(f32::MAX, |m, t| m.min(*t));
+    println!(
+        "after one step: {} particles only in the wick at {:.0}..{:.0} °C, {} in the far \
+         source at {:.0}..{:.0} °C",
+        only_wick.len(),
+        min(&only_wick),
+        max(&only_wick),
+        only_far.len(),
+        min(&only_far),
+        max(&only_far)
+    );
+    assert!(!only_wick.is_empty() && !only_far.is_empty());
+    // Set to 2000 and 900 °C, then one step of cooling and diffusion.
+    assert!(min(&only_wick) > 1700.0 && max(&only_wick) <= 2000.0);
+    assert!(min(&only_far) > 700.0 && max(&only_far) <= 900.0);
+}
+
+#[test]
+fn the_simulation_runs_in_the_schedule_it_is_given() {
+    use bevy::time::TimeUpdateStrategy;
+    let settings = TestBench::Bench2.settings();
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        FirePlugin::default()
+            .with_settings(settings.clone())
+            .in_schedule(Last),
+    ));
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(
+        std::time::Duration::from_secs_f32(settings.time_step),
+    ));
+    let bench = TestBench::Bench2;
+    let (wick, wick_size) = bench.heat_source();
+    let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
+    app.world_mut().spawn((
+        HeatSource::new(wick_size),
+        Transform::from_translation(wick),
+    ));
+    // A system in PostUpdate, ordered after the fire's sets: were the fire in PostUpdate it
+    // would see this frame's steps; in Last it sees only the frames before.
+    #[derive(Resource, Default)]
+    struct StepsSeenInPostUpdate(Vec<u64>);
+    app.init_resource::<StepsSeenInPostUpdate>().add_systems(
+        PostUpdate,
+        (|clock: Res<FireClock>, mut seen: ResMut<StepsSeenInPostUpdate>| {
+            seen.0.push(clock.total_steps());
+        })
+        .after(FireSystems::Stats),
+    );
+    for _ in 0..60 {
+        app.update();
+    }
+    let stats = *app.world().get::<FireStats>(volume).unwrap();
+    assert!(stats.is_lit(), "{stats:?}");
+    assert_eq!(app.world().resource::<FireClock>().total_steps(), 60);
+    let seen = &app.world().resource::<StepsSeenInPostUpdate>().0;
+    assert_eq!(*seen, (0..60).collect::<Vec<u64>>());
+}
+
+#[test]
+fn fire_backend_reports_where_the_fire_runs_and_a_write_to_it_is_undone() {
+    let mut scene = bench_scene(TestBench::Bench2);
+    scene.run_seconds(1.0);
+    *scene.app.world_mut().resource_mut::<FireBackend>() = FireBackend::Gpu;
+    scene.run_seconds(1.0);
+    assert_eq!(
+        *scene.app.world().resource::<FireBackend>(),
+        FireBackend::Cpu
+    );
+    let steps = scene.app.world().resource::<FireClock>().total_steps();
+    let before = scene.stats();
+    scene.run_seconds(0.5);
+    assert!(scene.app.world().resource::<FireClock>().total_steps() > steps);
+    assert_ne!(scene.stats(), before, "the fire did not freeze");
+}
+
+#[test]
+fn non_finite_and_absurd_values_written_into_public_fields_never_reach_the_particles() {
+    let mut scene = bench_scene(TestBench::Bench2);
+    scene.run_seconds(1.0);
+    let world = scene.app.world_mut();
+    world.resource_mut::<Wind>().base = Vec3::new(f32::NAN, 0.0, 0.0);
+    world.resource_mut::<FireSettings>().gravity.y = f32::INFINITY;
+    world.get_mut::<HeatSource>(scene.source).unwrap().size.x = f32::NAN;
+    world.get_mut::<Transform>(scene.source).unwrap().scale = Vec3::ZERO;
+    scene.run_seconds(0.5);
+    assert!(scene.all_finite(), "every particle stays finite");
+    let world = scene.app.world_mut();
+    world.resource_mut::<Wind>().base = Vec3::X * 1e30;
+    world
+        .get_mut::<FireVolume>(scene.volume)
+        .unwrap()
+        .particle_budget = u32::MAX;
+    scene.run_seconds(0.5);
+    assert!(scene.all_finite());
+    // The volume with an unbounded budget is refused, not filled.
+    assert!(
+        scene
+            .app
+            .world()
+            .get::<CpuSimulation>(scene.volume)
+            .is_none()
+    );
+    // Valid values again: it burns as before.
+    let world = scene.app.world_mut();
+    *world.resource_mut::<Wind>() = Wind::default();
+    *world.resource_mut::<FireSettings>() = TestBench::Bench2.settings();
+    *world.get_mut::<HeatSource>(scene.source).unwrap() =
+        HeatSource::new(TestBench::Bench2.heat_source().1);
+    world.get_mut::<Transform>(scene.source).unwrap().scale = Vec3::ONE;
+    *world.get_mut::<FireVolume>(scene.volume).unwrap() = FireVolume::for_bench(TestBench::Bench2);
+    scene.run_seconds(2.0);
+    assert!(
+        scene.all_finite() && scene.stats().is_lit(),
+        "{:?}",
+        scene.stats()
+    );
+}
+
+#[test]
+fn a_particle_gone_bad_on_the_cpu_is_detected_and_the_volume_refilled() {
+    let mut scene = bench_scene(TestBench::Bench2);
+    scene.run_seconds(1.0);
+    let n = scene.stats().particles;
+    scene
+        .app
+        .world_mut()
+        .get_mut::<CpuSimulation>(scene.volume)
+        .unwrap()
+        .solver_mut()
+        .particles_mut()
+        .velocities[7] = Vec3::NAN;
+    scene.app.update();
+    assert!(scene.all_finite(), "refilled before the NaN could spread");
+    assert_eq!(scene.stats().particles, n);
+    assert!(
+        !scene.stats().is_lit(),
+        "a fresh fill at rest has no flame yet"
     );
 }

@@ -2,63 +2,20 @@
 //! grid sort on uneven distributions, whole-scene behaviour, and buffer lifecycle.
 
 use crate::common::{
-    Scene, bench_scene, bench_scene_in, create_gpu_app, gpu_bench_scene, gpu_or_skip,
-    headless_app_on, mean, set_frame_time, synchronous_render_plugin,
+    Scene, bench_scene, bench_scene_in, create_gpu_app, create_pipelined_gpu_app, gpu_bench_scene,
+    gpu_or_skip, headless_app_on, mean, read_particles, set_frame_time, settle,
+    synchronous_render_plugin,
 };
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::{
-    FireParticleUpload, FireParticlesReadback, GpuParticle, ReadbackFireParticles,
-};
+use bevy_sph_fire::render::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
-use bevy_sph_fire::sim::{FireSolver, HeatBox, Particles, lattice_fill};
+use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
 use bevy_sph_fire::{FireGpuMemory, GpuFireStatus};
-use glam::Affine3A;
-use std::sync::{Arc, Mutex};
 
-/// Pumps frames until a particle readback of `entity` taken after at least `min_steps`
-/// substeps arrives, and returns it.
-fn read_particles(app: &mut App, entity: Entity, min_steps: u64) -> FireParticlesReadback {
-    let slot: Arc<Mutex<Option<FireParticlesReadback>>> = Arc::default();
-    let sink = slot.clone();
-    let observer = app
-        .world_mut()
-        .spawn(
-            Observer::new(move |event: On<FireParticlesReadback>| {
-                if event.steps >= min_steps {
-                    *sink.lock().unwrap() = Some(event.event().clone());
-                }
-            })
-            .with_entity(entity),
-        )
-        .id();
-    app.world_mut()
-        .entity_mut(entity)
-        .insert(ReadbackFireParticles);
-    for _ in 0..100 {
-        app.update();
-        if let Some(readback) = slot.lock().unwrap().take() {
-            app.world_mut()
-                .entity_mut(entity)
-                .remove::<ReadbackFireParticles>();
-            app.world_mut().despawn(observer);
-            return readback;
-        }
-    }
-    panic!("no particle readback of {entity} after 100 frames");
-}
-
-/// Runs frames that advance no simulated time, so buffers and pipelines get ready.
-fn settle(app: &mut App, frames: u32) {
-    set_frame_time(app, 0.0);
-    for _ in 0..frames {
-        app.update();
-    }
-}
-
-/// Runs exactly one substep, then stops the clock.
+/// Runs exactly one solver step, then stops the clock.
 fn step_once(app: &mut App) {
-    let dt = app.world().resource::<FireSettings>().time_step;
+    let dt = app.world().resource::<FireSettings>().solver_step();
     set_frame_time(app, dt);
     app.update();
     set_frame_time(app, 0.0);
@@ -93,84 +50,168 @@ fn relative_error(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> f32 {
     diff / scale.max(f32::MIN_POSITIVE)
 }
 
+/// A repeatable value in `[0, 1)` (integer hash).
+fn unit_hash(seed: u32) -> f32 {
+    let mut x = seed.wrapping_mul(0x9e37_79b9).wrapping_add(0x7f4a_7c15);
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x85eb_ca6b);
+    x ^= x >> 13;
+    x = x.wrapping_mul(0xc2b2_ae35);
+    x ^= x >> 16;
+    x as f32 / 4_294_967_296.0
+}
+
+/// One step from a stirred, unevenly heated state (random velocities up to 1.5 m/s a side,
+/// temperatures from 25 to 2000 °C, on bench 2's lattice shaken by a fifth of a spacing),
+/// uploaded to the GPU and stepped there and on the CPU solver, once with every term and
+/// once with each force alone, so that each is compared particle by particle.
+///
+/// Tolerances, relative to the largest value of each quantity: both sides evaluate the same
+/// f32 expressions per pair and differ only in the order they sum a particle's ~50 neighbours
+/// (the GPU in cell order, the CPU in grid order), which costs a few units in the last place
+/// of the largest term. Density sums positive terms: 1e-5. Pressure `k(ρ − ρ_0) + p_b`, the
+/// diffusive temperature change and the pressure and viscous accelerations are sums of terms
+/// that largely cancel, which amplifies that rounding about tenfold: 1e-4, for the velocity
+/// too. Positions move by `u dt` from the same start: 1e-5 m. Cooling is off, so that the
+/// temperature change is diffusion alone.
 #[test]
-fn one_gpu_step_matches_the_cpu_solver_particle_for_particle() {
+fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
     let bench = TestBench::Bench2;
-    let Some(mut scene) = gpu_bench_scene(bench) else {
+    // No cooling, so that a particle's temperature change in the step is its diffusion.
+    let full = FireSettings {
+        cooling_rate: 0.0,
+        ..bench.settings()
+    };
+    let Some(mut app) = create_gpu_app(full.clone()) else {
         return;
     };
-    let app = &mut scene.app;
-    settle(app, 3);
-    step_once(app);
-    let readback = read_particles(app, scene.volume, 1);
-    assert_eq!(readback.steps, 1, "the readback is of the first substep");
-
-    let settings = bench.settings();
     let volume = FireVolume::for_bench(bench);
     let domain = Domain::periodic(volume.size);
-    let (positions, _) = lattice_fill(
-        &domain,
-        settings.rest_spacing(),
-        volume.particle_budget as usize,
+    let spacing = full.rest_spacing();
+    let (lattice, _) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
+    let n = lattice.len();
+    let random = |i: usize, k: u32| unit_hash(i as u32 * 7 + k) * 2.0 - 1.0;
+    let mut start = Particles::at_rest(
+        (0..n)
+            .map(|i| {
+                let shake = Vec3::new(random(i, 0), random(i, 1), random(i, 2));
+                domain.wrap_position(lattice[i] + shake * 0.2 * spacing)
+            })
+            .collect(),
+        full.ambient_temperature,
     );
-    let (wick, wick_size) = bench.heat_source();
-    let heat = [HeatBox {
-        volume_to_box: Affine3A::from_translation(-wick),
-        half_extents: wick_size * 0.5,
-        temperature: settings.heat_source_temperature,
-    }];
-    let params = settings.sph_params(settings.gravity, settings.external_acceleration);
-    let mut cpu = FireSolver::new(
-        domain,
-        Particles::at_rest(positions.clone(), settings.ambient_temperature),
-    );
-    cpu.step(&params, &settings.kernel(), &heat);
-    let cpu = cpu.particles();
-
-    assert_eq!(readback.sorted.len(), positions.len());
-    let index = match_particles(&readback.sorted, &positions);
-    let mut seen = vec![false; positions.len()];
-    for &i in &index {
-        assert!(!seen[i], "two GPU particles matched CPU particle {i}");
-        seen[i] = true;
+    for i in 0..n {
+        start.velocities[i] = Vec3::new(random(i, 3), random(i, 4), random(i, 5)) * 1.5;
+        start.temperatures[i] = 25.0 + 1975.0 * unit_hash(i as u32 * 7 + 6);
     }
-    let scalar_error = |gpu: &dyn Fn(usize) -> f32, cpu: &[f32]| {
-        let scale = cpu.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-        (0..index.len())
-            .map(|k| (gpu(k) - cpu[index[k]]).abs())
-            .fold(0.0f32, f32::max)
-            / scale
+    let upload = GpuParticle::from_particles(&start);
+    let entity = app.world_mut().spawn(volume.clone()).id();
+
+    let only = |stiffness: bool, viscosity: bool, buoyancy: bool| FireSettings {
+        pressure_stiffness: if stiffness {
+            full.pressure_stiffness
+        } else {
+            0.0
+        },
+        background_pressure: if stiffness {
+            full.background_pressure
+        } else {
+            0.0
+        },
+        viscosity: if viscosity { full.viscosity } else { 0.0 },
+        buoyancy_scale: if buoyancy { full.buoyancy_scale } else { 0.0 },
+        ..full.clone()
     };
-    let density = scalar_error(&|k| readback.sorted[k].density, &cpu.densities);
-    let pressure = scalar_error(&|k| readback.sorted[k].pressure, &cpu.pressures);
-    let temperature = scalar_error(&|k| readback.particles[k].temperature, &cpu.temperatures);
-    let acceleration = relative_error((0..index.len()).map(|k| {
-        (
-            readback.particles[k].acceleration(),
-            cpu.accelerations[index[k]],
-        )
-    }));
-    let velocity = relative_error(
-        (0..index.len()).map(|k| (readback.particles[k].velocity(), cpu.velocities[index[k]])),
-    );
-    let position = (0..index.len())
-        .map(|k| {
-            domain
-                .offset(readback.particles[k].position(), cpu.positions[index[k]])
-                .length()
-        })
-        .fold(0.0f32, f32::max);
-    println!(
-        "GPU vs CPU after one step, largest error relative to the largest value: density \
-         {density:.1e}, pressure {pressure:.1e}, temperature {temperature:.1e}, acceleration \
-         {acceleration:.1e}, velocity {velocity:.1e}; position {position:.1e} units"
-    );
-    assert!(density < 1e-5, "density {density}");
-    assert!(pressure < 1e-4, "pressure {pressure}");
-    assert!(temperature < 1e-5, "temperature {temperature}");
-    assert!(acceleration < 1e-3, "acceleration {acceleration}");
-    assert!(velocity < 1e-3, "velocity {velocity}");
-    assert!(position < 1e-5, "position {position}");
+    let cases = [
+        ("every term", full.clone()),
+        ("pressure alone", only(true, false, false)),
+        ("viscosity alone", only(false, true, false)),
+        ("buoyancy alone", only(false, false, true)),
+    ];
+    for (case, settings) in cases {
+        app.insert_resource(settings.clone());
+        app.world_mut()
+            .entity_mut(entity)
+            .insert(FireParticleUpload::new(upload.clone()));
+        settle(&mut app, 3);
+        step_once(&mut app);
+        let readback = read_particles(&mut app, entity, 1);
+        assert_eq!(
+            readback.steps, 1,
+            "{case}: the readback is of the first step"
+        );
+
+        let mut cpu = FireSolver::new(domain, start.clone());
+        cpu.step(
+            &settings.sph_params(settings.gravity, settings.external_acceleration),
+            &settings.kernel(),
+            &[],
+        );
+        let cpu = cpu.particles();
+        let index = match_particles(&readback.sorted, &start.positions);
+        let mut seen = vec![false; n];
+        for &i in &index {
+            assert!(
+                !seen[i],
+                "{case}: two GPU particles matched CPU particle {i}"
+            );
+            seen[i] = true;
+        }
+        let scalar_error = |gpu: &dyn Fn(usize) -> f32, cpu: &[f32]| {
+            let scale = cpu.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+            (0..n)
+                .map(|k| (gpu(k) - cpu[index[k]]).abs())
+                .fold(0.0f32, f32::max)
+                / scale.max(f32::MIN_POSITIVE)
+        };
+        let density = scalar_error(&|k| readback.sorted[k].density, &cpu.densities);
+        let pressure = scalar_error(&|k| readback.sorted[k].pressure, &cpu.pressures);
+        let cpu_diffusion: Vec<f32> = (0..n)
+            .map(|i| cpu.temperatures[i] - start.temperatures[i])
+            .collect();
+        let temperature = scalar_error(
+            &|k| readback.particles[k].temperature - readback.sorted[k].temperature,
+            &cpu_diffusion,
+        );
+        let velocity = relative_error(
+            (0..n).map(|k| (readback.particles[k].velocity(), cpu.velocities[index[k]])),
+        );
+        let acceleration = relative_error((0..n).map(|k| {
+            (
+                readback.particles[k].acceleration(),
+                cpu.accelerations[index[k]],
+            )
+        }));
+        let largest = cpu
+            .accelerations
+            .iter()
+            .fold(0.0f32, |m, a| m.max(a.length()));
+        let position = (0..n)
+            .map(|k| {
+                domain
+                    .offset(readback.particles[k].position(), cpu.positions[index[k]])
+                    .length()
+            })
+            .fold(0.0f32, f32::max);
+        println!(
+            "GPU vs CPU, one step, {case}: largest acceleration {largest:.2} m/s²; errors \
+             relative to the largest value: density {density:.1e}, pressure {pressure:.1e}, \
+             diffusion (temperature change) {temperature:.1e}, acceleration \
+             {acceleration:.1e}, velocity {velocity:.1e}; position {position:.1e} m"
+        );
+        assert!(
+            largest > 1.0,
+            "{case}: the term is exercised ({largest} m/s²)"
+        );
+        assert!(density < 1e-5, "{case}: density {density}");
+        if settings.pressure_stiffness > 0.0 {
+            assert!(pressure < 1e-4, "{case}: pressure {pressure}");
+        }
+        assert!(temperature < 1e-4, "{case}: diffusion {temperature}");
+        assert!(acceleration < 1e-4, "{case}: acceleration {acceleration}");
+        assert!(velocity < 1e-4, "{case}: velocity {velocity}");
+        assert!(position < 1e-5, "{case}: position {position}");
+    }
 }
 
 #[test]
@@ -225,11 +266,20 @@ fn gpu_and_cpu_flames_agree_after_three_hundred_steps() {
 /// Uploads `positions` into a `size` box on settings with support 0.5 (cells 0.5 wide, exact
 /// in binary), runs one substep and checks the sort and the densities against the CPU.
 fn check_grid_sort(case: &str, size: Vec3, positions: Vec<Vec3>) {
+    check_grid_sort_in(case, size, positions, create_gpu_app);
+}
+
+fn check_grid_sort_in(
+    case: &str,
+    size: Vec3,
+    positions: Vec<Vec3>,
+    create: fn(FireSettings) -> Option<App>,
+) {
     let settings = FireSettings {
         smoothing_length: 0.25,
         ..TestBench::Bench2.settings()
     };
-    let Some(mut app) = create_gpu_app(settings.clone()) else {
+    let Some(mut app) = create(settings.clone()) else {
         return;
     };
     let n = positions.len();
@@ -330,6 +380,18 @@ fn the_gpu_grid_sort_handles_one_full_cell() {
 }
 
 #[test]
+fn with_pipelined_rendering_a_particle_readback_still_shows_the_sorted_grid() {
+    let size = Vec3::splat(4.0);
+    let positions = (0..500u32).map(|i| lattice_point(size, i)).collect();
+    check_grid_sort_in(
+        "pipelined, 500 random particles",
+        size,
+        positions,
+        create_pipelined_gpu_app,
+    );
+}
+
+#[test]
 fn the_gpu_grid_sort_handles_particles_on_cell_faces() {
     let size = Vec3::new(4.0, 3.0, 2.5);
     // Every particle on a face, edge or corner of the 0.5 grid, the domain's faces included.
@@ -357,9 +419,21 @@ fn the_gpu_grid_sort_handles_more_cells_than_two_scan_levels() {
 
 #[test]
 fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
-    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(scene) = gpu_bench_scene(TestBench::Bench2) else {
         return;
     };
+    check_flame_forms_and_bends(scene);
+}
+
+#[test]
+fn with_pipelined_rendering_the_gpu_flame_forms_and_bends_too() {
+    let Some(app) = create_pipelined_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    check_flame_forms_and_bends(bench_scene_in(app, TestBench::Bench2));
+}
+
+fn check_flame_forms_and_bends(mut scene: Scene) {
     let (settled, bent) = scene.blow_gust();
     let last = settled.last().unwrap();
     assert!(last.is_lit(), "{last:?}");
@@ -376,9 +450,19 @@ fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
 
 #[test]
 fn spawning_and_despawning_gpu_volumes_frees_their_buffers() {
-    let Some(mut app) = create_gpu_app(TestBench::Bench2.settings()) else {
-        return;
-    };
+    if let Some(app) = create_gpu_app(TestBench::Bench2.settings()) {
+        check_buffer_lifecycle(app);
+    }
+}
+
+#[test]
+fn with_pipelined_rendering_gpu_volumes_free_their_buffers_too() {
+    if let Some(app) = create_pipelined_gpu_app(TestBench::Bench2.settings()) {
+        check_buffer_lifecycle(app);
+    }
+}
+
+fn check_buffer_lifecycle(mut app: App) {
     settle(&mut app, 2);
     let start = *app.world().resource::<FireGpuMemory>();
     assert_eq!(start, FireGpuMemory::default(), "no volumes, no buffers");
@@ -428,7 +512,14 @@ fn spawning_and_despawning_gpu_volumes_frees_their_buffers() {
              {frames} frames",
             both.buffers, both.bytes, resized.bytes
         );
-        assert!(both.bytes > 2904 * 48 * 2, "{both:?}");
+        // Each volume holds its particles twice (state and sorted copy) at 48 bytes each.
+        let particles = |e: Entity| app.world().get::<FireStats>(e).unwrap().particles as u64;
+        let (na, nb) = (particles(a), particles(b));
+        assert!(na > 2800 && nb > 100, "{na} and {nb} particles");
+        assert!(
+            both.bytes >= 2 * 48 * (na + nb),
+            "{both:?} for {na} + {nb} particles"
+        );
         assert!(resized.bytes < both.bytes, "{resized:?} vs {both:?}");
         assert_eq!(memory(&app), start, "round {round}: every buffer freed");
     }
@@ -606,4 +697,183 @@ fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame
         before.x, after.x
     );
     assert!((after.x - before.x - 1.0).abs() < 0.3, "{before} → {after}");
+}
+
+#[test]
+fn gpu_stats_of_a_flame_bent_across_a_periodic_face_match_the_cpu_summary() {
+    let settings = TestBench::Bench2.settings();
+    let Some(mut app) = create_gpu_app(settings.clone()) else {
+        return;
+    };
+    // A cold lattice, with a flame leaning out of the +x face and on through the −x face.
+    let size = Vec3::new(4.0, 8.0, 4.0);
+    let domain = Domain::periodic(size);
+    let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 10_000);
+    let mut particles = Particles::at_rest(positions, settings.ambient_temperature);
+    for i in 0..particles.len() {
+        let p = particles.positions[i];
+        // Distance along x from the plane x = 1.6, through the face.
+        let dx = domain.offset(p, Vec3::new(1.6, p.y, p.z)).x;
+        if (0.0..1.2).contains(&(dx + 0.2)) && p.y.abs() < 1.5 && p.z.abs() < 0.6 {
+            particles.temperatures[i] = 1900.0 - 200.0 * dx.abs() - 50.0 * p.y.abs();
+        }
+    }
+    let expected = bevy_sph_fire::sim::summarize_flame(&particles, &domain, 800.0);
+    let volume = app
+        .world_mut()
+        .spawn((
+            FireVolume::new(size, particles.len() as u32),
+            FireParticleUpload::new(GpuParticle::from_particles(&particles)),
+        ))
+        .id();
+    // No steps: the stats reduction runs on the uploaded particles as they are.
+    settle(&mut app, 6);
+    let stats = *app.world().get::<FireStats>(volume).unwrap();
+    println!("GPU stats {stats:?}; CPU summary {expected:?}");
+    assert!(
+        expected.max.x > 2.0 && expected.min.x < 2.0,
+        "the flame crosses the face"
+    );
+    assert_eq!(stats.flame_particles, expected.count);
+    assert!(
+        (stats.centroid - expected.centroid).length() < 1e-3,
+        "{stats:?}"
+    );
+    assert!(
+        (stats.min - expected.min).length() < 1e-3 && (stats.max - expected.max).length() < 1e-3
+    );
+    assert_eq!(stats.max_temperature, expected.max_temperature);
+}
+
+#[test]
+fn a_volume_of_over_a_hundred_thousand_particles_runs_on_the_gpu() {
+    let settings = TestBench::Bench2.settings();
+    let Some(mut app) = create_gpu_app(settings.clone()) else {
+        return;
+    };
+    let spacing = settings.rest_spacing();
+    // 40 × 80 × 40 = 128,000 particles at rest spacing.
+    let size = Vec3::new(40.0, 80.0, 40.0) * spacing;
+    let volume = app.world_mut().spawn(FireVolume::new(size, 128_000)).id();
+    app.world_mut().spawn((
+        HeatSource::new(Vec3::splat(3.0 * spacing)),
+        Transform::from_xyz(0.0, -0.3 * size.y, 0.0),
+    ));
+    settle(&mut app, 3);
+    set_frame_time(&mut app, settings.time_step);
+    for _ in 0..3 {
+        app.update();
+    }
+    set_frame_time(&mut app, 0.0);
+    let readback = read_particles(&mut app, volume, 3);
+    let status = *app.world().get::<GpuFireStatus>(volume).unwrap();
+    let stats = *app.world().get::<FireStats>(volume).unwrap();
+    println!(
+        "{} particles on the GPU, {} steps, {:.1} neighbours each, {} flame particles",
+        readback.particles.len(),
+        status.steps,
+        status.mean_neighbors,
+        stats.flame_particles
+    );
+    assert_eq!(readback.particles.len(), 128_000);
+    assert!(
+        readback
+            .particles
+            .iter()
+            .all(|p| p.position().is_finite() && p.velocity().is_finite())
+    );
+    // The rest lattice at s = 1.2 spacings has 56 neighbours within 2s.
+    assert!((status.mean_neighbors - 56.0).abs() < 3.0, "{status:?}");
+    assert!(stats.is_lit(), "{stats:?}");
+}
+
+#[test]
+fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
+    use bevy::render::render_resource::WgpuLimits;
+    use bevy::render::settings::WgpuSettings;
+    let bench = TestBench::Bench2;
+    // Storage bindings of 2 MiB at most: 43,690 particles of 48 bytes.
+    let small = WgpuLimits {
+        max_storage_buffer_binding_size: 2 << 20,
+        ..WgpuLimits::default()
+    };
+    let render = bevy::render::RenderPlugin {
+        render_creation: WgpuSettings {
+            constrained_limits: Some(small),
+            ..default()
+        }
+        .into(),
+        ..synchronous_render_plugin()
+    };
+    let plugin = FirePlugin::default().with_settings(bench.settings());
+    let Some(app) = gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step)) else {
+        return;
+    };
+    assert_eq!(*app.world().resource::<FireBackend>(), FireBackend::Gpu);
+    let mut scene = bench_scene_in(app, bench);
+    let spacing = bench.settings().rest_spacing();
+    let big = scene
+        .app
+        .world_mut()
+        .spawn((
+            FireVolume::new(Vec3::splat(40.0 * spacing), 64_000),
+            Transform::from_xyz(100.0, 0.0, 0.0),
+        ))
+        .id();
+    scene.run_seconds(1.0);
+    assert!(scene.stats().is_lit(), "the bench volume runs");
+    assert!(
+        scene.app.world().get::<GpuFireStatus>(big).is_none(),
+        "the 64,000-particle volume is not simulated"
+    );
+    assert_eq!(
+        scene.app.world().get::<FireStats>(big).unwrap().particles,
+        0
+    );
+}
+
+#[test]
+fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
+    use bevy::render::RenderApp;
+    use bevy::render::renderer::RenderQueue;
+    use bevy_sph_fire::render::simulation::GpuFireVolumes;
+    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+        return;
+    };
+    scene.run_seconds(2.0);
+    let before = *scene
+        .app
+        .world()
+        .get::<GpuFireStatus>(scene.volume)
+        .unwrap();
+    // What a driver bug or a cosmic ray might do: a NaN written straight into the buffer.
+    {
+        let render = scene.app.get_sub_app(RenderApp).unwrap().world();
+        let volumes = render.resource::<GpuFireVolumes>();
+        let buffer = volumes.volumes[&scene.volume].particles();
+        let queue = render.resource::<RenderQueue>();
+        let bad = GpuParticle {
+            velocity: [f32::NAN; 3],
+            ..GpuParticle::at_rest(Vec3::ZERO, 25.0)
+        };
+        queue.write_buffer(buffer, 0, bytemuck::bytes_of(&bad));
+    }
+    scene.run_seconds(0.6);
+    let status = *scene
+        .app
+        .world()
+        .get::<GpuFireStatus>(scene.volume)
+        .unwrap();
+    println!(
+        "steps before the NaN {}, a second later {}",
+        before.steps, status.steps
+    );
+    assert!(
+        status.steps < before.steps,
+        "refilled, so counting from zero again"
+    );
+    let readback = read_particles(&mut scene.app, scene.volume, 1);
+    assert!(readback.particles.iter().all(|p| p.position().is_finite()
+        && p.velocity().is_finite()
+        && p.temperature.is_finite()));
 }

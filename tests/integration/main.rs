@@ -4,5 +4,7 @@
 mod benches;
 mod common;
 mod ecs;
+mod fuzz;
 mod gpu;
+mod physics;
 mod render;

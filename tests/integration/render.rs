@@ -26,6 +26,13 @@ fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
     assert_eq!(*app.world().resource::<FireBackend>(), backend);
     let mut scene = bench_scene_in(app, TestBench::Bench2);
     let world = scene.app.world_mut();
+    world.insert_resource(ClearColor(Color::BLACK));
+    let target = add_camera(world, Vec3::new(0.0, 0.0, 10.0), ());
+    Some((scene, target))
+}
+
+/// A camera like [`rendered_scene`]'s, looking at the volume from `from`, into a new image.
+fn add_camera(world: &mut World, from: Vec3, extra: impl Bundle) -> Handle<Image> {
     let image = Image::new_target_texture(
         WIDTH,
         HEIGHT,
@@ -33,7 +40,6 @@ fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
         None,
     );
     let target = world.resource_mut::<Assets<Image>>().add(image);
-    world.insert_resource(ClearColor(Color::BLACK));
     world.spawn((
         Camera3d::default(),
         RenderTarget::from(target.clone()),
@@ -44,9 +50,10 @@ fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
             },
             ..OrthographicProjection::default_3d()
         }),
-        Transform::from_xyz(0.0, 0.0, 10.0).looking_at(Vec3::ZERO, Vec3::Y),
+        Transform::from_translation(from).looking_at(Vec3::ZERO, Vec3::Y),
+        extra,
     ));
-    Some((scene, target))
+    target
 }
 
 /// Captures the next frame of `target`.
@@ -127,7 +134,8 @@ fn check_upright_flame(scene: &Scene, image: &Image, label: &str) -> FlamePixels
     let wick = scene.wick;
     // Flame particles lie within the source (0.6 across each way from the wick) or above it;
     // their billboards reach half a billboard further.
-    let reach = 0.5 * FireAppearance::default().billboard_size + 0.1;
+    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let reach = 0.5 * FireAppearance::default().billboard_spacings * spacing + 0.1;
     let pixels = flame_pixels(
         image,
         wick.x,
@@ -234,4 +242,28 @@ fn the_cpu_backend_draws_through_the_same_pipeline() {
     scene.run_seconds(3.0);
     let image = capture(&mut scene.app, &target);
     check_upright_flame(&scene, &image, "CPU backend");
+}
+
+#[test]
+fn two_cameras_one_hdr_with_msaa_each_draw_the_flame_where_they_look() {
+    let Some((mut scene, front)) = rendered_scene(FireBackend::Gpu) else {
+        return;
+    };
+    // From the side (+x, so the flame's x is the image's −z), HDR with 4× MSAA and no
+    // tone mapping, so the colour test reads the same values.
+    let side = add_camera(
+        scene.app.world_mut(),
+        Vec3::new(10.0, 0.0, 0.0),
+        (
+            bevy::camera::Hdr,
+            Msaa::Sample4,
+            bevy::core_pipeline::tonemapping::Tonemapping::None,
+        ),
+    );
+    scene.run_seconds(3.0);
+    let front_image = capture(&mut scene.app, &front);
+    let side_image = capture(&mut scene.app, &side);
+    check_upright_flame(&scene, &front_image, "front camera, LDR");
+    // The wick is on the axis both cameras look along, so the same region holds.
+    check_upright_flame(&scene, &side_image, "side camera, HDR, 4× MSAA");
 }

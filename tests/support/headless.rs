@@ -11,6 +11,8 @@ use bevy::render::RenderPlugin;
 use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::render::{FireParticlesReadback, ReadbackFireParticles};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// An app without a renderer (`MinimalPlugins`), so on the CPU backend, with the fire plugin on
@@ -31,7 +33,24 @@ pub fn cpu_app(settings: FireSettings) -> App {
 /// of which advances time by `frame_time` seconds. Fails with the reason when no adapter is
 /// found or the device cannot run the fire's shaders.
 pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
-    let app = headless_app(FirePlugin::default().with_settings(settings), frame_time)?;
+    gpu_app_checked(headless_app(
+        FirePlugin::default().with_settings(settings),
+        frame_time,
+    )?)
+}
+
+/// [`headless_gpu_app`] with pipelined rendering on, as games run: the render world steps on
+/// its own thread, a frame behind the main world, so it cannot be looked into.
+pub fn pipelined_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
+    gpu_app_checked(build_headless_app(
+        synchronous_render_plugin(),
+        FirePlugin::default().with_settings(settings),
+        frame_time,
+        true,
+    )?)
+}
+
+fn gpu_app_checked(app: App) -> Result<App, String> {
     if *app.world().resource::<FireBackend>() == FireBackend::Gpu {
         Ok(app)
     } else {
@@ -43,6 +62,12 @@ pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
 /// they are asked for, and the render world stepped in `update()` itself rather than on its
 /// own thread, so a test can look into it and frames are counted the same way every run.
 pub fn windowless_plugins() -> PluginGroupBuilder {
+    windowless_plugins_with_pipelining()
+        .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
+}
+
+/// [`windowless_plugins`] with pipelined rendering left on.
+fn windowless_plugins_with_pipelining() -> PluginGroupBuilder {
     DefaultPlugins
         .set(WindowPlugin {
             primary_window: None,
@@ -51,7 +76,6 @@ pub fn windowless_plugins() -> PluginGroupBuilder {
         })
         .set(synchronous_render_plugin())
         .disable::<bevy::winit::WinitPlugin>()
-        .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
 }
 
 /// A render plugin whose pipelines are ready on the frame they are asked for.
@@ -73,12 +97,24 @@ pub fn headless_app_on(
     plugin: FirePlugin,
     frame_time: f32,
 ) -> Result<App, String> {
+    build_headless_app(render, plugin, frame_time, false)
+}
+
+fn build_headless_app(
+    render: RenderPlugin,
+    plugin: FirePlugin,
+    frame_time: f32,
+    pipelined: bool,
+) -> Result<App, String> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
         let mut app = App::new();
-        app.add_plugins((
+        let plugins = if pipelined {
+            windowless_plugins_with_pipelining()
+        } else {
             windowless_plugins()
-                .set(render)
-                .disable::<bevy::log::LogPlugin>(),
+        };
+        app.add_plugins((
+            plugins.set(render).disable::<bevy::log::LogPlugin>(),
             plugin,
         ));
         set_frame_time(&mut app, frame_time);
@@ -88,12 +124,23 @@ pub fn headless_app_on(
     }));
     match built {
         Ok(app) => Ok(app),
-        Err(panic) => Err(panic
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_else(|| "the renderer panicked while starting".into())),
+        // Only Bevy's own "no adapter" panic means there is no GPU; any other panic (the fire
+        // plugin's setup included) is a bug and fails the test that asked for the app.
+        Err(panic) => match panic_message(&*panic) {
+            Some(message) if message.contains(NO_ADAPTER) => Err(message),
+            _ => std::panic::resume_unwind(panic),
+        },
     }
+}
+
+/// What Bevy's renderer panics with when it finds no adapter.
+const NO_ADAPTER: &str = "Unable to find a GPU";
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> Option<String> {
+    panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
 }
 
 /// Sets how much time each `update()` advances.
@@ -101,4 +148,44 @@ pub fn set_frame_time(app: &mut App, seconds: f32) {
     app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
         seconds,
     )));
+}
+
+/// Pumps frames until a particle readback of `entity` taken after at least `min_steps`
+/// substeps arrives, and returns it.
+pub fn read_particles(app: &mut App, entity: Entity, min_steps: u64) -> FireParticlesReadback {
+    let slot: Arc<Mutex<Option<FireParticlesReadback>>> = Arc::default();
+    let sink = slot.clone();
+    let observer = app
+        .world_mut()
+        .spawn(
+            Observer::new(move |event: On<FireParticlesReadback>| {
+                if event.steps >= min_steps {
+                    *sink.lock().unwrap() = Some(event.event().clone());
+                }
+            })
+            .with_entity(entity),
+        )
+        .id();
+    app.world_mut()
+        .entity_mut(entity)
+        .insert(ReadbackFireParticles);
+    for _ in 0..100 {
+        app.update();
+        if let Some(readback) = slot.lock().unwrap().take() {
+            app.world_mut()
+                .entity_mut(entity)
+                .remove::<ReadbackFireParticles>();
+            app.world_mut().despawn(observer);
+            return readback;
+        }
+    }
+    panic!("no particle readback of {entity} after 100 frames");
+}
+
+/// Runs frames that advance no simulated time, so buffers and pipelines get ready.
+pub fn settle(app: &mut App, frames: u32) {
+    set_frame_time(app, 0.0);
+    for _ in 0..frames {
+        app.update();
+    }
 }

@@ -1,0 +1,307 @@
+//! Random values, finite and not, written straight into every public field a game can set:
+//! nothing panics, no particle ever becomes non-finite, and valid values written afterwards
+//! burn normally again. The CPU backend runs the long version, the GPU a shorter one.
+
+use crate::common::{create_app, create_gpu_app, read_particles, settle};
+use bevy::prelude::*;
+use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::prelude::*;
+
+/// A small xorshift generator, so every run writes the same values, and the entities it
+/// writes into.
+struct Rng {
+    state: u64,
+    volume: Entity,
+    source: Entity,
+}
+
+impl Rng {
+    fn new(seed: u64, volume: Entity, source: Entity) -> Self {
+        Self {
+            state: seed,
+            volume,
+            source,
+        }
+    }
+
+    fn next(&mut self) -> u64 {
+        self.state ^= self.state << 13;
+        self.state ^= self.state >> 7;
+        self.state ^= self.state << 17;
+        self.state
+    }
+
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    /// A value to write over `current`: one of the special values, or `current` scaled by up to
+    /// a thousand either way, sometimes negated.
+    fn value(&mut self, current: f32) -> f32 {
+        match self.below(10) {
+            0 => f32::NAN,
+            1 => f32::INFINITY,
+            2 => f32::NEG_INFINITY,
+            3 => 0.0,
+            4 => -1.0,
+            5 => 1.0e30,
+            6 => -1.0e-30,
+            _ => {
+                let base = if current == 0.0 { 1.0 } else { current };
+                let sign = if self.below(4) == 0 { -1.0 } else { 1.0 };
+                sign * base * 10f32.powf(self.unit() * 6.0 - 3.0)
+            }
+        }
+    }
+
+    fn count(&mut self, current: u32) -> u32 {
+        match self.below(4) {
+            0 => 0,
+            1 => u32::MAX,
+            _ => (current as f32 * 10f32.powf(self.unit() * 4.0 - 2.0)) as u32,
+        }
+    }
+}
+
+/// Writes a random value into one field, chosen by `field`, of the settings, the wind, the
+/// heat source, the volume, their transforms or the appearance; or sends a random gust.
+/// Returns the field's name.
+fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
+    macro_rules! fields {
+        ($( $name:literal => |$w:ident, $r:ident| $body:expr ),* $(,)?) => {{
+            let writers: &[(&'static str, fn(&mut World, &mut Rng))] = &[
+                $( ($name, |$w: &mut World, $r: &mut Rng| {
+                    $body;
+                }) ),*
+            ];
+            let (name, write) = writers[rng.below(writers.len())];
+            write(world, rng);
+            name
+        }};
+    }
+    macro_rules! float {
+        ($place:expr, $r:ident) => {{
+            let v = $r.value($place);
+            $place = v;
+        }};
+    }
+    fields! {
+        "FireSettings.particle_count" => |w, r| {
+            let mut s = w.resource_mut::<FireSettings>();
+            s.particle_count = r.count(s.particle_count);
+        },
+        "FireSettings.particle_mass" => |w, r| float!(w.resource_mut::<FireSettings>().particle_mass, r),
+        "FireSettings.particle_diameter" => |w, r| float!(w.resource_mut::<FireSettings>().particle_diameter, r),
+        "FireSettings.pressure_stiffness" => |w, r| float!(w.resource_mut::<FireSettings>().pressure_stiffness, r),
+        "FireSettings.background_pressure" => |w, r| float!(w.resource_mut::<FireSettings>().background_pressure, r),
+        "FireSettings.viscosity" => |w, r| float!(w.resource_mut::<FireSettings>().viscosity, r),
+        "FireSettings.thermal_diffusivity" => |w, r| float!(w.resource_mut::<FireSettings>().thermal_diffusivity, r),
+        "FireSettings.rest_density" => |w, r| float!(w.resource_mut::<FireSettings>().rest_density, r),
+        "FireSettings.ambient_temperature" => |w, r| float!(w.resource_mut::<FireSettings>().ambient_temperature, r),
+        "FireSettings.external_acceleration" => |w, r| {
+            let axis = r.below(3);
+            float!(w.resource_mut::<FireSettings>().external_acceleration[axis], r)
+        },
+        "FireSettings.gravity" => |w, r| {
+            let axis = r.below(3);
+            float!(w.resource_mut::<FireSettings>().gravity[axis], r)
+        },
+        "FireSettings.buoyancy_scale" => |w, r| float!(w.resource_mut::<FireSettings>().buoyancy_scale, r),
+        "FireSettings.smoothing_length" => |w, r| float!(w.resource_mut::<FireSettings>().smoothing_length, r),
+        "FireSettings.time_step" => |w, r| float!(w.resource_mut::<FireSettings>().time_step, r),
+        "FireSettings.max_substeps" => |w, r| {
+            let mut s = w.resource_mut::<FireSettings>();
+            s.max_substeps = r.count(s.max_substeps);
+        },
+        "FireSettings.heat_source_temperature" => |w, r| float!(w.resource_mut::<FireSettings>().heat_source_temperature, r),
+        "FireSettings.flame_threshold" => |w, r| float!(w.resource_mut::<FireSettings>().flame_threshold, r),
+        "FireSettings.cooling_rate" => |w, r| float!(w.resource_mut::<FireSettings>().cooling_rate, r),
+        "FireSettings.air_drag" => |w, r| float!(w.resource_mut::<FireSettings>().air_drag, r),
+        "Wind.base" => |w, r| {
+            let axis = r.below(3);
+            float!(w.resource_mut::<Wind>().base[axis], r)
+        },
+        "WindGust" => |w, r| {
+            let mut gust = WindGust::new(Vec3::X, 5.0);
+            match r.below(7) {
+                axis @ 0..3 => gust.direction[axis] = r.value(1.0),
+                3 => gust.strength = r.value(5.0),
+                4 => gust.rise = r.value(0.25),
+                5 => gust.hold = r.value(1.0),
+                _ => gust.fall = r.value(0.5),
+            }
+            w.write_message(gust);
+        },
+        "HeatSource.size" => |w, r| {
+            let axis = r.below(3);
+            float!(w.get_mut::<HeatSource>(r.source).unwrap().size[axis], r)
+        },
+        "HeatSource.enabled" => |w, r| {
+            w.get_mut::<HeatSource>(r.source).unwrap().enabled = r.below(2) == 0;
+        },
+        "HeatSource.temperature" => |w, r| {
+            let t = if r.below(3) == 0 { None } else { Some(r.value(2000.0)) };
+            w.get_mut::<HeatSource>(r.source).unwrap().temperature = t;
+        },
+        "FireVolume.size" => |w, r| {
+            let axis = r.below(3);
+            float!(w.get_mut::<FireVolume>(r.volume).unwrap().size[axis], r)
+        },
+        "FireVolume.particle_budget" => |w, r| {
+            let mut v = w.get_mut::<FireVolume>(r.volume).unwrap();
+            v.particle_budget = r.count(v.particle_budget);
+        },
+        "volume Transform" => |w, r| {
+            let mut t = w.get_mut::<Transform>(r.volume).unwrap();
+            let axis = r.below(3);
+            match r.below(3) {
+                0 => float!(t.translation[axis], r),
+                1 => float!(t.scale[axis], r),
+                _ => t.rotation = Quat::from_axis_angle(Vec3::X, r.value(1.0)),
+            }
+        },
+        "heat source Transform" => |w, r| {
+            let mut t = w.get_mut::<Transform>(r.source).unwrap();
+            let axis = r.below(3);
+            match r.below(3) {
+                0 => float!(t.translation[axis], r),
+                1 => float!(t.scale[axis], r),
+                _ => t.rotation = Quat::from_axis_angle(Vec3::Z, r.value(1.0)),
+            }
+        },
+        "FireAppearance" => |w, r| {
+            if let Some(mut look) = w.get_resource_mut::<FireAppearance>() {
+                match r.below(5) {
+                    0 => float!(look.flame_opacity, r),
+                    1 => float!(look.hot_air_opacity, r),
+                    2 => float!(look.billboard_spacings, r),
+                    3 => float!(look.softness, r),
+                    _ => float!(look.core_color.red, r),
+                }
+            }
+        },
+    }
+}
+
+/// Puts every value back to a bench 2 scene's.
+fn restore(world: &mut World, volume: Entity, source: Entity, volume_size: Vec3, wick: Vec3) {
+    let bench = TestBench::Bench2;
+    *world.resource_mut::<FireSettings>() = bench.settings();
+    *world.resource_mut::<Wind>() = Wind::default();
+    if let Some(mut look) = world.get_resource_mut::<FireAppearance>() {
+        *look = FireAppearance::default();
+    }
+    *world.get_mut::<FireVolume>(volume).unwrap() =
+        FireVolume::new(volume_size, bench.settings().particle_count);
+    *world.get_mut::<Transform>(volume).unwrap() = Transform::IDENTITY;
+    *world.get_mut::<HeatSource>(source).unwrap() = HeatSource::new(bench.heat_source().1);
+    *world.get_mut::<Transform>(source).unwrap() = Transform::from_translation(wick);
+}
+
+/// A bench 2 fire in a box a little over the smallest the kernel allows (so that even 256
+/// steps a frame stay quick), its volume and source entities, size and wick.
+fn small_fire(mut app: App) -> (App, Entity, Entity, Vec3, Vec3) {
+    let bench = TestBench::Bench2;
+    let spacing = bench.settings().rest_spacing();
+    let size = Vec3::new(7.0, 14.0, 7.0) * spacing;
+    let wick = Vec3::new(0.0, -0.3 * size.y, 0.0);
+    let volume = app
+        .world_mut()
+        .spawn(FireVolume::new(size, bench.settings().particle_count))
+        .id();
+    let source = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(bench.heat_source().1),
+            Transform::from_translation(wick),
+        ))
+        .id();
+    (app, volume, source, size, wick)
+}
+
+#[test]
+fn random_values_in_every_public_field_never_break_the_cpu_fire() {
+    let (mut app, volume, source, size, wick) =
+        small_fire(create_app(TestBench::Bench2.settings()));
+    let mut rng = Rng::new(0x5eed_f1e5, volume, source);
+    let mut cases = 0;
+    let mut fields = std::collections::BTreeSet::new();
+    for frame in 0..600 {
+        for _ in 0..1 + rng.below(3) {
+            fields.insert(write_random(app.world_mut(), &mut rng));
+            cases += 1;
+        }
+        app.update();
+        if let Some(simulation) = app.world().get::<CpuSimulation>(volume) {
+            let p = simulation.solver().particles();
+            assert!(p.is_finite(), "frame {frame}: a particle is not finite");
+        }
+        // Back to valid values now and then, so that what follows starts from a live fire.
+        if frame % 100 == 99 {
+            restore(app.world_mut(), volume, source, size, wick);
+            app.update();
+        }
+    }
+    println!(
+        "{cases} random writes over 600 frames into {} fields",
+        fields.len()
+    );
+    restore(app.world_mut(), volume, source, size, wick);
+    for _ in 0..100 {
+        app.update();
+    }
+    let stats = *app.world().get::<FireStats>(volume).unwrap();
+    let p = app
+        .world()
+        .get::<CpuSimulation>(volume)
+        .unwrap()
+        .solver()
+        .particles();
+    assert!(p.is_finite());
+    assert!(
+        stats.is_lit() && stats.centroid.y > wick.y,
+        "burns again: {stats:?}"
+    );
+}
+
+#[test]
+fn random_values_in_every_public_field_never_break_the_gpu_fire() {
+    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    let (mut app, volume, source, size, wick) = small_fire(app);
+    settle(&mut app, 3);
+    crate::common::set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
+    let mut rng = Rng::new(0x0dd_ba11, volume, source);
+    let mut cases = 0;
+    for _ in 0..120 {
+        for _ in 0..1 + rng.below(3) {
+            write_random(app.world_mut(), &mut rng);
+            cases += 1;
+        }
+        app.update();
+    }
+    restore(app.world_mut(), volume, source, size, wick);
+    for _ in 0..100 {
+        app.update();
+    }
+    let readback = read_particles(&mut app, volume, 1);
+    let bad = readback
+        .particles
+        .iter()
+        .filter(|p| {
+            !(p.position().is_finite() && p.velocity().is_finite() && p.temperature.is_finite())
+        })
+        .count();
+    let stats = *app.world().get::<FireStats>(volume).unwrap();
+    println!("{cases} random writes over 120 frames; then {stats:?}");
+    assert_eq!(bad, 0, "non-finite particles on the GPU");
+    assert!(
+        stats.is_lit() && stats.centroid.y > wick.y,
+        "burns again: {stats:?}"
+    );
+}
