@@ -34,7 +34,7 @@ fn main() {
             match headless::headless_gpu_app(bench.settings(), bench.settings().time_step) {
                 Ok(app) => {
                     let report = soak::soak_gpu(app, bench, gpu_steps, |app, volume, steps| {
-                        headless::read_particles(app, volume, steps).particles
+                        headless::read_particles(app, volume, steps)
                     });
                     println!("{report}");
                     failed |= !report.finite || report.particles.0 != report.particles.1;

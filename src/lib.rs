@@ -159,6 +159,9 @@ impl Plugin for FirePlugin {
             .register_type::<Wind>()
             .register_type::<FireBackend>()
             .init_resource::<FireBackend>()
+            // The CPU until `finish` has looked at the render device (an app pumped with
+            // `update()` alone never finishes, and runs on the CPU).
+            .insert_resource(render::ActiveFireBackend(FireBackend::Cpu))
             .add_message::<WindGust>()
             .init_resource::<Wind>()
             .init_resource::<ActiveFireSettings>()

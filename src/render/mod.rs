@@ -66,18 +66,15 @@ pub enum FireBackend {
 pub(crate) struct ActiveFireBackend(pub(crate) FireBackend);
 
 /// Whether the fire runs on `backend` (a run condition).
-pub(crate) fn runs_on(backend: FireBackend) -> impl Fn(Option<Res<ActiveFireBackend>>) -> bool {
-    move |active: Option<Res<ActiveFireBackend>>| active.is_some_and(|a| a.0 == backend)
+pub(crate) fn runs_on(backend: FireBackend) -> impl Fn(Res<ActiveFireBackend>) -> bool {
+    move |active: Res<ActiveFireBackend>| active.0 == backend
 }
 
 /// Puts back a [`FireBackend`] that game code changed, with an error: it is not a switch.
 pub(crate) fn restore_fire_backend(
-    active: Option<Res<ActiveFireBackend>>,
+    active: Res<ActiveFireBackend>,
     mut backend: ResMut<FireBackend>,
 ) {
-    let Some(active) = active else {
-        return;
-    };
     if *backend != active.0 {
         error!(
             "FireBackend is where the fire runs, {:?}, and cannot be switched at run time \

@@ -49,8 +49,8 @@ impl std::fmt::Display for SoakReport {
     }
 }
 
-/// Steps `bench`'s scene `steps` times on the CPU solver, checking every step.
-pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
+/// The bench's domain and the particles the plugin fills it with.
+fn bench_fill(bench: TestBench) -> (Domain, Vec<Vec3>) {
     let settings = bench.settings();
     let domain = Domain::periodic(FireVolume::for_bench(bench).size);
     let (positions, _) = lattice_fill(
@@ -58,6 +58,13 @@ pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
         settings.rest_spacing(),
         settings.particle_count as usize,
     );
+    (domain, positions)
+}
+
+/// Steps `bench`'s scene `steps` times on the CPU solver, checking every step.
+pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
+    let settings = bench.settings();
+    let (domain, positions) = bench_fill(bench);
     let (wick, wick_size) = bench.heat_source();
     let heat = [HeatBox {
         volume_to_box: bevy::math::Affine3A::from_translation(-wick),
@@ -94,7 +101,7 @@ pub fn soak_gpu(
     mut app: App,
     bench: TestBench,
     steps: u64,
-    read_particles: impl Fn(&mut App, Entity, u64) -> Vec<bevy_sph_fire::render::GpuParticle>,
+    read_particles: impl Fn(&mut App, Entity, u64) -> bevy_sph_fire::render::FireParticlesReadback,
 ) -> SoakReport {
     let settings = bench.settings();
     let (wick, wick_size) = bench.heat_source();
@@ -104,35 +111,34 @@ pub fn soak_gpu(
         Transform::from_translation(wick),
     ));
     let per_frame = settings.max_substeps as u64 * settings.substeps() as u64;
-    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-        std::time::Duration::from_secs_f32(settings.time_step * settings.max_substeps as f32),
-    ));
-    app.update();
-    let n = app
-        .world()
-        .get::<FireStats>(volume)
-        .map_or(0, |s| s.particles as usize);
+    // Frames of no time first, so that buffers and pipelines are ready when the clock runs.
+    let frame_time = |app: &mut App, seconds: f32| {
+        app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            std::time::Duration::from_secs_f32(seconds),
+        ));
+    };
+    frame_time(&mut app, 0.0);
+    for _ in 0..3 {
+        app.update();
+    }
+    let n = bench_fill(bench).1.len();
+    frame_time(&mut app, settings.time_step * settings.max_substeps as f32);
     let start = Instant::now();
     for _ in 0..steps.div_ceil(per_frame) {
         app.update();
     }
-    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-        std::time::Duration::ZERO,
-    ));
-    let particles = read_particles(&mut app, volume, steps);
+    frame_time(&mut app, 0.0);
+    let readback = read_particles(&mut app, volume, 1);
     let seconds = start.elapsed().as_secs_f64();
+    let particles = &readback.particles;
     let finite = particles
         .iter()
         .all(|p| p.position().is_finite() && p.velocity().is_finite() && p.temperature.is_finite());
-    let taken = app
-        .world()
-        .get::<bevy_sph_fire::GpuFireStatus>(volume)
-        .map_or(0, |s| s.steps);
     SoakReport {
         bench,
         backend: "GPU",
-        steps: taken,
-        particles: (n.max(particles.len()), particles.len()),
+        steps: readback.steps,
+        particles: (n, particles.len()),
         finite,
         seconds,
     }
