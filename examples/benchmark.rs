@@ -140,7 +140,11 @@ fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32
     let mut done = warm;
     for _ in 0..frames {
         app.update();
-        done += app.world().resource::<FireClock>().steps_this_frame() as u64;
+        done += app
+            .world()
+            .get::<FireClock>(volume)
+            .unwrap()
+            .steps_this_frame() as u64;
     }
     let status = wait_for_gpu(app, volume, done);
     let elapsed = start.elapsed();

@@ -1,6 +1,8 @@
 //! [`FireClock`]: how many fixed steps of `Δt` the simulation takes each frame.
 
-use crate::settings::ActiveFireSettings;
+use crate::settings::{
+    ActiveFireSettings, ActiveVolumeFireSettings, VolumeFireSettings, volume_settings,
+};
 use bevy::prelude::*;
 
 /// Keeps the simulation in step with game time in fixed solver steps of
@@ -10,7 +12,10 @@ use bevy::prelude::*;
 /// holds, at most [`FireSettings::max_substeps`](crate::FireSettings::max_substeps) steps of
 /// `Δt` (each of [`substeps`](crate::FireSettings::substeps) solver steps); a backlog beyond
 /// that is dropped, so one slow frame cannot make the next one slower.
-#[derive(Resource, Clone, Debug, Default, PartialEq)]
+///
+/// Every [`FireVolume`](crate::FireVolume) has one: volumes with settings of their own step at
+/// their own rate.
+#[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct FireClock {
     accumulator: f32,
     steps_this_frame: u32,
@@ -18,12 +23,12 @@ pub struct FireClock {
 }
 
 impl FireClock {
-    /// Steps every volume takes this frame.
+    /// Steps the volume takes this frame.
     pub fn steps_this_frame(&self) -> u32 {
         self.steps_this_frame
     }
 
-    /// Steps taken since the app started.
+    /// Steps taken since the volume was spawned.
     pub fn total_steps(&self) -> u64 {
         self.total_steps
     }
@@ -44,17 +49,27 @@ impl FireClock {
     }
 }
 
-/// Advances [`FireClock`] by this frame's virtual time.
-pub fn advance_fire_clock(
+/// Advances every volume's [`FireClock`] by this frame's virtual time, in the steps of the
+/// settings it runs with.
+pub fn advance_fire_clocks(
     time: Res<Time>,
-    settings: Res<ActiveFireSettings>,
-    mut clock: ResMut<FireClock>,
+    global: Res<ActiveFireSettings>,
+    mut volumes: Query<(
+        &mut FireClock,
+        Option<&ActiveVolumeFireSettings>,
+        Has<VolumeFireSettings>,
+    )>,
 ) {
-    clock.advance(
-        time.delta_secs(),
-        settings.solver_step(),
-        settings.max_substeps * settings.substeps(),
-    );
+    for (mut clock, own, has_own) in &mut volumes {
+        let Some(settings) = volume_settings(&global, own, has_own) else {
+            continue;
+        };
+        clock.advance(
+            time.delta_secs(),
+            settings.solver_step(),
+            settings.max_substeps * settings.substeps(),
+        );
+    }
 }
 
 #[cfg(test)]

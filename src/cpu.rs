@@ -3,7 +3,9 @@
 
 use crate::clock::FireClock;
 use crate::heat::HeatSource;
-use crate::settings::{ActiveFireSettings, FireSettings};
+use crate::settings::{
+    ActiveFireSettings, ActiveVolumeFireSettings, FireSettings, VolumeFireSettings, volume_settings,
+};
 use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, lattice_fill, summarize_flame};
 use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
@@ -35,30 +37,41 @@ impl CpuSimulation {
 /// transform's scale changed its size in world units, and re-checks every volume when the
 /// settings change: one they make invalid is refused (and freed) with an error, once per
 /// reason, while the others keep running.
+#[allow(clippy::type_complexity)]
 pub fn create_cpu_simulations(
     mut commands: Commands,
-    settings: Res<ActiveFireSettings>,
+    global: Res<ActiveFireSettings>,
     volumes: Query<(
         Entity,
         Ref<FireVolume>,
         &GlobalTransform,
         Option<&CpuSimulation>,
+        Option<Ref<ActiveVolumeFireSettings>>,
+        Has<VolumeFireSettings>,
     )>,
     mut refused: Local<HashMap<Entity, String>>,
 ) {
     refused.retain(|entity, _| volumes.contains(*entity));
-    for (entity, volume, transform, simulation) in &volumes {
+    for (entity, volume, transform, simulation, own, has_own) in &volumes {
+        let settings_changed = global.is_changed() || own.as_ref().is_some_and(|o| o.is_changed());
+        let Some(settings) = volume_settings(&global, own.as_deref(), has_own) else {
+            // Its own settings have never been valid (and were reported as such).
+            if simulation.is_some() {
+                commands.entity(entity).remove::<CpuSimulation>();
+            }
+            continue;
+        };
         let volume_in_world = volume.in_world(transform);
         // Bitwise, so that a NaN size counts as unchanged once reported.
         let resized = simulation.is_none_or(|s| {
             s.solver.domain().size.to_array().map(f32::to_bits)
                 != volume_in_world.size.to_array().map(f32::to_bits)
         });
-        if !volume.is_changed() && !resized && !settings.is_changed() {
+        if !volume.is_changed() && !resized && !settings_changed {
             continue;
         }
         let checked =
-            check_volume_transform(transform).and_then(|()| volume_in_world.validate(&settings));
+            check_volume_transform(transform).and_then(|()| volume_in_world.validate(settings));
         if let Err(error) = checked {
             let reason = error.to_string();
             if refused.get(&entity) != Some(&reason) {
@@ -75,7 +88,7 @@ pub fn create_cpu_simulations(
             continue;
         }
         commands.entity(entity).insert(CpuSimulation {
-            solver: fill_volume(entity, &volume_in_world, &settings),
+            solver: fill_volume(entity, &volume_in_world, settings),
         });
     }
 }
@@ -129,19 +142,30 @@ pub(crate) fn heat_boxes<'a>(
         .collect()
 }
 
-/// Steps every volume's solver [`FireClock::steps_this_frame`] times.
+/// Steps every volume's solver [`FireClock::steps_this_frame`] times, with the settings it
+/// runs with.
+#[allow(clippy::type_complexity)]
 pub fn step_cpu_simulations(
-    clock: Res<FireClock>,
-    settings: Res<ActiveFireSettings>,
+    global: Res<ActiveFireSettings>,
     wind: Res<Wind>,
     sources: Query<(&HeatSource, &GlobalTransform)>,
-    mut volumes: Query<(Entity, &GlobalTransform, &mut CpuSimulation)>,
+    mut volumes: Query<(
+        Entity,
+        &GlobalTransform,
+        &FireClock,
+        Option<&ActiveVolumeFireSettings>,
+        Has<VolumeFireSettings>,
+        &mut CpuSimulation,
+    )>,
 ) {
-    if clock.steps_this_frame() == 0 {
-        return;
-    }
-    let kernel = settings.kernel();
-    for (entity, transform, mut simulation) in &mut volumes {
+    for (entity, transform, clock, own, has_own, mut simulation) in &mut volumes {
+        let Some(settings) = volume_settings(&global, own, has_own) else {
+            continue;
+        };
+        if clock.steps_this_frame() == 0 {
+            continue;
+        }
+        let kernel = settings.kernel();
         let world_from_sim = simulation_frame(transform);
         let params = settings.sph_params_in(&world_from_sim, wind.acceleration());
         let heat = heat_boxes(
@@ -158,17 +182,26 @@ pub fn step_cpu_simulations(
             error!("a particle of {entity} became non-finite; the volume is refilled at rest");
             let domain = *simulation.solver.domain();
             let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32);
-            simulation.solver = fill_volume(entity, &volume, &settings);
+            simulation.solver = fill_volume(entity, &volume, settings);
         }
     }
 }
 
 /// Writes each volume's [`FireStats`] from its particles.
 pub fn update_fire_stats(
-    settings: Res<ActiveFireSettings>,
-    mut volumes: Query<(&GlobalTransform, &CpuSimulation, &mut FireStats)>,
+    global: Res<ActiveFireSettings>,
+    mut volumes: Query<(
+        &GlobalTransform,
+        &CpuSimulation,
+        Option<&ActiveVolumeFireSettings>,
+        Has<VolumeFireSettings>,
+        &mut FireStats,
+    )>,
 ) {
-    for (transform, simulation, mut stats) in &mut volumes {
+    for (transform, simulation, own, has_own, mut stats) in &mut volumes {
+        let Some(settings) = volume_settings(&global, own, has_own) else {
+            continue;
+        };
         let particles = simulation.solver.particles();
         let summary = summarize_flame(
             particles,

@@ -70,7 +70,10 @@ pub mod wind;
 pub use clock::FireClock;
 pub use heat::HeatSource;
 pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
-pub use settings::{ActiveFireSettings, ConfigError, ConfigProblem, FireSettings, TestBench};
+pub use settings::{
+    ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,
+    FireSettings, TestBench, VolumeFireSettings,
+};
 pub use volume::{FireStats, FireVolume, VolumeBoundary};
 pub use wind::{Wind, WindGust};
 
@@ -82,8 +85,8 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        FireAppearance, FireBackend, FirePlugin, FireSettings, FireStats, FireSystems, FireVolume,
-        HeatSource, TestBench, VolumeBoundary, Wind, WindGust,
+        FireAppearance, FireBackend, FirePlugin, FirePreset, FireSettings, FireStats, FireSystems,
+        FireVolume, HeatSource, TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust,
     };
 }
 
@@ -153,6 +156,8 @@ impl FirePlugin {
 impl Plugin for FirePlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<FireSettings>()
+            .register_type::<FirePreset>()
+            .register_type::<VolumeFireSettings>()
             .register_type::<FireVolume>()
             .register_type::<FireStats>()
             .register_type::<HeatSource>()
@@ -164,8 +169,7 @@ impl Plugin for FirePlugin {
             .insert_resource(render::ActiveFireBackend(FireBackend::Cpu))
             .add_message::<WindGust>()
             .init_resource::<Wind>()
-            .init_resource::<ActiveFireSettings>()
-            .init_resource::<FireClock>();
+            .init_resource::<ActiveFireSettings>();
         if !app.world().contains_resource::<FireSettings>() {
             app.insert_resource(self.settings.clone());
         }
@@ -182,7 +186,12 @@ impl Plugin for FirePlugin {
         .add_systems(
             self.schedule,
             (
-                (settings::apply_fire_settings, clock::advance_fire_clock).chain(),
+                (
+                    settings::apply_fire_settings,
+                    settings::apply_volume_fire_settings,
+                    clock::advance_fire_clocks,
+                )
+                    .chain(),
                 wind::update_wind,
                 heat::warn_invalid_heat_sources,
                 render::restore_fire_backend,

@@ -25,11 +25,14 @@ pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
 /// are refused, so no frame stalls on them.
 pub const MAX_STEPS_PER_FRAME: u32 = 256;
 
-/// The constants of the fire simulation, shared by every [`FireVolume`](crate::FireVolume).
+/// The constants of a fire simulation: as a resource, those of every
+/// [`FireVolume`](crate::FireVolume); in a [`VolumeFireSettings`] component on a volume's
+/// entity, that volume's own, so that a candle and a campfire can burn in one scene.
 ///
-/// Insert or change this resource at any time: the plugin validates it when it changes,
-/// and if the new values are impossible it logs a [`ConfigError`] once and keeps
-/// simulating with the last good settings (see [`ActiveFireSettings`]).
+/// Insert or change either at any time: the plugin validates it when it changes, and if the
+/// new values are impossible it logs a [`ConfigError`] once and keeps simulating with the last
+/// good settings (see [`ActiveFireSettings`]); a volume whose own settings have never been
+/// valid is not simulated.
 ///
 /// Everything is in world units: metres, kilograms, seconds, °C, whatever the volume's
 /// transform (its scale sizes the box, it does not shrink the physics). Each term means what
@@ -620,8 +623,55 @@ impl TestBench {
     }
 }
 
+/// Fires of everyday sizes, in metres, for a [`FireSettings`] component on a volume (several
+/// can burn in one scene): each is the paper's bench 2 flame made geometrically similar at its
+/// size under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers
+/// faster, as small flames do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
+pub enum FirePreset {
+    /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100).
+    Candle,
+    /// A torch: a flame about 14 cm tall (bench 2 at 1/20, the candle room's fire).
+    Torch,
+    /// A campfire 30 times the candle: a flame about 85 cm tall (bench 2 at 0.3).
+    Campfire,
+}
+
+impl FirePreset {
+    /// All three, smallest first.
+    pub const ALL: [FirePreset; 3] = [FirePreset::Candle, FirePreset::Torch, FirePreset::Campfire];
+
+    /// How many times bench 2's size this fire is.
+    pub fn length_scale(self) -> f32 {
+        match self {
+            FirePreset::Candle => 0.01,
+            FirePreset::Torch => 0.05,
+            FirePreset::Campfire => 0.3,
+        }
+    }
+
+    /// Its settings.
+    pub fn settings(self) -> FireSettings {
+        TestBench::Bench2
+            .settings()
+            .at_length_scale(self.length_scale())
+    }
+
+    /// Its volume's full extents, m.
+    pub fn volume_size(self) -> Vec3 {
+        TestBench::Bench2.volume_size() * self.length_scale()
+    }
+
+    /// Its heat source in the volume's frame: centre and full extents, m.
+    pub fn heat_source(self) -> (Vec3, Vec3) {
+        let (centre, size) = TestBench::Bench2.heat_source();
+        (centre * self.length_scale(), size * self.length_scale())
+    }
+}
+
 /// The settings the simulation is running with: the last [`FireSettings`] that passed
-/// [`FireSettings::validate`], and the error that rejected the latest change, if it was.
+/// [`FireSettings::validate`], and the error that rejected the latest change, if it was. A
+/// resource for the global settings; [`ActiveVolumeFireSettings`] for a volume's own.
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct ActiveFireSettings {
     settings: FireSettings,
@@ -665,6 +715,81 @@ pub fn apply_fire_settings(settings: Res<FireSettings>, mut active: ResMut<Activ
             error!("{error}; the fire keeps its previous settings");
             active.last_error = Some(error);
         }
+    }
+}
+
+/// A volume's own fire: put it on a [`FireVolume`](crate::FireVolume)'s entity to override
+/// the global [`FireSettings`] resource for that volume alone (its clock steps at its own
+/// `Δt`). Validated like the resource; see [`ActiveVolumeFireSettings`].
+#[derive(Component, Reflect, Clone, Debug, PartialEq, Deref, DerefMut)]
+#[reflect(Component, Debug, PartialEq)]
+pub struct VolumeFireSettings(pub FireSettings);
+
+/// The settings a volume with [`VolumeFireSettings`] runs with: the last of them that passed
+/// validation, and why the latest change was rejected, if it was. Added beside them by the
+/// plugin; a volume whose own settings have never been valid has none and is not simulated.
+#[derive(Component, Clone, Debug, Default, PartialEq, Deref)]
+pub struct ActiveVolumeFireSettings(ActiveFireSettings);
+
+/// Validates every volume's [`VolumeFireSettings`] when they change, and keeps the last good
+/// ones beside them as [`ActiveVolumeFireSettings`] (removed with them).
+pub fn apply_volume_fire_settings(
+    mut commands: Commands,
+    mut volumes: Query<
+        (
+            Entity,
+            Ref<VolumeFireSettings>,
+            Option<&mut ActiveVolumeFireSettings>,
+        ),
+        With<crate::FireVolume>,
+    >,
+    mut removed: RemovedComponents<VolumeFireSettings>,
+) {
+    for entity in removed.read() {
+        if let Ok(mut entity) = commands.get_entity(entity) {
+            entity.try_remove::<ActiveVolumeFireSettings>();
+        }
+    }
+    for (entity, settings, active) in &mut volumes {
+        if !settings.is_changed() {
+            continue;
+        }
+        match (settings.validate(), active) {
+            (Ok(()), Some(mut active)) => {
+                active.0.settings = settings.0.clone();
+                active.0.last_error = None;
+            }
+            (Ok(()), None) => {
+                commands
+                    .entity(entity)
+                    .insert(ActiveVolumeFireSettings(ActiveFireSettings {
+                        settings: settings.0.clone(),
+                        last_error: None,
+                    }));
+            }
+            (Err(error), Some(mut active)) => {
+                error!("{error} on {entity}; the volume keeps its previous settings");
+                active.0.last_error = Some(error);
+            }
+            (Err(error), None) => {
+                error!("{error} on {entity}; the volume is not simulated until they are valid");
+            }
+        }
+    }
+}
+
+/// The settings a volume runs with: its own last good ones where it has
+/// [`VolumeFireSettings`] (`None` while those have never been valid), the global ones
+/// otherwise.
+pub fn volume_settings<'a>(
+    global: &'a ActiveFireSettings,
+    own: Option<&'a ActiveVolumeFireSettings>,
+    has_own: bool,
+) -> Option<&'a FireSettings> {
+    match (has_own, own) {
+        (false, _) => Some(global.settings()),
+        (true, Some(own)) => Some(own.settings()),
+        (true, None) => None,
     }
 }
 

@@ -1,6 +1,7 @@
 //! [`FireVolume`], the simulated air domain, and [`FireStats`], what the simulation reports
 //! back about the flame in it.
 
+use crate::clock::FireClock;
 use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
@@ -28,7 +29,7 @@ pub const MAX_GRID_CELLS: u32 = 1 << 24;
 /// removing this component, frees its particles.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq)]
-#[require(Transform, FireStats)]
+#[require(Transform, FireStats, FireClock)]
 pub struct FireVolume {
     /// Full extents of the box, centred on the entity, in its local space.
     pub size: Vec3,
@@ -235,5 +236,31 @@ impl FireStats {
             max,
             max_temperature: summary.max_temperature,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_huge_volume_or_budget_is_refused_with_the_limit_it_passes() {
+        let settings = FireSettings::default();
+        let huge = FireVolume::new(Vec3::new(1.0e6, 10.0, 10.0), 1000);
+        let error = huge.validate(&settings).unwrap_err();
+        assert_eq!(error.field, "size.x");
+        assert!(
+            matches!(error.problem, ConfigProblem::ExceedsLimit { limit, .. } if limit == MAX_GRID_CELLS as f32),
+            "{error}"
+        );
+        let error = FireVolume::new(Vec3::splat(10.0), u32::MAX)
+            .validate(&settings)
+            .unwrap_err();
+        assert_eq!(error.field, "particle_budget");
+        // Filling a box far larger than any integer count of cells does not overflow: the
+        // lattice is coarsened to the budget.
+        let domain = crate::sim::grid::Domain::periodic(Vec3::splat(1.0e12));
+        let (positions, spacing) = crate::sim::lattice_fill(&domain, 1.0e-3, 1000);
+        assert!(positions.len() <= 1000 && spacing.x > 1.0e9, "{spacing}");
     }
 }

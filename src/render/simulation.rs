@@ -18,7 +18,10 @@ use super::{
 use crate::clock::FireClock;
 use crate::cpu::{CpuSimulation, heat_boxes};
 use crate::heat::HeatSource;
-use crate::settings::{ActiveFireSettings, ConfigError, FireSettings};
+use crate::settings::{
+    ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, FireSettings, VolumeFireSettings,
+    volume_settings,
+};
 use crate::sim::grid::{Domain, UniformGrid};
 use crate::sim::lattice_fill;
 use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
@@ -39,10 +42,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 /// [`extract_fire_volumes`] with what changed.
 #[derive(Resource, Default)]
 pub struct ExtractedFireFrame {
-    /// Substeps every volume runs this frame ([`FireClock::steps_this_frame`]).
-    pub steps: u32,
-    /// The settings in force.
-    pub settings: FireSettings,
     /// Every volume's inputs, by main-world entity.
     pub volumes: HashMap<Entity, ExtractedFireVolume>,
     /// Heat sources seen last frame, to notice one despawned.
@@ -54,6 +53,10 @@ pub struct ExtractedFireVolume {
     /// Bumped whenever the inputs below change, so the render world rewrites its uniforms only
     /// then.
     pub revision: u64,
+    /// Solver steps it runs this frame ([`FireClock::steps_this_frame`]).
+    pub steps: u32,
+    /// The settings it runs with (its own, or the global ones).
+    pub settings: FireSettings,
     /// The volume as simulated, its size in world units ([`FireVolume::in_world`]); a change
     /// refills it.
     pub volume: FireVolume,
@@ -76,15 +79,15 @@ pub struct ExtractedFireVolume {
     pub cpu_particles: Option<Vec<GpuParticle>>,
 }
 
-/// Copies what changed of the fire's inputs out of the main world (`ExtractSchedule`): the
-/// substep count every frame; a volume's uniform and heat boxes when it, its transform, the
-/// settings, the wind or any heat source changed; new and removed volumes. Particles cross
+/// Copies what changed of the fire's inputs out of the main world (`ExtractSchedule`): each
+/// volume's step count every frame; its settings, uniform and heat boxes when it, its
+/// transform, its settings, the wind or any heat source changed; new and removed volumes (a
+/// volume whose own settings have never been valid counts as removed). Particles cross
 /// only where the game uploads them, or where the CPU backend simulates them (to be drawn).
 #[allow(clippy::type_complexity)]
 pub fn extract_fire_volumes(
     mut frame: ResMut<ExtractedFireFrame>,
-    clock: Extract<Res<FireClock>>,
-    settings: Extract<Res<ActiveFireSettings>>,
+    global: Extract<Res<ActiveFireSettings>>,
     wind: Extract<Res<Wind>>,
     sources: Extract<Query<(&HeatSource, &GlobalTransform)>>,
     changed_sources: Extract<
@@ -104,23 +107,30 @@ pub fn extract_fire_volumes(
             Option<Ref<FireParticleUpload>>,
             Has<ReadbackFireParticles>,
             Option<Ref<CpuSimulation>>,
+            &FireClock,
+            Option<Ref<ActiveVolumeFireSettings>>,
+            Has<VolumeFireSettings>,
         )>,
     >,
 ) {
-    frame.steps = clock.steps_this_frame();
     let source_count = sources.iter().len();
-    let everything = settings.is_changed()
+    let everything = global.is_changed()
         || wind.is_changed()
         || !changed_sources.is_empty()
         || source_count != frame.source_count;
     frame.source_count = source_count;
-    if settings.is_changed() {
-        frame.settings = settings.settings().clone();
-    }
-    let live: HashSet<Entity> = volumes.iter().map(|(entity, ..)| entity).collect();
+    let live: HashSet<Entity> = volumes
+        .iter()
+        .filter(|(.., own, has_own)| !has_own || own.is_some())
+        .map(|(entity, ..)| entity)
+        .collect();
     frame.volumes.retain(|entity, _| live.contains(entity));
-    let settings = settings.settings();
-    for (entity, volume, transform, upload, readback, cpu) in &volumes {
+    for (entity, volume, transform, upload, readback, cpu, clock, own, has_own) in &volumes {
+        let own_changed = own.as_ref().is_some_and(|o| o.is_changed());
+        let Some(settings) = volume_settings(&global, own.as_deref(), has_own) else {
+            continue;
+        };
+        let steps = clock.steps_this_frame();
         // A CPU simulation changes when it steps or is refilled: only then are its particles
         // worth sending to be drawn.
         let cpu_simulated = cpu.is_some();
@@ -128,12 +138,14 @@ pub fn extract_fire_volumes(
             .filter(|cpu| cpu.is_changed())
             .map(|cpu| GpuParticle::from_particles(cpu.solver().particles()));
         let changed = everything
+            || own_changed
             || volume.is_changed()
             || transform.is_changed()
             || upload.as_ref().is_some_and(|u| u.is_changed());
         if let Some(known) = frame.volumes.get_mut(&entity)
             && !changed
         {
+            known.steps = steps;
             known.readback = readback;
             known.cpu_simulated = cpu_simulated;
             known.cpu_particles = cpu_particles;
@@ -156,6 +168,8 @@ pub fn extract_fire_volumes(
             entity,
             ExtractedFireVolume {
                 revision,
+                steps,
+                settings: settings.clone(),
                 params: GpuSimParams::new(&sph, settings, volume.size),
                 volume,
                 heat,
@@ -504,9 +518,9 @@ pub fn prepare_fire_buffers(
     gpu.rejected
         .retain(|entity, _| frame.volumes.contains_key(entity));
     let limits = device.limits();
-    let settings = &frame.settings;
     let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
     for (&entity, extracted) in &frame.volumes {
+        let settings = &extracted.settings;
         let stale = match volumes.get(&entity) {
             None => true,
             // Every input is checked, so only a bug (or a cosmic ray) gets here: start the
@@ -685,6 +699,7 @@ pub fn simulate_fire(
             continue;
         };
         let n = volume.particle_count;
+        let steps = frame.volumes.get(entity).map_or(0, |v| v.steps);
         let cell_entries = volume.grid.cells.element_product() + 1;
         let encoder = render_context.command_encoder();
         {
@@ -693,7 +708,7 @@ pub fn simulate_fire(
                 timestamp_writes: None,
             });
             pass.set_bind_group(0, bind_group, &[]);
-            for _ in 0..frame.steps {
+            for _ in 0..steps {
                 dispatch(&mut pass, passes.clear_cells, cell_entries, SCAN_BLOCK);
                 dispatch(&mut pass, passes.count_cells, n, PARTICLE_WORKGROUP);
                 let levels = &volume.grid.levels;
@@ -715,14 +730,14 @@ pub fn simulate_fire(
                 dispatch(&mut pass, passes.compute_density, n, PARTICLE_WORKGROUP);
                 dispatch(&mut pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
             }
-            if frame.steps > 0 || volume.steps == 0 {
+            if steps > 0 || volume.steps == 0 {
                 dispatch(&mut pass, passes.reduce_hottest, n, STATS_WORKGROUP);
                 dispatch(&mut pass, passes.finish_hottest, 1, 1);
                 dispatch(&mut pass, passes.reduce_flame, n, STATS_WORKGROUP);
                 dispatch(&mut pass, passes.finish_flame, 1, 1);
             }
         }
-        volume.steps += frame.steps as u64;
+        volume.steps += steps as u64;
         if volume.stats_to_map.is_none() && !volume.stats_busy.swap(true, Ordering::AcqRel) {
             encoder.copy_buffer_to_buffer(&volume.stats, 0, &volume.stats_staging, 0, None);
             volume.stats_to_map = Some(volume.steps);

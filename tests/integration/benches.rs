@@ -15,8 +15,6 @@ use bevy_sph_fire::prelude::*;
 struct Outcome {
     /// Mean flame height (bounding box, vertical) over the wick's size.
     height: f32,
-    /// Mean flame width (bounding box, widest horizontal) over the wick's size.
-    width: f32,
     /// Mean flame particles.
     flame: f32,
     /// RMS over every particle of the second difference of its velocity over two steps,
@@ -58,19 +56,17 @@ fn outcome(bench: TestBench, warm_up: f32, window: f32) -> Outcome {
         };
         samples.push((
             s.size().y / wick,
-            s.size().x.max(s.size().z) / wick,
             s.flame_particles as f32,
             jitter(&mut scene),
             speed / limit,
         ));
     }
-    let of = |f: fn(&(f32, f32, f32, f32, f32)) -> f32| mean(samples.iter().map(f));
+    let of = |f: fn(&(f32, f32, f32, f32)) -> f32| mean(samples.iter().map(f));
     let outcome = Outcome {
         height: of(|s| s.0),
-        width: of(|s| s.1),
-        flame: of(|s| s.2),
-        jitter: of(|s| s.3),
-        flame_speed: of(|s| s.4),
+        flame: of(|s| s.1),
+        jitter: of(|s| s.2),
+        flame_speed: of(|s| s.3),
     };
     println!(
         "{bench:?} from {warm_up} s to {} s: {outcome:?}",

@@ -1,7 +1,7 @@
 //! The ECS surface under `MinimalPlugins` with the CPU backend: heat, wind, messages,
 //! despawns, bad settings.
 
-use crate::common::{bench_scene, create_app, mean};
+use crate::common::{Scene, bench_scene, create_app, mean};
 use bevy::prelude::*;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
@@ -417,15 +417,15 @@ fn the_simulation_runs_in_the_schedule_it_is_given() {
     struct StepsSeenInPostUpdate(Vec<u64>);
     app.init_resource::<StepsSeenInPostUpdate>().add_systems(
         PostUpdate,
-        (|clock: Res<FireClock>, mut seen: ResMut<StepsSeenInPostUpdate>| {
-            seen.0.push(clock.total_steps());
+        (|clocks: Query<&FireClock>, mut seen: ResMut<StepsSeenInPostUpdate>| {
+            seen.0.extend(clocks.iter().map(FireClock::total_steps));
         })
         .after(FireSystems::Stats),
     );
     let mut after = Vec::new();
     for _ in 0..60 {
         app.update();
-        after.push(app.world().resource::<FireClock>().total_steps());
+        after.push(app.world().get::<FireClock>(volume).unwrap().total_steps());
     }
     let stats = *app.world().get::<FireStats>(volume).unwrap();
     assert!(stats.is_lit(), "{stats:?}");
@@ -446,10 +446,18 @@ fn fire_backend_reports_where_the_fire_runs_and_a_write_to_it_is_undone() {
         *scene.app.world().resource::<FireBackend>(),
         FireBackend::Cpu
     );
-    let steps = scene.app.world().resource::<FireClock>().total_steps();
+    let clock = |scene: &Scene| {
+        scene
+            .app
+            .world()
+            .get::<FireClock>(scene.volume)
+            .unwrap()
+            .total_steps()
+    };
+    let steps = clock(&scene);
     let before = scene.stats();
     scene.run_seconds(0.5);
-    assert!(scene.app.world().resource::<FireClock>().total_steps() > steps);
+    assert!(clock(&scene) > steps);
     assert_ne!(scene.stats(), before, "the fire did not freeze");
 }
 
@@ -515,4 +523,104 @@ fn a_particle_gone_bad_on_the_cpu_is_detected_and_the_volume_refilled() {
         !scene.stats().is_lit(),
         "a fresh fill at rest has no flame yet"
     );
+}
+
+#[test]
+fn a_settings_change_that_makes_one_volume_too_small_refuses_it_and_the_other_keeps_burning() {
+    let mut scene = bench_scene(TestBench::Bench2);
+    // A second volume just over two kernel supports wide (4 s = 1.9 m at s = 0.476).
+    let narrow = scene
+        .app
+        .world_mut()
+        .spawn((
+            FireVolume::new(Vec3::splat(2.0), 1000),
+            Transform::from_xyz(100.0, 0.0, 0.0),
+        ))
+        .id();
+    scene.run_seconds(1.0);
+    assert!(scene.app.world().get::<CpuSimulation>(narrow).is_some());
+    // A longer smoothing length: 4 s = 2.2 m no longer fits the narrow volume.
+    scene
+        .app
+        .world_mut()
+        .resource_mut::<FireSettings>()
+        .smoothing_length = 0.55;
+    scene.run_seconds(1.0);
+    assert!(
+        scene.app.world().get::<CpuSimulation>(narrow).is_none(),
+        "the narrow volume is refused"
+    );
+    assert!(
+        scene.stats().is_lit() && scene.all_finite(),
+        "the bench volume burns on"
+    );
+}
+
+#[test]
+fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pace() {
+    let mut app = create_app(FireSettings::default());
+    crate::common::set_frame_time(&mut app, 1.0 / 60.0);
+    let fires: Vec<(FirePreset, Entity, Vec3)> = FirePreset::ALL
+        .iter()
+        .enumerate()
+        .map(|(k, &preset)| {
+            let centre = Vec3::new(10.0 * k as f32, 0.0, 0.0);
+            let (wick, wick_size) = preset.heat_source();
+            let volume = app
+                .world_mut()
+                .spawn((
+                    FireVolume::new(preset.volume_size(), preset.settings().particle_count),
+                    VolumeFireSettings(preset.settings()),
+                    Transform::from_translation(centre),
+                ))
+                .id();
+            app.world_mut().spawn((
+                HeatSource::new(wick_size),
+                Transform::from_translation(centre + wick),
+            ));
+            (preset, volume, centre + wick)
+        })
+        .collect();
+    for _ in 0..240 {
+        app.update();
+    }
+    let mut samples = vec![Vec::new(); fires.len()];
+    for _ in 0..60 {
+        app.update();
+        for (k, &(_, volume, wick)) in fires.iter().enumerate() {
+            let s = *app.world().get::<FireStats>(volume).unwrap();
+            samples[k].push((s.size().y, s.centroid.y - wick.y));
+        }
+    }
+    let mut heights = Vec::new();
+    for (k, &(preset, volume, _)) in fires.iter().enumerate() {
+        let height = mean(samples[k].iter().map(|s| s.0));
+        let rise = mean(samples[k].iter().map(|s| s.1));
+        let steps = app.world().get::<FireClock>(volume).unwrap().total_steps();
+        println!(
+            "{preset:?}: flame {height:.3} m tall ({:.2} bench-2 units), centroid {rise:.3} m \
+             above its wick, {steps} steps in 5 s",
+            height / preset.length_scale(),
+        );
+        assert!(height > 0.0, "{preset:?} burns");
+        heights.push((preset, height, steps));
+    }
+    // Geometrically similar flames: each about 3 of its own bench-2 units tall, so the
+    // campfire's flame is about 30 times the candle's.
+    for &(preset, height, _) in &heights {
+        let units = height / preset.length_scale();
+        assert!(
+            (1.8..4.0).contains(&units),
+            "{preset:?}: {units} units tall"
+        );
+    }
+    let ratio = heights[2].1 / heights[0].1;
+    assert!(
+        (18.0..45.0).contains(&ratio),
+        "campfire / candle height {ratio}"
+    );
+    // The smaller the fire, the shorter its step: each steps at its own rate, √30 ≈ 5.5
+    // times as often for the candle as for the campfire.
+    let pace = heights[0].2 as f32 / heights[2].2 as f32;
+    assert!((4.5..6.5).contains(&pace), "{heights:?}");
 }

@@ -491,6 +491,14 @@ fn check_buffer_lifecycle(mut app: App) {
             app.update();
         }
         let both = memory(&app);
+        // Each volume holds its particles twice (state and sorted copy) at 48 bytes each.
+        let particles = |e: Entity| app.world().get::<FireStats>(e).unwrap().particles as u64;
+        let (na, nb) = (particles(a), particles(b));
+        assert!(na > 2800 && nb > 100, "{na} and {nb} particles");
+        assert!(
+            both.bytes >= 2 * 48 * (na + nb),
+            "{both:?} for {na} + {nb} particles"
+        );
         // A new budget reallocates the volume.
         app.world_mut()
             .get_mut::<FireVolume>(b)
@@ -511,14 +519,6 @@ fn check_buffer_lifecycle(mut app: App) {
             "round {round}: two volumes {} buffers / {} bytes; resized {} bytes; freed after \
              {frames} frames",
             both.buffers, both.bytes, resized.bytes
-        );
-        // Each volume holds its particles twice (state and sorted copy) at 48 bytes each.
-        let particles = |e: Entity| app.world().get::<FireStats>(e).unwrap().particles as u64;
-        let (na, nb) = (particles(a), particles(b));
-        assert!(na > 2800 && nb > 100, "{na} and {nb} particles");
-        assert!(
-            both.bytes >= 2 * 48 * (na + nb),
-            "{both:?} for {na} + {nb} particles"
         );
         assert!(resized.bytes < both.bytes, "{resized:?} vs {both:?}");
         assert_eq!(memory(&app), start, "round {round}: every buffer freed");
@@ -876,4 +876,82 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
     assert!(readback.particles.iter().all(|p| p.position().is_finite()
         && p.velocity().is_finite()
         && p.temperature.is_finite()));
+}
+
+#[test]
+fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone() {
+    use bevy::render::RenderApp;
+    use bevy_sph_fire::render::simulation::GpuFireVolumes;
+    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+        return;
+    };
+    let narrow = scene
+        .app
+        .world_mut()
+        .spawn((
+            FireVolume::new(Vec3::splat(2.0), 1000),
+            Transform::from_xyz(100.0, 0.0, 0.0),
+        ))
+        .id();
+    let simulated = |scene: &Scene, entity: Entity| {
+        let render = scene.app.get_sub_app(RenderApp).unwrap().world();
+        render
+            .resource::<GpuFireVolumes>()
+            .volumes
+            .contains_key(&entity)
+    };
+    scene.run_seconds(1.0);
+    assert!(simulated(&scene, narrow) && simulated(&scene, scene.volume));
+    scene
+        .app
+        .world_mut()
+        .resource_mut::<FireSettings>()
+        .smoothing_length = 0.55;
+    scene.run_seconds(1.0);
+    assert!(!simulated(&scene, narrow), "the narrow volume is refused");
+    assert!(simulated(&scene, scene.volume));
+    let before = scene
+        .app
+        .world()
+        .get::<GpuFireStatus>(scene.volume)
+        .unwrap()
+        .steps;
+    scene.run_seconds(0.5);
+    let after = scene
+        .app
+        .world()
+        .get::<GpuFireStatus>(scene.volume)
+        .unwrap()
+        .steps;
+    assert!(
+        after > before && scene.stats().is_lit(),
+        "the bench volume burns on"
+    );
+}
+
+#[test]
+fn an_empty_volume_reports_the_same_stats_on_both_backends() {
+    let Some(mut app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    let volume = app
+        .world_mut()
+        .spawn((
+            FireVolume::new(Vec3::splat(4.0), 1),
+            FireParticleUpload::new(Vec::new()),
+        ))
+        .id();
+    settle(&mut app, 6);
+    let gpu = *app.world().get::<FireStats>(volume).unwrap();
+    let cpu = FireStats::from_summary(
+        &bevy_sph_fire::sim::summarize_flame(
+            &Particles::default(),
+            &Domain::periodic(Vec3::splat(4.0)),
+            800.0,
+        ),
+        0,
+        &bevy::math::Affine3A::IDENTITY,
+    );
+    assert_eq!(gpu, cpu, "GPU {gpu:?} vs CPU {cpu:?}");
+    assert_eq!(gpu.max_temperature, 0.0);
 }

@@ -3,6 +3,7 @@
 
 mod benches;
 mod common;
+mod convergence;
 mod ecs;
 mod fuzz;
 mod gpu;
