@@ -1,25 +1,31 @@
-//! [`FireClock`]: how many fixed steps of `Δt` the simulation takes each frame.
+//! [`FireClock`]: how many steps, and how long, each volume's simulation takes each frame.
 
 use crate::settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, VolumeFireSettings, volume_settings,
 };
 use bevy::prelude::*;
 
-/// Keeps the simulation in step with game time in fixed solver steps of
-/// [`FireSettings::solver_step`](crate::FireSettings::solver_step), independent of frame rate.
+/// Keeps the simulation in step with game time: every frame advances the fire by exactly that
+/// frame's time, so motion is as smooth as the frame rate (no frames with no step, as fixed
+/// steps of 0.03 s at 60 fps would give).
 ///
-/// Each frame adds the frame's delta to an accumulator and takes as many whole steps as it
-/// holds, at most [`FireSettings::max_substeps`](crate::FireSettings::max_substeps) steps of
-/// `Δt` (each of [`substeps`](crate::FireSettings::substeps) solver steps); a backlog beyond
-/// that is dropped, so one slow frame cannot make the next one slower.
+/// Each frame is split into the fewest equal steps no longer than
+/// [`FireSettings::solver_step`](crate::FireSettings::solver_step), the longest step the
+/// settings are stable at; steps that fit the frame were chosen over interpolating drawn
+/// positions because they need no second copy of the particles and no lag of a step. A frame
+/// that would need more than [`FireSettings::max_substeps`](crate::FireSettings::max_substeps)
+/// steps of `Δt` (each of [`substeps`](crate::FireSettings::substeps) solver steps) takes that
+/// many full steps and drops the rest of its time, so one slow frame cannot make the next one
+/// slower.
 ///
 /// Every [`FireVolume`](crate::FireVolume) has one: volumes with settings of their own step at
 /// their own rate.
 #[derive(Component, Clone, Debug, Default, PartialEq)]
 pub struct FireClock {
-    accumulator: f32,
     steps_this_frame: u32,
+    step_length: f32,
     total_steps: u64,
+    simulated: f64,
 }
 
 impl FireClock {
@@ -28,24 +34,35 @@ impl FireClock {
         self.steps_this_frame
     }
 
+    /// The length of each of this frame's steps, s.
+    pub fn step_length(&self) -> f32 {
+        self.step_length
+    }
+
     /// Steps taken since the volume was spawned.
     pub fn total_steps(&self) -> u64 {
         self.total_steps
     }
 
-    /// Adds `dt` seconds of game time and works out this frame's steps of `time_step`.
-    pub fn advance(&mut self, dt: f32, time_step: f32, max_substeps: u32) {
-        self.accumulator += dt;
-        // The tolerance keeps a frame of exactly `time_step` from rounding down to no step.
-        let due = (self.accumulator / time_step + 1e-4).floor() as u32;
-        if due > max_substeps {
-            self.steps_this_frame = max_substeps;
-            self.accumulator = 0.0;
+    /// Simulated seconds since the volume was spawned.
+    pub fn simulated_seconds(&self) -> f64 {
+        self.simulated
+    }
+
+    /// Works out this frame's steps for `dt` seconds of game time: the fewest equal steps no
+    /// longer than `max_step`, at most `max_steps` of them.
+    pub fn advance(&mut self, dt: f32, max_step: f32, max_steps: u32) {
+        // The tolerance keeps a frame of exactly `max_step` from taking two steps.
+        let needed = (dt / max_step - 1e-4).ceil().max(0.0);
+        (self.steps_this_frame, self.step_length) = if needed > max_steps as f32 {
+            (max_steps, max_step)
+        } else if needed >= 1.0 {
+            (needed as u32, dt / needed)
         } else {
-            self.steps_this_frame = due;
-            self.accumulator = (self.accumulator - due as f32 * time_step).max(0.0);
-        }
+            (0, max_step)
+        };
         self.total_steps += self.steps_this_frame as u64;
+        self.simulated += self.steps_this_frame as f64 * self.step_length as f64;
     }
 }
 
@@ -77,19 +94,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn steps_keep_pace_with_time_and_a_slow_frame_is_capped() {
+    fn every_frame_advances_by_its_own_time_in_steps_no_longer_than_the_limit() {
         let mut clock = FireClock::default();
-        let steps = |clock: &mut FireClock, dt| {
-            clock.advance(dt, 0.03, 4);
-            clock.steps_this_frame()
-        };
-        // 60 fps at Δt = 0.03: one step every other frame or so, 1 per 0.03 s on average.
-        let taken: u32 = (0..600).map(|_| steps(&mut clock, 1.0 / 60.0)).sum();
-        assert_eq!(taken, 333);
-        assert_eq!(steps(&mut FireClock::default(), 0.03), 1);
-        // A one-second hitch takes 4 steps and drops the rest.
+        // 60 fps with steps of at most 0.03 s: one step of 1/60 s every frame.
+        for _ in 0..600 {
+            clock.advance(1.0 / 60.0, 0.03, 4);
+            assert_eq!(clock.steps_this_frame(), 1);
+            assert!((clock.step_length() - 1.0 / 60.0).abs() < 1e-7);
+        }
+        assert!((clock.simulated_seconds() - 10.0).abs() < 1e-4);
+        // 20 fps: two steps of 0.025 s, not one of 0.03 and a remainder carried over.
+        clock.advance(0.05, 0.03, 4);
+        assert_eq!(clock.steps_this_frame(), 2);
+        assert!((clock.step_length() - 0.025).abs() < 1e-7);
+        // A frame of exactly one step, and a frame of no time.
+        clock.advance(0.03, 0.03, 4);
+        assert_eq!((clock.steps_this_frame(), clock.step_length()), (1, 0.03));
+        clock.advance(0.0, 0.03, 4);
+        assert_eq!(clock.steps_this_frame(), 0);
+        // A one-second hitch takes 4 full steps and drops the rest.
         let mut clock = FireClock::default();
-        assert_eq!(steps(&mut clock, 1.0), 4);
-        assert_eq!(steps(&mut clock, 0.03), 1);
+        clock.advance(1.0, 0.03, 4);
+        assert_eq!((clock.steps_this_frame(), clock.step_length()), (4, 0.03));
     }
 }

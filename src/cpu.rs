@@ -7,7 +7,7 @@ use crate::settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, FireSettings, VolumeFireSettings, volume_settings,
 };
 use crate::sim::grid::Domain;
-use crate::sim::{FireSolver, HeatBox, Particles, lattice_fill, summarize_flame};
+use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
 use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
 use crate::wind::Wind;
 use bevy::math::Affine3A;
@@ -167,7 +167,10 @@ pub fn step_cpu_simulations(
         }
         let kernel = settings.kernel();
         let world_from_sim = simulation_frame(transform);
-        let params = settings.sph_params_in(&world_from_sim, wind.acceleration());
+        let params = SphParams {
+            time_step: clock.step_length(),
+            ..settings.sph_params_in(&world_from_sim, wind.acceleration())
+        };
         let heat = heat_boxes(
             sources.iter(),
             &world_from_sim,
@@ -188,6 +191,7 @@ pub fn step_cpu_simulations(
 }
 
 /// Writes each volume's [`FireStats`] from its particles.
+#[allow(clippy::type_complexity)]
 pub fn update_fire_stats(
     global: Res<ActiveFireSettings>,
     mut volumes: Query<(

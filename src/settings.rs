@@ -733,6 +733,7 @@ pub struct ActiveVolumeFireSettings(ActiveFireSettings);
 
 /// Validates every volume's [`VolumeFireSettings`] when they change, and keeps the last good
 /// ones beside them as [`ActiveVolumeFireSettings`] (removed with them).
+#[allow(clippy::type_complexity)]
 pub fn apply_volume_fire_settings(
     mut commands: Commands,
     mut volumes: Query<

@@ -99,7 +99,8 @@ pub struct GpuSimParams {
     pub thermal_diffusivity: f32,
     /// Ambient temperature, °C.
     pub ambient_temperature: f32,
-    /// Solver step length ([`FireSettings::solver_step`]).
+    /// This frame's step length ([`FireClock::step_length`](crate::FireClock::step_length), at
+    /// most [`FireSettings::solver_step`]).
     pub time_step: f32,
     /// CFL speed limit.
     pub max_speed: f32,

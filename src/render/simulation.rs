@@ -55,6 +55,8 @@ pub struct ExtractedFireVolume {
     pub revision: u64,
     /// Solver steps it runs this frame ([`FireClock::steps_this_frame`]).
     pub steps: u32,
+    /// How long each is ([`FireClock::step_length`]).
+    pub step_length: f32,
     /// The settings it runs with (its own, or the global ones).
     pub settings: FireSettings,
     /// The volume as simulated, its size in world units ([`FireVolume::in_world`]); a change
@@ -131,6 +133,7 @@ pub fn extract_fire_volumes(
             continue;
         };
         let steps = clock.steps_this_frame();
+        let step_length = clock.step_length();
         // A CPU simulation changes when it steps or is refilled: only then are its particles
         // worth sending to be drawn.
         let cpu_simulated = cpu.is_some();
@@ -146,6 +149,7 @@ pub fn extract_fire_volumes(
             && !changed
         {
             known.steps = steps;
+            known.step_length = step_length;
             known.readback = readback;
             known.cpu_simulated = cpu_simulated;
             known.cpu_particles = cpu_particles;
@@ -169,6 +173,7 @@ pub fn extract_fire_volumes(
             ExtractedFireVolume {
                 revision,
                 steps,
+                step_length,
                 settings: settings.clone(),
                 params: GpuSimParams::new(&sph, settings, volume.size),
                 volume,
@@ -368,6 +373,8 @@ pub struct GpuFireVolume {
     scan_bind_groups: Vec<BindGroup>,
     steps: u64,
     generation: u64,
+    /// The step length the uniform holds.
+    written_step_length: f32,
     /// Set by the stats readback when it counted fewer finite particles than the volume has.
     corrupted: Arc<AtomicBool>,
     written_revision: Option<u64>,
@@ -495,6 +502,7 @@ fn create_volume(
         steps: 0,
         generation: NEXT_GENERATION.fetch_add(1, Ordering::Relaxed),
         corrupted: Arc::new(AtomicBool::new(false)),
+        written_step_length: extracted.params.time_step,
         written_revision: None,
     }
 }
@@ -604,6 +612,16 @@ pub fn prepare_fire_buffers(
         if volume.written_revision != Some(extracted.revision) {
             write_inputs(&alloc, &queue, volume, extracted, cells);
         }
+        // The step fits the frame, so its length changes with the frame time: only it is
+        // rewritten, and only when it changed.
+        if volume.written_step_length != extracted.step_length && extracted.steps > 0 {
+            queue.write_buffer(
+                &volume.params,
+                std::mem::offset_of!(GpuSimParams, time_step) as u64,
+                bytemuck::bytes_of(&extracted.step_length),
+            );
+            volume.written_step_length = extracted.step_length;
+        }
         // The bind groups live as long as the buffers they bind.
         if volume.simulation_bind_group.is_some() {
             continue;
@@ -653,6 +671,7 @@ fn write_inputs(
             .params
             .for_buffers(volume.particle_count, cells, extracted.heat.len() as u32);
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
+    volume.written_step_length = params.time_step;
     if extracted.heat.len() > volume.heat_capacity {
         volume.heat_capacity = extracted.heat.len().next_power_of_two();
         volume.heat = alloc.storage(

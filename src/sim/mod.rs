@@ -36,8 +36,9 @@ pub struct SphParams {
     pub buoyancy_scale: f32,
     /// External acceleration `a_ext` of eq. (14): the settings' constant plus the wind.
     pub external_acceleration: Vec3,
-    /// Length of one solver step: the settings' `Δt` divided into
-    /// [`FireSettings::substeps`](crate::FireSettings::substeps).
+    /// Length of one solver step: at most the settings' `Δt` divided into
+    /// [`FireSettings::substeps`](crate::FireSettings::substeps) (the plugin fits it to the
+    /// frame, see [`FireClock`](crate::FireClock)).
     pub time_step: f32,
     /// Speed limit `u_max`, eq. (15).
     pub max_speed: f32,
