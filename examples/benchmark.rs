@@ -1,6 +1,7 @@
 //! Benchmark of the simulation backends on bench 2's scene scaled to several particle counts:
 //! particle-steps per second and mean neighbours per particle for the GPU path (compute
-//! shaders in a headless Bevy app), the CPU grid solver and the paper's all-pairs loop.
+//! shaders in a headless Bevy app), the CPU grid solver on one thread and on every core, and
+//! the paper's all-pairs loop, each as a ratio to the single-threaded grid solver.
 //!
 //! ```text
 //! cargo run --example benchmark            # all three (the dev profile is optimised)
@@ -55,6 +56,7 @@ fn cpu_rate(
     settings: &FireSettings,
     scene: &ScaledScene,
     search: NeighborSearch,
+    threads: usize,
 ) -> (usize, f64, f32) {
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
@@ -67,7 +69,9 @@ fn cpu_rate(
     let params = settings.sph_params(settings.gravity, Vec3::ZERO);
     let n = positions.len();
     let particles = Particles::at_rest(positions, settings.ambient_temperature);
-    let mut solver = FireSolver::new(domain, particles).with_search(search);
+    let mut solver = FireSolver::new(domain, particles)
+        .with_search(search)
+        .with_threads(threads);
     // Warm up until the flame has formed, so the timing sees moving, heated air.
     for _ in 0..30 {
         solver.step(&params, &kernel, &heat);
@@ -195,31 +199,41 @@ fn main() {
             .unwrap_or_else(|| "unknown".into());
         println!("GPU adapter: {info}");
     }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!(
-        "{:>9}  {:>9}  {:>18}  {:>10}",
-        "particles", "backend", "particle-steps/s", "neighbours"
+        "{:>9}  {:>14}  {:>18}  {:>10}  {:>12}",
+        "particles", "backend", "particle-steps/s", "neighbours", "× CPU grid 1t"
     );
-    let row = |n: usize, name: &str, rate: f64, neighbours: f32| {
-        println!("{n:>9}  {name:>9}  {rate:>18.0}  {neighbours:>10.1}");
-    };
     for &target in &sizes {
         let scene = ScaledScene::new(&settings, target);
+        let mut rows: Vec<(usize, String, f64, f32)> = Vec::new();
+        if cpu {
+            let mut runs = vec![
+                ("CPU grid, 1 thread".to_string(), NeighborSearch::Grid, 1),
+                (
+                    format!("CPU grid, {cores} threads"),
+                    NeighborSearch::Grid,
+                    cores,
+                ),
+            ];
+            if target <= 10_000 {
+                // The paper's loop, on one thread; minutes per step above this.
+                runs.push(("CPU all-pairs".to_string(), NeighborSearch::AllPairs, 1));
+            }
+            for (name, search, threads) in runs {
+                let (n, rate, neighbours) = cpu_rate(&settings, &scene, search, threads);
+                rows.push((n, name, rate, neighbours));
+            }
+        }
         if let Some(app) = &mut app {
             let (n, rate, neighbours) = gpu_rate(app, &settings, &scene);
-            row(n as usize, "GPU", rate, neighbours);
+            rows.push((n as usize, "GPU".to_string(), rate, neighbours));
         }
-        if cpu {
-            for search in [NeighborSearch::Grid, NeighborSearch::AllPairs] {
-                if search == NeighborSearch::AllPairs && target > 10_000 {
-                    continue; // minutes per step
-                }
-                let (n, rate, neighbours) = cpu_rate(&settings, &scene, search);
-                let name = match search {
-                    NeighborSearch::Grid => "CPU grid",
-                    NeighborSearch::AllPairs => "CPU pairs",
-                };
-                row(n, name, rate, neighbours);
-            }
+        // The single-threaded grid solver is the yardstick.
+        let reference = rows.first().filter(|_| cpu).map(|r| r.2);
+        for (n, name, rate, neighbours) in rows {
+            let ratio = reference.map_or("".to_string(), |r| format!("{:.2}", rate / r));
+            println!("{n:>9}  {name:>14}  {rate:>18.0}  {neighbours:>10.1}  {ratio:>12}");
         }
     }
 }

@@ -93,6 +93,14 @@ impl NeighborList {
     fn end_row(&mut self) {
         self.starts.push(self.entries.len() as u32);
     }
+
+    /// Appends `other`'s rows after this list's, as if they had been found here in order.
+    fn append(&mut self, other: &NeighborList) {
+        let base = self.entries.len() as u32;
+        self.entries.extend_from_slice(&other.entries);
+        self.starts
+            .extend(other.starts[1..].iter().map(|&start| base + start));
+    }
 }
 
 /// A uniform grid over a periodic [`Domain`], rebuilt by counting sort every step.
@@ -188,11 +196,39 @@ impl UniformGrid {
     /// particle (fewer on an axis with under three cells, so no cell is visited twice).
     /// Call [`UniformGrid::build`] with the same positions first.
     pub fn neighbors(&self, positions: &[Vec3], support: f32, out: &mut NeighborList) {
+        self.neighbors_of(positions, support, out);
+    }
+
+    /// [`UniformGrid::neighbors`] on `threads` threads, each finding the rows of a contiguous
+    /// run of particles, joined in order: the same list, entry for entry, as one thread finds.
+    pub fn neighbors_parallel(
+        &self,
+        positions: &[Vec3],
+        support: f32,
+        threads: usize,
+        out: &mut NeighborList,
+    ) {
+        if threads <= 1 {
+            return self.neighbors(positions, support, out);
+        }
+        let parts = super::map_chunks(threads, positions, |_, queries| {
+            let mut part = NeighborList::default();
+            self.neighbors_of(queries, support, &mut part);
+            part
+        });
+        out.clear();
+        for part in &parts {
+            out.append(part);
+        }
+    }
+
+    /// The rows of the particles at `queries`, in order.
+    fn neighbors_of(&self, queries: &[Vec3], support: f32, out: &mut NeighborList) {
         out.clear();
         let n = self.cells.as_ivec3();
         let span = |cells: i32| if cells >= 3 { -1..=1 } else { 0..=cells - 1 };
         let mut visit: Vec<u32> = Vec::with_capacity(27);
-        for &p in positions {
+        for &p in queries {
             let base = self.cell_coord(p);
             visit.clear();
             for dz in span(n.z) {

@@ -194,10 +194,9 @@ pub struct FireSolver {
     domain: Domain,
     particles: Particles,
     search: NeighborSearch,
+    threads: usize,
     grid: Option<UniformGrid>,
     neighbors: NeighborList,
-    next_velocities: Vec<Vec3>,
-    next_temperatures: Vec<f32>,
 }
 
 impl FireSolver {
@@ -207,11 +206,18 @@ impl FireSolver {
             domain,
             particles,
             search: NeighborSearch::Grid,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             grid: None,
             neighbors: NeighborList::default(),
-            next_velocities: Vec::new(),
-            next_temperatures: Vec::new(),
         }
+    }
+
+    /// Sets how many threads a step uses (every core by default). The result is the same bit
+    /// for bit whatever the count: each particle's sums are taken by one thread in the same
+    /// order, so a server or a replay gets the same fire every run.
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
     }
 
     /// Chooses the neighbour search (the grid by default).
@@ -265,7 +271,7 @@ impl FireSolver {
                     slot => slot.insert(fresh),
                 };
                 grid.build(positions);
-                grid.neighbors(positions, support, &mut self.neighbors);
+                grid.neighbors_parallel(positions, support, self.threads, &mut self.neighbors);
             }
         }
     }
@@ -286,12 +292,20 @@ impl FireSolver {
 
     /// Eqs. (8)–(9) for every particle. Needs [`FireSolver::find_neighbors`] first.
     pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
+        let neighbors = &self.neighbors;
+        let rows = map_chunks(self.threads, &self.particles.positions, |start, chunk| {
+            (start..start + chunk.len())
+                .map(|i| {
+                    let rho = equations::density(params.mass, kernel, neighbors.of(i));
+                    let p = equations::pressure(params.stiffness, rho, params.rest_density);
+                    (rho, p + params.background_pressure)
+                })
+                .collect::<Vec<_>>()
+        });
         let p = &mut self.particles;
-        for i in 0..p.positions.len() {
-            let rho = equations::density(params.mass, kernel, self.neighbors.of(i));
+        for (i, (rho, pressure)) in rows.into_iter().flatten().enumerate() {
             p.densities[i] = rho;
-            p.pressures[i] = equations::pressure(params.stiffness, rho, params.rest_density)
-                + params.background_pressure;
+            p.pressures[i] = pressure;
         }
     }
 
@@ -308,60 +322,97 @@ impl FireSolver {
         self.compute_density_pressure(params, kernel);
 
         let dt = params.time_step;
-        let p = &mut self.particles;
-        let n = p.positions.len();
-        self.next_velocities.resize(n, Vec3::ZERO);
-        self.next_temperatures.resize(n, 0.0);
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let drag = 1.0 / (1.0 + params.air_drag * dt);
-        for i in 0..n {
-            let neighbors = self.neighbors.of(i);
-            let diffusion = params.thermal_diffusivity
-                * equations::temperature_laplacian(
-                    params.mass,
-                    kernel,
-                    i,
-                    neighbors,
-                    &p.densities,
-                    &p.temperatures,
-                );
-            let t_new = params.ambient_temperature
-                + (p.temperatures[i] + dt * diffusion - params.ambient_temperature) * cooling;
-            let acceleration = params.viscosity
-                * equations::velocity_laplacian(
-                    params.mass,
-                    kernel,
-                    i,
-                    neighbors,
-                    &p.densities,
-                    &p.velocities,
-                )
-                + equations::pressure_acceleration(
-                    params.mass,
-                    kernel,
-                    i,
-                    neighbors,
-                    &p.densities,
-                    &p.pressures,
-                )
-                + equations::buoyancy_acceleration(
-                    params.gravity,
-                    params.buoyancy_scale,
-                    params.ambient_temperature,
+        let (p, neighbors) = (&self.particles, &self.neighbors);
+        // Each particle's new velocity, temperature and acceleration, from the old state only.
+        let next = map_chunks(self.threads, &p.positions, |start, chunk| {
+            let mut out = Vec::with_capacity(chunk.len());
+            for i in start..start + chunk.len() {
+                let neighbors = neighbors.of(i);
+                let diffusion = params.thermal_diffusivity
+                    * equations::temperature_laplacian(
+                        params.mass,
+                        kernel,
+                        i,
+                        neighbors,
+                        &p.densities,
+                        &p.temperatures,
+                    );
+                let t_new = params.ambient_temperature
+                    + (p.temperatures[i] + dt * diffusion - params.ambient_temperature) * cooling;
+                let acceleration = params.viscosity
+                    * equations::velocity_laplacian(
+                        params.mass,
+                        kernel,
+                        i,
+                        neighbors,
+                        &p.densities,
+                        &p.velocities,
+                    )
+                    + equations::pressure_acceleration(
+                        params.mass,
+                        kernel,
+                        i,
+                        neighbors,
+                        &p.densities,
+                        &p.pressures,
+                    )
+                    + equations::buoyancy_acceleration(
+                        params.gravity,
+                        params.buoyancy_scale,
+                        params.ambient_temperature,
+                        t_new,
+                    )
+                    + params.external_acceleration;
+                let u = (p.velocities[i] + acceleration * dt) * drag;
+                out.push((
+                    equations::clamp_speed(u, params.max_speed),
                     t_new,
-                )
-                + params.external_acceleration;
-            p.accelerations[i] = acceleration;
-            let u = (p.velocities[i] + acceleration * dt) * drag;
-            self.next_velocities[i] = equations::clamp_speed(u, params.max_speed);
-            self.next_temperatures[i] = t_new;
+                    acceleration,
+                ));
+            }
+            out
+        });
+        let p = &mut self.particles;
+        for (i, (u, t, a)) in next.into_iter().flatten().enumerate() {
+            p.velocities[i] = u;
+            p.temperatures[i] = t;
+            p.accelerations[i] = a;
         }
-        std::mem::swap(&mut p.velocities, &mut self.next_velocities);
-        std::mem::swap(&mut p.temperatures, &mut self.next_temperatures);
         for (x, u) in p.positions.iter_mut().zip(&p.velocities) {
             *x = self.domain.wrap_position(*x + *u * dt);
         }
     }
+}
+
+/// `f(start, chunk)` for `items` cut into one contiguous chunk per thread (`start` is the
+/// chunk's first index), on scoped threads, with the results in chunk order; on one thread
+/// when there is too little work to share. What each item contributes does not depend on the
+/// thread count, so neither does the joined result.
+pub(crate) fn map_chunks<T: Sync, R: Send>(
+    threads: usize,
+    items: &[T],
+    f: impl Fn(usize, &[T]) -> R + Sync,
+) -> Vec<R> {
+    // Below this many items a chunk is cheaper than starting a thread.
+    const MIN_CHUNK: usize = 256;
+    let chunk = items.len().div_ceil(threads.max(1)).max(MIN_CHUNK);
+    if chunk >= items.len() {
+        return vec![f(0, items)];
+    }
+    std::thread::scope(|scope| {
+        let f = &f;
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .enumerate()
+            .map(|(k, part)| scope.spawn(move || f(k * chunk, part)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a solver thread panicked"))
+            .collect()
+    })
 }
 
 /// The flame particles of a volume, summarised: what [`FireStats`](crate::FireStats) reports,
@@ -420,6 +471,40 @@ pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_step_is_the_same_bit_for_bit_on_any_number_of_threads() {
+        let settings = crate::TestBench::Bench2.settings();
+        let bench = crate::TestBench::Bench2;
+        let domain = Domain::periodic(bench.volume_size());
+        let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 3000);
+        let (wick, wick_size) = bench.heat_source();
+        let heat = [HeatBox {
+            volume_to_box: Affine3A::from_translation(-wick),
+            half_extents: wick_size * 0.5,
+            temperature: settings.heat_source_temperature,
+        }];
+        let params = settings.sph_params(settings.gravity, Vec3::new(2.0, 0.0, 0.0));
+        let run = |threads: usize| {
+            let mut solver = FireSolver::new(
+                domain,
+                Particles::at_rest(positions.clone(), settings.ambient_temperature),
+            )
+            .with_threads(threads);
+            for _ in 0..40 {
+                solver.step(&params, &settings.kernel(), &heat);
+            }
+            solver.particles().clone()
+        };
+        let one = run(1);
+        assert!(
+            one.velocities.iter().any(|u| u.length() > 0.1),
+            "the air moved"
+        );
+        for threads in [2, 3, 8] {
+            assert!(run(threads) == one, "{threads} threads differ from one");
+        }
+    }
 
     #[test]
     fn flame_summary_unwraps_a_flame_bent_across_a_periodic_face() {

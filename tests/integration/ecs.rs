@@ -619,8 +619,21 @@ fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pa
         (18.0..45.0).contains(&ratio),
         "campfire / candle height {ratio}"
     );
-    // The smaller the fire, the shorter its step: each steps at its own rate, √30 ≈ 5.5
-    // times as often for the candle as for the campfire.
-    let pace = heights[0].2 as f32 / heights[2].2 as f32;
-    assert!((4.5..6.5).contains(&pace), "{heights:?}");
+    // Each steps at its own rate: as many steps a frame as its own Δt needs (the smaller the
+    // fire, the shorter its step), and every one has simulated exactly the game time.
+    for (&(preset, volume, _), &(_, _, steps)) in fires.iter().zip(&heights) {
+        let per_frame = ((1.0 / 60.0) / preset.settings().solver_step() - 1e-4).ceil() as u64;
+        let frames = steps / per_frame;
+        assert!(
+            steps % per_frame == 0 && frames >= 299,
+            "{preset:?}: {steps} steps"
+        );
+        let clock = app.world().get::<FireClock>(volume).unwrap();
+        let game_time = frames as f64 / 60.0;
+        assert!(
+            (clock.simulated_seconds() - game_time).abs() < 1e-3,
+            "{preset:?}"
+        );
+    }
+    assert!(heights[0].2 > 2 * heights[2].2, "{heights:?}");
 }
