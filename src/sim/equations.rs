@@ -103,6 +103,28 @@ pub fn temperature_laplacian(
         .sum()
 }
 
+/// [`velocity_laplacian`] and [`temperature_laplacian`] together, in one pass over the weights
+/// (what the solver and the force shader take).
+pub fn velocity_and_temperature_laplacians(
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    i: usize,
+    neighbors: &[Neighbor],
+    densities: &[f32],
+    velocities: &[Vec3],
+    temperatures: &[f32],
+) -> (Vec3, f32) {
+    laplacian_weights(mass, kernel, neighbors, densities).fold(
+        (Vec3::ZERO, 0.0),
+        |(u, t), (j, c)| {
+            (
+                u + c * (velocities[j] - velocities[i]),
+                t + c * (temperatures[j] - temperatures[i]),
+            )
+        },
+    )
+}
+
 /// Eq. (12) as printed: the temperature change of one step,
 /// `ΔT_i = α m Σ_j (T_j − T_i)/ρ_i · w(|x_i − x_j|)`.
 ///

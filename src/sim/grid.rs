@@ -54,36 +54,36 @@ pub struct Neighbor {
     pub distance: f32,
 }
 
-/// Neighbours of every particle in compressed rows: the neighbours of `i` are
-/// `entries[starts[i]..starts[i + 1]]`. Each particle is its own neighbour (at distance 0), as
-/// the density sum of eq. (8) needs.
-#[derive(Clone, Debug, Default)]
+/// Neighbours of every particle in compressed rows, in one part per thread that found them:
+/// the neighbours of `i` are row `i % chunk` of part `i / chunk`. Each particle is its own
+/// neighbour (at distance 0), as the density sum of eq. (8) needs. The parts keep their
+/// buffers from step to step.
+#[derive(Clone, Debug)]
 pub struct NeighborList {
+    parts: Vec<NeighborRows>,
+    /// Rows per part (every part but the last is full).
+    chunk: usize,
+    len: usize,
+}
+
+impl Default for NeighborList {
+    fn default() -> Self {
+        Self {
+            parts: Vec::new(),
+            chunk: usize::MAX,
+            len: 0,
+        }
+    }
+}
+
+/// Consecutive rows of a [`NeighborList`]: row `k` is `entries[starts[k]..starts[k + 1]]`.
+#[derive(Clone, Debug, Default)]
+struct NeighborRows {
     starts: Vec<u32>,
     entries: Vec<Neighbor>,
 }
 
-impl NeighborList {
-    /// Neighbours of particle `i`.
-    pub fn of(&self, i: usize) -> &[Neighbor] {
-        &self.entries[self.starts[i] as usize..self.starts[i + 1] as usize]
-    }
-
-    /// Number of particles the list covers.
-    pub fn len(&self) -> usize {
-        self.starts.len().saturating_sub(1)
-    }
-
-    /// Whether the list covers no particles.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Total number of neighbour entries (self-pairs included).
-    pub fn total(&self) -> usize {
-        self.entries.len()
-    }
-
+impl NeighborRows {
     fn clear(&mut self) {
         self.starts.clear();
         self.entries.clear();
@@ -93,13 +93,42 @@ impl NeighborList {
     fn end_row(&mut self) {
         self.starts.push(self.entries.len() as u32);
     }
+}
 
-    /// Appends `other`'s rows after this list's, as if they had been found here in order.
-    fn append(&mut self, other: &NeighborList) {
-        let base = self.entries.len() as u32;
-        self.entries.extend_from_slice(&other.entries);
-        self.starts
-            .extend(other.starts[1..].iter().map(|&start| base + start));
+impl NeighborList {
+    /// Neighbours of particle `i`.
+    pub fn of(&self, i: usize) -> &[Neighbor] {
+        let part = &self.parts[i / self.chunk];
+        let k = i % self.chunk;
+        &part.entries[part.starts[k] as usize..part.starts[k + 1] as usize]
+    }
+
+    /// Number of particles the list covers.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the list covers no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Total number of neighbour entries (self-pairs included).
+    pub fn total(&self) -> usize {
+        self.parts.iter().map(|p| p.entries.len()).sum()
+    }
+
+    /// Makes room for `len` particles' rows in parts of `chunk` rows, each part emptied.
+    fn reset(&mut self, len: usize, chunk: usize) -> &mut [NeighborRows] {
+        let chunk = chunk.max(1);
+        let parts = len.div_ceil(chunk).max(1);
+        self.parts.resize_with(parts, NeighborRows::default);
+        for part in &mut self.parts {
+            part.clear();
+        }
+        self.chunk = chunk;
+        self.len = len;
+        &mut self.parts
     }
 }
 
@@ -196,11 +225,12 @@ impl UniformGrid {
     /// particle (fewer on an axis with under three cells, so no cell is visited twice).
     /// Call [`UniformGrid::build`] with the same positions first.
     pub fn neighbors(&self, positions: &[Vec3], support: f32, out: &mut NeighborList) {
-        self.neighbors_of(positions, support, out);
+        self.neighbors_parallel(positions, support, 1, out);
     }
 
     /// [`UniformGrid::neighbors`] on `threads` threads, each finding the rows of a contiguous
-    /// run of particles, joined in order: the same list, entry for entry, as one thread finds.
+    /// run of particles into its own part of `out`: the same rows, entry for entry, as one
+    /// thread finds.
     pub fn neighbors_parallel(
         &self,
         positions: &[Vec3],
@@ -208,23 +238,20 @@ impl UniformGrid {
         threads: usize,
         out: &mut NeighborList,
     ) {
-        if threads <= 1 {
-            return self.neighbors(positions, support, out);
+        let chunk = super::chunk_size(threads, positions.len());
+        let parts = out.reset(positions.len(), chunk);
+        if parts.len() == 1 {
+            return self.rows_of(positions, support, &mut parts[0]);
         }
-        let parts = super::map_chunks(threads, positions, |_, queries| {
-            let mut part = NeighborList::default();
-            self.neighbors_of(queries, support, &mut part);
-            part
+        std::thread::scope(|scope| {
+            for (part, queries) in parts.iter_mut().zip(positions.chunks(chunk)) {
+                scope.spawn(move || self.rows_of(queries, support, part));
+            }
         });
-        out.clear();
-        for part in &parts {
-            out.append(part);
-        }
     }
 
-    /// The rows of the particles at `queries`, in order.
-    fn neighbors_of(&self, queries: &[Vec3], support: f32, out: &mut NeighborList) {
-        out.clear();
+    /// The rows of the particles at `queries`, in order, into `out` (emptied).
+    fn rows_of(&self, queries: &[Vec3], support: f32, out: &mut NeighborRows) {
         let n = self.cells.as_ivec3();
         let span = |cells: i32| if cells >= 3 { -1..=1 } else { 0..=cells - 1 };
         let mut visit: Vec<u32> = Vec::with_capacity(27);
@@ -261,7 +288,7 @@ impl UniformGrid {
 /// `support`. The hot loop of every neighbour search, hence SIMD vectors and no square root
 /// for the misses.
 #[inline]
-fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborList) {
+fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborRows) {
     let size = Vec3A::from(domain.size);
     let half = size * 0.5;
     let d = p - q;
@@ -280,12 +307,12 @@ fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: 
 /// The paper's all-pairs neighbour loop (Algorithm 1): O(n²), exact, the baseline for tests
 /// and benchmarks. Fills `out` in the same layout as [`UniformGrid::neighbors`].
 pub fn all_pairs(domain: &Domain, positions: &[Vec3], support: f32, out: &mut NeighborList) {
-    out.clear();
+    let rows = &mut out.reset(positions.len(), positions.len())[0];
     for &p in positions {
         for (j, &q) in positions.iter().enumerate() {
-            push_if_near(domain, p.into(), j as u32, q.into(), support, out);
+            push_if_near(domain, p.into(), j as u32, q.into(), support, rows);
         }
-        out.end_row();
+        rows.end_row();
     }
 }
 

@@ -197,6 +197,10 @@ pub struct FireSolver {
     threads: usize,
     grid: Option<UniformGrid>,
     neighbors: NeighborList,
+    /// Scratch: each particle's density and pressure, then its new velocity, temperature and
+    /// acceleration, written by the threads before they are copied into the particles.
+    density_rows: Vec<(f32, f32)>,
+    next_rows: Vec<(Vec3, f32, Vec3)>,
 }
 
 impl FireSolver {
@@ -209,6 +213,8 @@ impl FireSolver {
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             grid: None,
             neighbors: NeighborList::default(),
+            density_rows: Vec::new(),
+            next_rows: Vec::new(),
         }
     }
 
@@ -293,17 +299,17 @@ impl FireSolver {
     /// Eqs. (8)–(9) for every particle. Needs [`FireSolver::find_neighbors`] first.
     pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
         let neighbors = &self.neighbors;
-        let rows = map_chunks(self.threads, &self.particles.positions, |start, chunk| {
-            (start..start + chunk.len())
-                .map(|i| {
-                    let rho = equations::density(params.mass, kernel, neighbors.of(i));
-                    let p = equations::pressure(params.stiffness, rho, params.rest_density);
-                    (rho, p + params.background_pressure)
-                })
-                .collect::<Vec<_>>()
+        let rows = &mut self.density_rows;
+        rows.resize(self.particles.len(), (0.0, 0.0));
+        for_each_chunk(self.threads, rows, |start, chunk| {
+            for (k, row) in chunk.iter_mut().enumerate() {
+                let rho = equations::density(params.mass, kernel, neighbors.of(start + k));
+                let p = equations::pressure(params.stiffness, rho, params.rest_density);
+                *row = (rho, p + params.background_pressure);
+            }
         });
         let p = &mut self.particles;
-        for (i, (rho, pressure)) in rows.into_iter().flatten().enumerate() {
+        for (i, &(rho, pressure)) in rows.iter().enumerate() {
             p.densities[i] = rho;
             p.pressures[i] = pressure;
         }
@@ -326,30 +332,27 @@ impl FireSolver {
         let drag = 1.0 / (1.0 + params.air_drag * dt);
         let (p, neighbors) = (&self.particles, &self.neighbors);
         // Each particle's new velocity, temperature and acceleration, from the old state only.
-        let next = map_chunks(self.threads, &p.positions, |start, chunk| {
-            let mut out = Vec::with_capacity(chunk.len());
-            for i in start..start + chunk.len() {
+        let next = &mut self.next_rows;
+        next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
+        for_each_chunk(self.threads, next, |start, chunk| {
+            for (k, out) in chunk.iter_mut().enumerate() {
+                let i = start + k;
                 let neighbors = neighbors.of(i);
-                let diffusion = params.thermal_diffusivity
-                    * equations::temperature_laplacian(
-                        params.mass,
-                        kernel,
-                        i,
-                        neighbors,
-                        &p.densities,
-                        &p.temperatures,
-                    );
-                let t_new = params.ambient_temperature
-                    + (p.temperatures[i] + dt * diffusion - params.ambient_temperature) * cooling;
-                let acceleration = params.viscosity
-                    * equations::velocity_laplacian(
+                let (velocity_laplacian, temperature_laplacian) =
+                    equations::velocity_and_temperature_laplacians(
                         params.mass,
                         kernel,
                         i,
                         neighbors,
                         &p.densities,
                         &p.velocities,
-                    )
+                        &p.temperatures,
+                    );
+                let t_new = params.ambient_temperature
+                    + (p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian
+                        - params.ambient_temperature)
+                        * cooling;
+                let acceleration = params.viscosity * velocity_laplacian
                     + equations::pressure_acceleration(
                         params.mass,
                         kernel,
@@ -366,16 +369,15 @@ impl FireSolver {
                     )
                     + params.external_acceleration;
                 let u = (p.velocities[i] + acceleration * dt) * drag;
-                out.push((
+                *out = (
                     equations::clamp_speed(u, params.max_speed),
                     t_new,
                     acceleration,
-                ));
+                );
             }
-            out
         });
         let p = &mut self.particles;
-        for (i, (u, t, a)) in next.into_iter().flatten().enumerate() {
+        for (i, &(u, t, a)) in next.iter().enumerate() {
             p.velocities[i] = u;
             p.temperatures[i] = t;
             p.accelerations[i] = a;
@@ -386,33 +388,27 @@ impl FireSolver {
     }
 }
 
-/// `f(start, chunk)` for `items` cut into one contiguous chunk per thread (`start` is the
-/// chunk's first index), on scoped threads, with the results in chunk order; on one thread
-/// when there is too little work to share. What each item contributes does not depend on the
-/// thread count, so neither does the joined result.
-pub(crate) fn map_chunks<T: Sync, R: Send>(
-    threads: usize,
-    items: &[T],
-    f: impl Fn(usize, &[T]) -> R + Sync,
-) -> Vec<R> {
-    // Below this many items a chunk is cheaper than starting a thread.
+/// How many of `len` items each of `threads` threads takes: an equal share, but never so few
+/// that starting a thread costs more than the work.
+pub(crate) fn chunk_size(threads: usize, len: usize) -> usize {
     const MIN_CHUNK: usize = 256;
-    let chunk = items.len().div_ceil(threads.max(1)).max(MIN_CHUNK);
+    len.div_ceil(threads.max(1)).max(MIN_CHUNK)
+}
+
+/// `f(start, chunk)` for `items` cut into [`chunk_size`] runs (`start` is a run's first index),
+/// each on a scoped thread of its own; on this thread when there is one run. Every item is
+/// written by exactly one call, so the result does not depend on the thread count.
+fn for_each_chunk<T: Send>(threads: usize, items: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
+    let chunk = chunk_size(threads, items.len());
     if chunk >= items.len() {
-        return vec![f(0, items)];
+        return f(0, items);
     }
     std::thread::scope(|scope| {
         let f = &f;
-        let handles: Vec<_> = items
-            .chunks(chunk)
-            .enumerate()
-            .map(|(k, part)| scope.spawn(move || f(k * chunk, part)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a solver thread panicked"))
-            .collect()
-    })
+        for (k, part) in items.chunks_mut(chunk).enumerate() {
+            scope.spawn(move || f(k * chunk, part));
+        }
+    });
 }
 
 /// The flame particles of a volume, summarised: what [`FireStats`](crate::FireStats) reports,
