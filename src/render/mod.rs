@@ -498,6 +498,33 @@ mod tests {
     }
 
     #[test]
+    fn stats_still_in_flight_from_freed_buffers_are_dropped() {
+        use bevy::ecs::system::RunSystemOnce;
+        let mut world = World::new();
+        let outbox = GpuFireOutbox::default();
+        world.insert_resource(outbox.clone());
+        world.insert_resource(GpuMemoryCounter::default());
+        world.init_resource::<FireGpuMemory>();
+        let volume = world
+            .spawn((GlobalTransform::IDENTITY, FireStats::default()))
+            .id();
+        let report = |particles: u32, steps: u64, generation: u64| GpuStatsReport {
+            stats: GpuFlameStats {
+                particle_count: particles,
+                ..GpuFlameStats::default()
+            },
+            steps,
+            generation,
+        };
+        // The refilled volume's first report, then a late one from the buffers it replaced.
+        outbox.send_stats(volume, report(100, 3, 2));
+        outbox.send_stats(volume, report(900, 500, 1));
+        world.run_system_once(receive_gpu_results).unwrap();
+        assert_eq!(world.get::<FireStats>(volume).unwrap().particles, 100);
+        assert_eq!(world.get::<GpuFireStatus>(volume).unwrap().steps, 3);
+    }
+
+    #[test]
     fn billboards_need_storage_buffers_in_the_vertex_stage() {
         assert_eq!(
             check_billboard_support(&WgpuLimits::default(), DownlevelFlags::all()),

@@ -245,10 +245,12 @@ fn a_heat_source_follows_its_entity() {
 /// (`size × 0.05`, unrotated), one made of the bench's own size, rotated 90° about x and
 /// scaled by 0.05, its heat source rotated and scaled with it. Returns the app and, per
 /// volume, its entity and its wick in world space.
-fn twin_small_flames() -> (App, [(Entity, Vec3); 2]) {
+fn twin_small_flames(
+    create: fn(FireSettings) -> Option<App>,
+) -> Option<(App, [(Entity, Vec3); 2])> {
     let scale = 0.05;
     let bench = TestBench::Bench2;
-    let mut app = create_app(bench.settings().at_length_scale(scale));
+    let mut app = create(bench.settings().at_length_scale(scale))?;
     let size = FireVolume::for_bench(bench).size;
     let (wick, wick_size) = bench.heat_source();
     let small_centre = Vec3::new(-1.0, 0.0, 0.0);
@@ -289,19 +291,33 @@ fn twin_small_flames() -> (App, [(Entity, Vec3); 2]) {
         (small, small_centre + wick * scale),
         (turned, turned_centre + wick * scale),
     ];
-    (app, wicks)
+    Some((app, wicks))
 }
 
 #[test]
 fn a_rotated_scaled_volume_burns_the_same_flame_in_world_space_as_an_unrotated_small_one() {
-    let (mut app, volumes) = twin_small_flames();
+    check_twin_small_flames(|settings| Some(create_app(settings)), 4.0, 3.0);
+}
+
+#[test]
+fn on_the_gpu_a_rotated_scaled_volume_burns_the_same_flame_as_an_unrotated_small_one() {
+    // Shorter, at lavapipe's pace.
+    check_twin_small_flames(crate::common::create_gpu_app, 2.5, 1.5);
+}
+
+/// Burns the two volumes of [`twin_small_flames`] for `warm_up` seconds, then compares their
+/// flames averaged over `window` seconds.
+fn check_twin_small_flames(create: fn(FireSettings) -> Option<App>, warm_up: f32, window: f32) {
+    let Some((mut app, volumes)) = twin_small_flames(create) else {
+        return;
+    };
     let dt = app.world().resource::<FireSettings>().time_step;
-    for _ in 0..(4.0 / dt) as u32 {
+    for _ in 0..(warm_up / dt) as u32 {
         app.update();
     }
-    // (height, width, centroid above the wick, centroid beside it) averaged over 3 s.
+    // (height, width, centroid above the wick, centroid beside it), averaged.
     let mut sums = [[0.0f32; 4]; 2];
-    let frames = (3.0 / dt) as u32;
+    let frames = (window / dt) as u32;
     for _ in 0..frames {
         app.update();
         for (k, (entity, wick)) in volumes.iter().enumerate() {
