@@ -108,6 +108,10 @@ pub struct FireSettings {
     /// volume. Not in the paper: without it a periodic box keeps every bit of momentum a gust
     /// gives it and the flame never straightens. A steady wind `a` gives air speed `a / drag`.
     pub air_drag: f32,
+    /// Vorticity confinement strength `ε`, 1/s (Fedkiw, Stam & Jensen 2001): spins the small
+    /// eddies a fire larger than a candle needs back up, as the acceleration `ε s (N × ω)`.
+    /// Not in the paper (its conclusion names the lack); 0, the benches' value, turns it off.
+    pub vorticity_confinement: f32,
 }
 
 impl Default for FireSettings {
@@ -356,6 +360,12 @@ impl FireSettings {
         )?;
         check(OWNER, "cooling_rate", self.cooling_rate, Rule::NonNegative)?;
         check(OWNER, "air_drag", self.air_drag, Rule::NonNegative)?;
+        check(
+            OWNER,
+            "vorticity_confinement",
+            self.vorticity_confinement,
+            Rule::Range(0.0, MAX_ACCELERATION),
+        )?;
         // Viscosity or diffusion past what MAX_SUBSTEPS_PER_STEP explicit steps can take
         // would stall every frame: name the one that asks for it.
         let limit = MAX_SUBSTEPS_PER_STEP as f32 / (self.time_step * self.laplacian_weight_sum());
@@ -443,6 +453,7 @@ impl FireSettings {
             max_substeps: (self.max_substeps as f32 / root).ceil().max(1.0) as u32,
             cooling_rate: self.cooling_rate / root,
             air_drag: self.air_drag / root,
+            vorticity_confinement: self.vorticity_confinement / root,
             ..self.clone()
         }
     }
@@ -497,6 +508,7 @@ impl FireSettings {
             max_speed: self.max_speed(),
             cooling_rate: self.cooling_rate,
             air_drag: self.air_drag,
+            vorticity_confinement: self.vorticity_confinement,
         }
     }
 }
@@ -598,6 +610,7 @@ impl TestBench {
             flame_threshold: 800.0,
             cooling_rate: 1.0,
             air_drag: 1.5,
+            vorticity_confinement: 0.0,
         }
     }
 
@@ -623,10 +636,10 @@ impl TestBench {
     }
 }
 
-/// Fires of everyday sizes, in metres, for a [`FireSettings`] component on a volume (several
-/// can burn in one scene): each is the paper's bench 2 flame made geometrically similar at its
-/// size under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers
-/// faster, as small flames do.
+/// Fires of everyday sizes, in metres, for a volume's [`VolumeFireSettings`] (several can burn
+/// in one scene): each is the paper's bench 2 flame made geometrically similar at its size
+/// under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers faster,
+/// as small flames do; the campfire adds vorticity confinement.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
 pub enum FirePreset {
     /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100).
@@ -640,6 +653,9 @@ pub enum FirePreset {
 impl FirePreset {
     /// All three, smallest first.
     pub const ALL: [FirePreset; 3] = [FirePreset::Candle, FirePreset::Torch, FirePreset::Campfire];
+
+    /// The campfire's vorticity confinement strength, 1/s (the others have none).
+    pub const CAMPFIRE_CONFINEMENT: f32 = 30.0;
 
     /// How many times bench 2's size this fire is.
     pub fn length_scale(self) -> f32 {

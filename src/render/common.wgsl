@@ -37,6 +37,12 @@ struct GpuSimParams {
     heat_box_count: u32,
     flame_threshold: f32,
     kernel_norm: f32,
+    vorticity_confinement: f32,
+    // Uniform structs are padded to 16 bytes (naga_oil refuses, in an imported module, a name
+    // with a leading underscore or a trailing digit).
+    padding_x: f32,
+    padding_y: f32,
+    padding_z: f32,
 }
 
 struct GpuHeatBox {

@@ -116,6 +116,10 @@ pub struct GpuSimParams {
     pub flame_threshold: f32,
     /// The cubic spline's `1/(π s³)`.
     pub kernel_norm: f32,
+    /// Vorticity confinement strength `ε`, 1/s (0: the vorticity pass is skipped).
+    pub vorticity_confinement: f32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding: [f32; 3],
 }
 
 impl GpuSimParams {
@@ -146,6 +150,8 @@ impl GpuSimParams {
             heat_box_count: 0,
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
+            vorticity_confinement: params.vorticity_confinement,
+            _padding: [0.0; 3],
         }
     }
 
@@ -362,6 +368,24 @@ mod tests {
     }
 
     #[test]
+    fn every_compute_shader_parses_and_validates() {
+        for (name, source) in [
+            ("grid.wgsl", include_str!("grid.wgsl")),
+            ("scan.wgsl", include_str!("scan.wgsl")),
+            ("sph.wgsl", include_str!("sph.wgsl")),
+            ("stats.wgsl", include_str!("stats.wgsl")),
+        ] {
+            let module = parse_with_common(source);
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::all(),
+            )
+            .validate(&module)
+            .unwrap_or_else(|error| panic!("{name}: {error:?}"));
+        }
+    }
+
+    #[test]
     fn wgsl_constants_are_the_rust_ones() {
         use crate::render::pipelines::{PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP};
         use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
@@ -396,7 +420,7 @@ mod tests {
             ];
             let wgsl: Vec<(String, u32)> = members
                 .into_iter()
-                .filter(|(name, _)| !name.starts_with('_'))
+                .filter(|(name, _)| !name.starts_with('_') && !name.starts_with("padding"))
                 .collect();
             assert_eq!(rust, wgsl, "members of {}", stringify!($ty));
         }};
@@ -444,6 +468,7 @@ mod tests {
                 heat_box_count,
                 flame_threshold,
                 kernel_norm,
+                vorticity_confinement,
             ]
         );
         assert_layout!(

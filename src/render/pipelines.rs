@@ -45,6 +45,8 @@ pub struct FirePasses<T> {
     pub scatter_particles: T,
     /// Density and pressure.
     pub compute_density: T,
+    /// Vorticity, where confinement is on.
+    pub compute_vorticity: T,
     /// Forces, heat and integration.
     pub compute_forces: T,
     /// Per-workgroup hottest particle.
@@ -66,6 +68,7 @@ impl<T> FirePasses<T> {
             add_block_offsets: f(&self.add_block_offsets)?,
             scatter_particles: f(&self.scatter_particles)?,
             compute_density: f(&self.compute_density)?,
+            compute_vorticity: f(&self.compute_vorticity)?,
             compute_forces: f(&self.compute_forces)?,
             reduce_hottest: f(&self.reduce_hottest)?,
             finish_hottest: f(&self.finish_hottest)?,
@@ -156,6 +159,7 @@ pub fn init_fire_pipelines(
         add_block_offsets: queue(&scan, &scan_layout, "add_block_offsets"),
         scatter_particles: queue(&grid, sim, "scatter_particles"),
         compute_density: queue(&sph, sim, "compute_density"),
+        compute_vorticity: queue(&sph, sim, "compute_vorticity"),
         compute_forces: queue(&sph, sim, "compute_forces"),
         reduce_hottest: queue(&stats, sim, "reduce_hottest"),
         finish_hottest: queue(&stats, sim, "finish_hottest"),

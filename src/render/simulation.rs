@@ -719,6 +719,10 @@ pub fn simulate_fire(
         };
         let n = volume.particle_count;
         let steps = frame.volumes.get(entity).map_or(0, |v| v.steps);
+        let confined = frame
+            .volumes
+            .get(entity)
+            .is_some_and(|v| v.params.vorticity_confinement > 0.0);
         let cell_entries = volume.grid.cells.element_product() + 1;
         let encoder = render_context.command_encoder();
         {
@@ -747,6 +751,9 @@ pub fn simulate_fire(
                 pass.set_bind_group(0, bind_group, &[]);
                 dispatch(&mut pass, passes.scatter_particles, n, PARTICLE_WORKGROUP);
                 dispatch(&mut pass, passes.compute_density, n, PARTICLE_WORKGROUP);
+                if confined {
+                    dispatch(&mut pass, passes.compute_vorticity, n, PARTICLE_WORKGROUP);
+                }
                 dispatch(&mut pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
             }
             if steps > 0 || volume.steps == 0 {

@@ -48,6 +48,40 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     neighbor_counts[i] = count - 1u;
 }
 
+// The vorticity of every particle, curl u = sum_j (m / rho_j) grad_i w_ij x (u_j - u_i), into
+// the sorted copy's `acceleration` (scratch until the force pass writes the real one). Runs
+// only where vorticity confinement is on.
+@compute @workgroup_size(PARTICLE_WORKGROUP)
+fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= params.particle_count {
+        return;
+    }
+    let me = GpuParticle(
+        sorted[i].position, 0.0, sorted[i].velocity, 0.0, vec3<f32>(0.0), 0.0
+    );
+    let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
+    let base = cell_coord(params, me.position);
+    var curl = vec3<f32>(0.0);
+    for (var k = 0u; k < 27u; k++) {
+        let cell = neighbor_cell(params, base, k);
+        if !cell.valid {
+            continue;
+        }
+        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
+            // Field by field: other invocations are writing their `acceleration`.
+            let d = periodic_offset(params, me.position, sorted[j].position);
+            let r2 = dot(d, d);
+            if r2 < support2 {
+                let r = sqrt(r2);
+                curl += params.mass / sorted[j].density
+                    * cross(kernel_gradient(params, d, r), sorted[j].velocity - me.velocity);
+            }
+        }
+    }
+    sorted[i].acceleration = curl;
+}
+
 // For every particle: diffusion (12, as kappa * laplacian T) and cooling, acceleration (14)
 // with pressure (10), explicit Morris viscosity (11, nu * laplacian u), buoyancy (13) and
 // wind, drag, the CFL clamp (15) and integration (1) with periodic wrap-around. Reads
@@ -66,6 +100,9 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     var temperature_laplacian = 0.0;
     var velocity_laplacian = vec3<f32>(0.0);
     var pressure_sum = vec3<f32>(0.0);
+    let confined = params.vorticity_confinement > 0.0;
+    let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
+    var vorticity_gradient = vec3<f32>(0.0);
     for (var k = 0u; k < 27u; k++) {
         let cell = neighbor_cell(params, base, k);
         if !cell.valid {
@@ -83,9 +120,21 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             let c = 2.0 * params.mass / other.density * radial / (r2 + eta2);
             temperature_laplacian += c * (other.temperature - me.temperature);
             velocity_laplacian += c * (other.velocity - me.velocity);
+            let gradient = kernel_gradient(params, d, r);
             pressure_sum += (own_pressure + other.pressure / (other.density * other.density))
-                * kernel_gradient(params, d, r);
+                * gradient;
+            if confined {
+                vorticity_gradient += params.mass / other.density
+                    * (length(other.acceleration) - length(own_vorticity)) * gradient;
+            }
         }
+    }
+    // Vorticity confinement: eps s (N x omega), N up the gradient of |omega|.
+    var confinement = vec3<f32>(0.0);
+    let gradient_length = length(vorticity_gradient);
+    if confined && gradient_length > 1.1920929e-7 * length(own_vorticity) && gradient_length > 0.0 {
+        confinement = params.vorticity_confinement * params.smoothing_length
+            * cross(vorticity_gradient / gradient_length, own_vorticity);
     }
     let dt = params.time_step;
     let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
@@ -98,7 +147,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
     let buoyancy = params.buoyancy * ((t0 - t) / t);
     let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
-        + buoyancy + params.external_acceleration;
+        + buoyancy + params.external_acceleration + confinement;
     var u = (me.velocity + acceleration * dt) * drag;
     let speed = length(u);
     if speed > params.max_speed {

@@ -167,6 +167,56 @@ pub fn buoyancy_acceleration(
     gravity * (scale * (t0 - t) / t)
 }
 
+/// The vorticity `ω_i = ∇×u ≈ Σ_j (m/ρ_j) ∇_i w_ij × (u_j − u_i)` at particle `i`.
+pub fn vorticity(
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    i: usize,
+    neighbors: &[Neighbor],
+    densities: &[f32],
+    velocities: &[Vec3],
+) -> Vec3 {
+    neighbors
+        .iter()
+        .map(|n| {
+            let j = n.index as usize;
+            mass / densities[j]
+                * kernel
+                    .gradient(n.offset)
+                    .cross(velocities[j] - velocities[i])
+        })
+        .sum()
+}
+
+/// Vorticity confinement (Fedkiw, Stam & Jensen 2001), the turbulence model: the acceleration
+/// `ε s (N × ω_i)` with `N = ∇|ω| / |∇|ω||` pointing up the vorticity's gradient, which spins
+/// up the small eddies that a particle model at this resolution damps away. `ε` (1/s) is the
+/// strength, `s` the smoothing length, so the force fades as the resolution resolves the eddies
+/// itself.
+pub fn vorticity_confinement(
+    strength: f32,
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    i: usize,
+    neighbors: &[Neighbor],
+    densities: &[f32],
+    vorticities: &[Vec3],
+) -> Vec3 {
+    let own = vorticities[i].length();
+    let gradient: Vec3 = neighbors
+        .iter()
+        .map(|n| {
+            let j = n.index as usize;
+            mass / densities[j] * (vorticities[j].length() - own) * kernel.gradient(n.offset)
+        })
+        .sum();
+    let length = gradient.length();
+    if length <= f32::EPSILON * own.max(f32::MIN_POSITIVE) || !length.is_normal() {
+        return Vec3::ZERO;
+    }
+    strength * (0.5 * kernel.support()) * (gradient / length).cross(vorticities[i])
+}
+
 /// Eq. (15): the largest speed the CFL condition allows, `0.4 D / Δt`.
 pub fn max_speed(particle_diameter: f32, time_step: f32) -> f32 {
     0.4 * particle_diameter / time_step
@@ -381,6 +431,42 @@ mod tests {
         assert!(close(paper.y, 2.0 * hot.y, 1e-6));
         let cold = buoyancy_acceleration(g, 1.0, 25.0, 0.0);
         assert!(cold.y < 0.0 && cold.is_finite(), "cold air sinks, finitely");
+    }
+
+    #[test]
+    fn vorticity_of_a_rigid_rotation_is_twice_its_angular_velocity() {
+        let (positions, list, densities, i, k) = lattice(0.4);
+        let spin = Vec3::new(0.0, 0.0, 1.5);
+        // u = Ω × x about the centre particle (at the origin), from the offsets.
+        let mut velocities = vec![Vec3::ZERO; positions.len()];
+        for n in list.of(i) {
+            velocities[n.index as usize] = spin.cross(-n.offset);
+        }
+        let w = vorticity(M, &k, i, list.of(i), &densities, &velocities);
+        assert!(
+            (w - 2.0 * spin).length() < 0.05 * 2.0 * spin.length(),
+            "ω = {w}"
+        );
+    }
+
+    #[test]
+    fn confinement_pushes_across_a_vortex_towards_stronger_vorticity() {
+        let (positions, list, densities, i, k) = lattice(0.4);
+        // Vorticity along z growing with x: N = +x, so N × ω = x × z = −y.
+        let mut vorticities = vec![Vec3::ZERO; positions.len()];
+        for n in list.of(i) {
+            vorticities[n.index as usize] = Vec3::Z * (2.0 - n.offset.x);
+        }
+        let f = vorticity_confinement(3.0, M, &k, i, list.of(i), &densities, &vorticities);
+        // ε s |ω_i| = 3 · 0.48 · 2 along −y.
+        assert!(
+            (f - Vec3::new(0.0, -3.0 * 0.48 * 2.0, 0.0)).length() < 1e-3,
+            "{f}"
+        );
+        // Uniform vorticity has no gradient to follow.
+        let uniform = vec![Vec3::Z; positions.len()];
+        let none = vorticity_confinement(3.0, M, &k, i, list.of(i), &densities, &uniform);
+        assert!(none.length() < 1e-4, "{none}");
     }
 
     #[test]

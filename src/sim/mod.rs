@@ -51,6 +51,9 @@ pub struct SphParams {
     /// Rate (1/s) at which velocity relaxes to still air, the drag of the room around the
     /// volume. Not in the paper; 0 turns it off.
     pub air_drag: f32,
+    /// Vorticity confinement strength `ε`, 1/s
+    /// ([`vorticity_confinement`](equations::vorticity_confinement)); 0 turns it off.
+    pub vorticity_confinement: f32,
 }
 
 /// A box heat source in the volume's frame (paper §3.3): particles inside it take its
@@ -201,6 +204,8 @@ pub struct FireSolver {
     /// acceleration, written by the threads before they are copied into the particles.
     density_rows: Vec<(f32, f32)>,
     next_rows: Vec<(Vec3, f32, Vec3)>,
+    /// Each particle's vorticity, where confinement is on.
+    vorticities: Vec<Vec3>,
 }
 
 impl FireSolver {
@@ -215,6 +220,7 @@ impl FireSolver {
             neighbors: NeighborList::default(),
             density_rows: Vec::new(),
             next_rows: Vec::new(),
+            vorticities: Vec::new(),
         }
     }
 
@@ -327,10 +333,28 @@ impl FireSolver {
         self.find_neighbors(kernel.support());
         self.compute_density_pressure(params, kernel);
 
+        let confined = params.vorticity_confinement > 0.0;
+        if confined {
+            let (p, neighbors) = (&self.particles, &self.neighbors);
+            self.vorticities.resize(p.len(), Vec3::ZERO);
+            for_each_chunk(self.threads, &mut self.vorticities, |start, chunk| {
+                for (k, w) in chunk.iter_mut().enumerate() {
+                    let i = start + k;
+                    *w = equations::vorticity(
+                        params.mass,
+                        kernel,
+                        i,
+                        neighbors.of(i),
+                        &p.densities,
+                        &p.velocities,
+                    );
+                }
+            });
+        }
         let dt = params.time_step;
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let drag = 1.0 / (1.0 + params.air_drag * dt);
-        let (p, neighbors) = (&self.particles, &self.neighbors);
+        let (p, neighbors, vorticities) = (&self.particles, &self.neighbors, &self.vorticities);
         // Each particle's new velocity, temperature and acceleration, from the old state only.
         let next = &mut self.next_rows;
         next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
@@ -367,7 +391,20 @@ impl FireSolver {
                         params.ambient_temperature,
                         t_new,
                     )
-                    + params.external_acceleration;
+                    + params.external_acceleration
+                    + if confined {
+                        equations::vorticity_confinement(
+                            params.vorticity_confinement,
+                            params.mass,
+                            kernel,
+                            i,
+                            neighbors,
+                            &p.densities,
+                            vorticities,
+                        )
+                    } else {
+                        Vec3::ZERO
+                    };
                 let u = (p.velocities[i] + acceleration * dt) * drag;
                 *out = (
                     equations::clamp_speed(u, params.max_speed),

@@ -297,3 +297,98 @@ fn every_bench_stays_finite_and_keeps_its_particles_over_a_short_soak() {
         assert!(gpu.steps >= 100, "{gpu}");
     }
 }
+
+/// Flame clusters: flame particles joined when within one kernel support, through periodic
+/// faces. More than one is a flame split into tongues.
+fn flame_clusters(scene: &Scene, threshold: f32, support: f32) -> usize {
+    let solver = scene.simulation().solver();
+    let p = solver.particles();
+    let flame: Vec<Vec3> = (0..p.len())
+        .filter(|&i| p.temperatures[i] > threshold)
+        .map(|i| p.positions[i])
+        .collect();
+    let mut label: Vec<usize> = (0..flame.len()).collect();
+    fn root(label: &mut [usize], mut i: usize) -> usize {
+        while label[i] != i {
+            label[i] = label[label[i]];
+            i = label[i];
+        }
+        i
+    }
+    for a in 0..flame.len() {
+        for b in a + 1..flame.len() {
+            if solver.domain().offset(flame[a], flame[b]).length() < support {
+                let (ra, rb) = (root(&mut label, a), root(&mut label, b));
+                label[ra] = rb;
+            }
+        }
+    }
+    (0..flame.len())
+        .filter(|&i| root(&mut label, i) == i)
+        .count()
+}
+
+/// The campfire with and without vorticity confinement: its height's relative spread and how
+/// often (the share of frames) the flame is split into tongues.
+fn campfire_flicker(confinement: f32) -> (f32, f32, f32) {
+    let preset = FirePreset::Campfire;
+    let settings = FireSettings {
+        vorticity_confinement: confinement,
+        ..preset.settings()
+    };
+    let mut app = crate::common::create_app(settings.clone());
+    let volume = app
+        .world_mut()
+        .spawn(FireVolume::new(
+            preset.volume_size(),
+            settings.particle_count,
+        ))
+        .id();
+    let (wick, wick_size) = preset.heat_source();
+    let source = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(wick_size),
+            Transform::from_translation(wick),
+        ))
+        .id();
+    let mut scene = Scene {
+        app,
+        volume,
+        source,
+        wick,
+    };
+    scene.run_seconds(4.0);
+    let mut heights = Vec::new();
+    let mut split = 0;
+    let frames = (4.0 / settings.time_step) as usize;
+    for _ in 0..frames {
+        scene.app.update();
+        heights.push(scene.stats().size().y);
+        if flame_clusters(&scene, settings.flame_threshold, settings.kernel_support()) > 1 {
+            split += 1;
+        }
+    }
+    let h = mean(heights.iter().copied());
+    let spread = mean(heights.iter().map(|x| (x - h).powi(2))).sqrt() / h;
+    (h, spread, split as f32 / frames as f32)
+}
+
+#[test]
+fn vorticity_confinement_makes_the_campfire_flicker_and_split_into_tongues() {
+    let (h0, spread0, split0) = campfire_flicker(0.0);
+    let (h1, spread1, split1) = campfire_flicker(FirePreset::CAMPFIRE_CONFINEMENT);
+    println!(
+        "campfire over 4 s: without confinement height {h0:.2} m ± {:.0} %, split into tongues \
+         in {:.0} % of frames; with ε = {} /s height {h1:.2} m ± {:.0} %, split in {:.0} %",
+        100.0 * spread0,
+        100.0 * split0,
+        FirePreset::CAMPFIRE_CONFINEMENT,
+        100.0 * spread1,
+        100.0 * split1
+    );
+    assert!(
+        spread1 > spread0 && split1 > split0,
+        "more flicker and more tongues"
+    );
+}

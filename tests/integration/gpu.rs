@@ -127,6 +127,13 @@ fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
         ("pressure alone", only(true, false, false)),
         ("viscosity alone", only(false, true, false)),
         ("buoyancy alone", only(false, false, true)),
+        (
+            "vorticity confinement alone",
+            FireSettings {
+                vorticity_confinement: 5.0,
+                ..only(false, false, false)
+            },
+        ),
     ];
     for (case, settings) in cases {
         app.insert_resource(settings.clone());

@@ -50,6 +50,7 @@ fn settings(spacing: f32, time_step: f32) -> FireSettings {
         flame_threshold: 800.0,
         cooling_rate: 0.0,
         air_drag: 0.0,
+        vorticity_confinement: 0.0,
     }
 }
 
