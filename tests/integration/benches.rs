@@ -226,26 +226,14 @@ fn bench_2_bends_and_lengthens_under_a_cross_wind_rising_to_30() {
     // Three times as wide as the bench's own box, so that a flame lying over in the wind is
     // not longer than half the box (where the periodic images would cut it short).
     let bench = TestBench::Bench2;
-    let mut app = crate::common::create_app(bench.settings());
     let size = FireVolume::for_bench(bench).size * Vec3::new(3.0, 1.0, 1.0);
-    let volume = app
-        .world_mut()
-        .spawn(FireVolume::new(size, 3 * bench.settings().particle_count))
-        .id();
     let (wick, wick_size) = bench.heat_source();
-    let source = app
-        .world_mut()
-        .spawn((
-            HeatSource::new(wick_size),
-            Transform::from_translation(wick),
-        ))
-        .id();
-    let mut scene = Scene {
-        app,
-        volume,
-        source,
+    let mut scene = crate::common::scene_in(
+        crate::common::create_app(bench.settings()),
+        FireVolume::new(size, 3 * bench.settings().particle_count),
         wick,
-    };
+        wick_size,
+    );
     scene.run_seconds(6.0);
     let wick = scene.wick;
     let sample = |scene: &mut Scene, seconds: f32| {
@@ -336,28 +324,13 @@ fn campfire_flicker(confinement: f32) -> (f32, f32, f32) {
         vorticity_confinement: confinement,
         ..preset.settings()
     };
-    let mut app = crate::common::create_app(settings.clone());
-    let volume = app
-        .world_mut()
-        .spawn(FireVolume::new(
-            preset.volume_size(),
-            settings.particle_count,
-        ))
-        .id();
     let (wick, wick_size) = preset.heat_source();
-    let source = app
-        .world_mut()
-        .spawn((
-            HeatSource::new(wick_size),
-            Transform::from_translation(wick),
-        ))
-        .id();
-    let mut scene = Scene {
-        app,
-        volume,
-        source,
+    let mut scene = crate::common::scene_in(
+        crate::common::create_app(settings.clone()),
+        FireVolume::new(preset.volume_size(), settings.particle_count),
         wick,
-    };
+        wick_size,
+    );
     scene.run_seconds(4.0);
     let mut heights = Vec::new();
     let mut split = 0;

@@ -72,9 +72,14 @@ pub fn gpu_bench_scene(bench: TestBench) -> Option<Scene> {
     create_gpu_app(bench.settings()).map(|app| bench_scene_in(app, bench))
 }
 
-pub fn bench_scene_in(mut app: App, bench: TestBench) -> Scene {
+pub fn bench_scene_in(app: App, bench: TestBench) -> Scene {
     let (wick, wick_size) = bench.heat_source();
-    let volume = app.world_mut().spawn(FireVolume::for_bench(bench)).id();
+    scene_in(app, FireVolume::for_bench(bench), wick, wick_size)
+}
+
+/// `volume` at the origin with a heat source of `wick_size` at `wick`, in `app`.
+pub fn scene_in(mut app: App, volume: FireVolume, wick: Vec3, wick_size: Vec3) -> Scene {
+    let volume = app.world_mut().spawn(volume).id();
     let source = app
         .world_mut()
         .spawn((

@@ -7,6 +7,7 @@ use crate::common::{
     synchronous_render_plugin,
 };
 use bevy::prelude::*;
+use bevy::render::render_resource::WgpuLimits;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::render::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
@@ -622,28 +623,33 @@ fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_g
     }
 }
 
-#[test]
-fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_burns() {
-    use bevy::render::render_resource::WgpuLimits;
-    use bevy::render::settings::WgpuSettings;
-    use bevy_sph_fire::cpu::CpuSimulation;
-    let bench = TestBench::Bench2;
-    // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
-    let small = WgpuLimits {
-        max_compute_invocations_per_workgroup: 128,
-        max_compute_workgroup_size_x: 128,
-        ..WgpuLimits::default()
-    };
+/// A headless app on `bench`'s settings whose device is held to `limits`.
+fn constrained_gpu_app(bench: TestBench, limits: WgpuLimits) -> Option<App> {
     let render = bevy::render::RenderPlugin {
-        render_creation: WgpuSettings {
-            constrained_limits: Some(small),
+        render_creation: bevy::render::settings::WgpuSettings {
+            constrained_limits: Some(limits),
             ..default()
         }
         .into(),
         ..synchronous_render_plugin()
     };
     let plugin = FirePlugin::default().with_settings(bench.settings());
-    let Some(app) = gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step)) else {
+    gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step))
+}
+
+#[test]
+fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_burns() {
+    use bevy_sph_fire::cpu::CpuSimulation;
+    let bench = TestBench::Bench2;
+    // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
+    let Some(app) = constrained_gpu_app(
+        bench,
+        WgpuLimits {
+            max_compute_invocations_per_workgroup: 128,
+            max_compute_workgroup_size_x: 128,
+            ..WgpuLimits::default()
+        },
+    ) else {
         return;
     };
     assert_eq!(*app.world().resource::<FireBackend>(), FireBackend::Cpu);
@@ -796,24 +802,15 @@ fn a_volume_of_over_a_hundred_thousand_particles_runs_on_the_gpu() {
 
 #[test]
 fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
-    use bevy::render::render_resource::WgpuLimits;
-    use bevy::render::settings::WgpuSettings;
     let bench = TestBench::Bench2;
     // Storage bindings of 2 MiB at most: 43,690 particles of 48 bytes.
-    let small = WgpuLimits {
-        max_storage_buffer_binding_size: 2 << 20,
-        ..WgpuLimits::default()
-    };
-    let render = bevy::render::RenderPlugin {
-        render_creation: WgpuSettings {
-            constrained_limits: Some(small),
-            ..default()
-        }
-        .into(),
-        ..synchronous_render_plugin()
-    };
-    let plugin = FirePlugin::default().with_settings(bench.settings());
-    let Some(app) = gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step)) else {
+    let Some(app) = constrained_gpu_app(
+        bench,
+        WgpuLimits {
+            max_storage_buffer_binding_size: 2 << 20,
+            ..WgpuLimits::default()
+        },
+    ) else {
         return;
     };
     assert_eq!(*app.world().resource::<FireBackend>(), FireBackend::Gpu);
