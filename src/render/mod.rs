@@ -128,7 +128,9 @@ pub struct FireParticlesReadback {
     /// The particles after the last substep, in the cell order of its sort.
     pub particles: Vec<GpuParticle>,
     /// The last substep's sorted copy, as its density pass left it: index `k` here is the
-    /// state before the substep of `particles[k]`, with the density and pressure it used.
+    /// state before the substep of `particles[k]`, with the density and pressure it used. Its
+    /// `acceleration` is scratch: the vorticity where confinement is on, the previous step's
+    /// acceleration otherwise.
     pub sorted: Vec<GpuParticle>,
     /// The last substep's grid: the particles of cell `c` are
     /// `sorted[cell_start[c]..cell_start[c + 1]]`, and the last entry is the particle count.
