@@ -73,38 +73,10 @@ pub fn laplacian_weights<'a>(
     })
 }
 
-/// Eq. (11)'s `∇²u_i` with [`laplacian_weights`]; the viscous acceleration is `ν ∇²u_i`.
-pub fn velocity_laplacian(
-    mass: f32,
-    kernel: &impl SmoothingKernel,
-    i: usize,
-    neighbors: &[Neighbor],
-    densities: &[f32],
-    velocities: &[Vec3],
-) -> Vec3 {
-    laplacian_weights(mass, kernel, neighbors, densities)
-        .map(|(j, c)| c * (velocities[j] - velocities[i]))
-        .sum()
-}
-
-/// `∇²T_i` with [`laplacian_weights`]: thermal diffusion is `dT_i/dt = κ ∇²T_i`, with the
-/// diffusivity `κ` in m²/s whatever the step and spacing (Cleary & Monaghan's form of the
-/// paper's eq. 12).
-pub fn temperature_laplacian(
-    mass: f32,
-    kernel: &impl SmoothingKernel,
-    i: usize,
-    neighbors: &[Neighbor],
-    densities: &[f32],
-    temperatures: &[f32],
-) -> f32 {
-    laplacian_weights(mass, kernel, neighbors, densities)
-        .map(|(j, c)| c * (temperatures[j] - temperatures[i]))
-        .sum()
-}
-
-/// [`velocity_laplacian`] and [`temperature_laplacian`] together, in one pass over the weights
-/// (what the solver and the force shader take).
+/// Eq. (11)'s `∇²u_i` and the temperature's `∇²T_i`, with [`laplacian_weights`], in one pass
+/// over them (as the force shader takes them). The viscous acceleration is `ν ∇²u_i`, and
+/// thermal diffusion `dT_i/dt = κ ∇²T_i`, with the diffusivity `κ` in m²/s whatever the step
+/// and spacing (Cleary & Monaghan's form of the paper's eq. 12).
 pub fn velocity_and_temperature_laplacians(
     mass: f32,
     kernel: &impl SmoothingKernel,
@@ -357,7 +329,16 @@ mod tests {
         for n in list.of(i) {
             velocities[n.index as usize] = field(-n.offset);
         }
-        let lap = velocity_laplacian(M, &k, i, list.of(i), &densities, &velocities);
+        let temperatures = vec![0.0; positions.len()];
+        let (lap, _) = velocity_and_temperature_laplacians(
+            M,
+            &k,
+            i,
+            list.of(i),
+            &densities,
+            &velocities,
+            &temperatures,
+        );
         // Within 5 % (it is 2.7 % here: the lattice Shepard sum is not exactly 1).
         let expected = Vec3::new(2.0, 4.0, 0.0);
         assert!(
@@ -373,7 +354,16 @@ mod tests {
             .map(|j| Vec3::new((j % 7) as f32 - 3.0, (j % 5) as f32, 0.0))
             .collect();
         let neighbors = list.of(i);
-        let lap = velocity_laplacian(M, &k, i, neighbors, &densities, &velocities);
+        let temperatures = vec![0.0; positions.len()];
+        let (lap, _) = velocity_and_temperature_laplacians(
+            M,
+            &k,
+            i,
+            neighbors,
+            &densities,
+            &velocities,
+            &temperatures,
+        );
         let weight: f32 = laplacian_weights(M, &k, neighbors, &densities)
             .map(|(_, c)| c)
             .sum();
@@ -408,8 +398,20 @@ mod tests {
         let rho = density(M, &k, &neighbors[0]);
         let densities = [rho, rho];
         let temperatures = [1000.0, 0.0];
-        let lap0 = temperature_laplacian(M, &k, 0, &neighbors[0], &densities, &temperatures);
-        let lap1 = temperature_laplacian(M, &k, 1, &neighbors[1], &densities, &temperatures);
+        let still = [Vec3::ZERO; 2];
+        let laplacian = |i: usize| {
+            velocity_and_temperature_laplacians(
+                M,
+                &k,
+                i,
+                &neighbors[i],
+                &densities,
+                &still,
+                &temperatures,
+            )
+            .1
+        };
+        let (lap0, lap1) = (laplacian(0), laplacian(1));
         // c = 2 (m/ρ) (−s w'(s)) / (s² + η²), −s w'(s) = 3/(4π s³), η² = 0.01 s².
         let c = 2.0 * M / rho * 0.75 / (PI * S.powi(3)) / (1.01 * S * S);
         assert!(close(lap0, -1000.0 * c, 1e-5), "{lap0} vs {}", -1000.0 * c);
