@@ -1,8 +1,6 @@
 //! [`FireClock`]: how many steps, and how long, each volume's simulation takes each frame.
 
-use crate::settings::{
-    ActiveFireSettings, ActiveVolumeFireSettings, VolumeFireSettings, volume_settings,
-};
+use crate::settings::{ActiveFireSettings, VolumeSettings};
 use bevy::prelude::*;
 
 /// Keeps the simulation in step with game time: every frame advances the fire by exactly that
@@ -71,14 +69,10 @@ impl FireClock {
 pub fn advance_fire_clocks(
     time: Res<Time>,
     global: Res<ActiveFireSettings>,
-    mut volumes: Query<(
-        &mut FireClock,
-        Option<&ActiveVolumeFireSettings>,
-        Has<VolumeFireSettings>,
-    )>,
+    mut volumes: Query<(&mut FireClock, VolumeSettings)>,
 ) {
-    for (mut clock, own, has_own) in &mut volumes {
-        let Some(settings) = volume_settings(&global, own, has_own) else {
+    for (mut clock, settings) in &mut volumes {
+        let Some(settings) = settings.get(&global) else {
             continue;
         };
         clock.advance(

@@ -3,9 +3,7 @@
 
 use crate::clock::FireClock;
 use crate::heat::HeatSource;
-use crate::settings::{
-    ActiveFireSettings, ActiveVolumeFireSettings, FireSettings, VolumeFireSettings, volume_settings,
-};
+use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
 use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
 use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
@@ -46,15 +44,14 @@ pub fn create_cpu_simulations(
         Ref<FireVolume>,
         &GlobalTransform,
         Option<&CpuSimulation>,
-        Option<Ref<ActiveVolumeFireSettings>>,
-        Has<VolumeFireSettings>,
+        VolumeSettings,
     )>,
     mut refused: Local<HashMap<Entity, String>>,
 ) {
     refused.retain(|entity, _| volumes.contains(*entity));
-    for (entity, volume, transform, simulation, own, has_own) in &volumes {
-        let settings_changed = global.is_changed() || own.as_ref().is_some_and(|o| o.is_changed());
-        let Some(settings) = volume_settings(&global, own.as_deref(), has_own) else {
+    for (entity, volume, transform, simulation, own) in &volumes {
+        let settings_changed = global.is_changed() || own.changed();
+        let Some(settings) = own.get(&global) else {
             // Its own settings have never been valid (and were reported as such).
             if simulation.is_some() {
                 commands.entity(entity).remove::<CpuSimulation>();
@@ -153,13 +150,12 @@ pub fn step_cpu_simulations(
         Entity,
         &GlobalTransform,
         &FireClock,
-        Option<&ActiveVolumeFireSettings>,
-        Has<VolumeFireSettings>,
+        VolumeSettings,
         &mut CpuSimulation,
     )>,
 ) {
-    for (entity, transform, clock, own, has_own, mut simulation) in &mut volumes {
-        let Some(settings) = volume_settings(&global, own, has_own) else {
+    for (entity, transform, clock, own, mut simulation) in &mut volumes {
+        let Some(settings) = own.get(&global) else {
             continue;
         };
         if clock.steps_this_frame() == 0 {
@@ -197,13 +193,12 @@ pub fn update_fire_stats(
     mut volumes: Query<(
         &GlobalTransform,
         &CpuSimulation,
-        Option<&ActiveVolumeFireSettings>,
-        Has<VolumeFireSettings>,
+        VolumeSettings,
         &mut FireStats,
     )>,
 ) {
-    for (transform, simulation, own, has_own, mut stats) in &mut volumes {
-        let Some(settings) = volume_settings(&global, own, has_own) else {
+    for (transform, simulation, own, mut stats) in &mut volumes {
+        let Some(settings) = own.get(&global) else {
             continue;
         };
         let particles = simulation.solver.particles();

@@ -4,6 +4,7 @@
 use crate::sim::SphParams;
 use crate::sim::equations::{self, ABSOLUTE_ZERO_CELSIUS};
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
+use bevy::ecs::query::QueryData;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 use std::fmt;
@@ -795,18 +796,28 @@ pub fn apply_volume_fire_settings(
     }
 }
 
-/// The settings a volume runs with: its own last good ones where it has
-/// [`VolumeFireSettings`] (`None` while those have never been valid), the global ones
-/// otherwise.
-pub fn volume_settings<'a>(
-    global: &'a ActiveFireSettings,
-    own: Option<&'a ActiveVolumeFireSettings>,
-    has_own: bool,
-) -> Option<&'a FireSettings> {
-    match (has_own, own) {
-        (false, _) => Some(global.settings()),
-        (true, Some(own)) => Some(own.settings()),
-        (true, None) => None,
+/// A query term for the settings a volume runs with: its own last good ones where it has
+/// [`VolumeFireSettings`] (none while those have never been valid), the global ones otherwise.
+#[derive(QueryData)]
+pub struct VolumeSettings {
+    own: Option<Ref<'static, ActiveVolumeFireSettings>>,
+    has_own: Has<VolumeFireSettings>,
+}
+
+impl VolumeSettingsItem<'_, '_> {
+    /// The settings the volume runs with, given the global ones; `None` while its own have
+    /// never been valid.
+    pub fn get<'a>(&'a self, global: &'a ActiveFireSettings) -> Option<&'a FireSettings> {
+        match (self.has_own, &self.own) {
+            (false, _) => Some(global.settings()),
+            (true, Some(own)) => Some(own.settings()),
+            (true, None) => None,
+        }
+    }
+
+    /// Whether the volume's own settings changed since the system last ran.
+    pub fn changed(&self) -> bool {
+        self.own.as_ref().is_some_and(|own| own.is_changed())
     }
 }
 

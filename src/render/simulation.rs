@@ -18,10 +18,7 @@ use super::{
 use crate::clock::FireClock;
 use crate::cpu::{CpuSimulation, heat_boxes};
 use crate::heat::HeatSource;
-use crate::settings::{
-    ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, FireSettings, VolumeFireSettings,
-    volume_settings,
-};
+use crate::settings::{ActiveFireSettings, ConfigError, FireSettings, VolumeSettings};
 use crate::sim::grid::{Domain, UniformGrid};
 use crate::sim::lattice_fill;
 use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
@@ -110,8 +107,7 @@ pub fn extract_fire_volumes(
             Has<ReadbackFireParticles>,
             Option<Ref<CpuSimulation>>,
             &FireClock,
-            Option<Ref<ActiveVolumeFireSettings>>,
-            Has<VolumeFireSettings>,
+            VolumeSettings,
         )>,
     >,
 ) {
@@ -123,13 +119,13 @@ pub fn extract_fire_volumes(
     frame.source_count = source_count;
     let live: HashSet<Entity> = volumes
         .iter()
-        .filter(|(.., own, has_own)| !has_own || own.is_some())
+        .filter(|(.., own)| own.get(&global).is_some())
         .map(|(entity, ..)| entity)
         .collect();
     frame.volumes.retain(|entity, _| live.contains(entity));
-    for (entity, volume, transform, upload, readback, cpu, clock, own, has_own) in &volumes {
-        let own_changed = own.as_ref().is_some_and(|o| o.is_changed());
-        let Some(settings) = volume_settings(&global, own.as_deref(), has_own) else {
+    for (entity, volume, transform, upload, readback, cpu, clock, own) in &volumes {
+        let own_changed = own.changed();
+        let Some(settings) = own.get(&global) else {
             continue;
         };
         let steps = clock.steps_this_frame();
