@@ -20,6 +20,28 @@
 //! is [`FireSettings::at_length_scale`]. The paper's Table 1 benches ([`TestBench`]) map onto
 //! this description line by line.
 //!
+//! A game designer need not set those terms: a [`FireDescription`] says what the designer
+//! knows (the heat source's size and temperature, the air's temperature, viscosity and
+//! diffusivity, gravity, the flow speed to expect) and one resolution knob
+//! ([`FireResolution`]), and derives the mass, smoothing length, pressure stiffness, time step
+//! and speed limit from them, as its docs show:
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_sph_fire::prelude::*;
+//!
+//! let candle = FireDescription::default();
+//! let settings = candle.settings().expect("the default candle is valid");
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, TransformPlugin, FirePlugin::default()));
+//! app.world_mut().spawn((candle.volume(), VolumeFireSettings(settings)));
+//! app.world_mut().spawn((
+//!     candle.heat_source(),
+//!     Transform::from_translation(candle.heat_source_position()),
+//! ));
+//! app.update();
+//! ```
+//!
 //! # Quick start
 //!
 //! ```
@@ -60,6 +82,7 @@
 
 pub mod clock;
 pub mod cpu;
+pub mod description;
 pub mod heat;
 pub mod render;
 pub mod settings;
@@ -68,6 +91,7 @@ pub mod volume;
 pub mod wind;
 
 pub use clock::FireClock;
+pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
 pub use settings::{
@@ -85,8 +109,9 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        FireAppearance, FireBackend, FirePlugin, FirePreset, FireSettings, FireStats, FireSystems,
-        FireVolume, HeatSource, TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust,
+        FireAppearance, FireBackend, FireClock, FireDescription, FirePlugin, FirePreset,
+        FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
+        VolumeFireSettings, Wind, WindGust,
     };
 }
 

@@ -18,6 +18,10 @@ pub const MAX_TEMPERATURE_CELSIUS: f32 = 1.0e5;
 /// draught, and low enough that no sum of them overflows.
 pub const MAX_ACCELERATION: f32 = 1.0e6;
 
+/// The smoothing length `s` in rest spacings: about 50 neighbours in the support `2s`, the
+/// usual SPH choice, and a lattice density within a few per cent of `ρ_0`.
+pub const SMOOTHING_PER_SPACING: f32 = 1.2;
+
 /// Most solver steps one `Δt` is split into (see [`FireSettings::substeps`]); settings that
 /// would need more are refused.
 pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
@@ -545,8 +549,7 @@ impl FireSettings {
 ///
 /// And what the paper leaves unstated, the same for every bench:
 ///
-/// - `s` = 1.2 × the rest spacing: about 50 neighbours in the support `2s`, the usual SPH
-///   choice, and a lattice density within a few per cent of `ρ_0`.
+/// - `s` = [`SMOOTHING_PER_SPACING`] (1.2) × the rest spacing.
 /// - heat source 2000 °C and flame threshold 800 °C, as in §4; gravity `(0, −9.81, 0)`.
 /// - background pressure `k ρ_0 / 2`, cooling 1/s and air drag 1.5/s (not in the paper; see
 ///   the fields' docs).
@@ -588,7 +591,7 @@ impl TestBench {
                 TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
             };
         let spacing: f32 = (m / rho0).cbrt();
-        let smoothing_length = 1.2 * spacing;
+        let smoothing_length = SMOOTHING_PER_SPACING * spacing;
         let kernel = CubicSpline::new(smoothing_length);
         let weight_sum = kernel.laplacian_weight_sum();
         FireSettings {

@@ -1,18 +1,33 @@
-//! The same fire at three resolutions spanning 8× in particle count
+//! The candle preset at three resolutions spanning 8× in particle count
 //! ([`FireSettings::with_spacing`]) under one steady cross-wind: its mean height, width and
-//! tilt, in metres and degrees. Minutes of work at the finest spacing, so ignored by default:
-//! `cargo test --release --test integration convergence -- --ignored --nocapture`.
+//! tilt, in metres and degrees, and what a step costs. Minutes of work at the finest spacing
+//! (most of an hour on lavapipe), so ignored by default:
+//! `cargo test --test integration convergence -- --ignored --nocapture --test-threads 1`.
 
 use crate::common::{create_app, create_gpu_app, mean};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
+use std::time::Instant;
 
-/// Mean flame height, width (m) and tilt (degrees from upright) of the torch preset at
-/// `spacing_ratio` times its own spacing, over 5 s after 4 s of warm-up, in a 1 m/s² wind.
-fn torch_flame(spacing_ratio: f32, on_gpu: bool) -> Option<(u32, f32, f32, f32, f32)> {
-    let preset = FirePreset::Torch;
+/// One resolution's flame, averaged over the sampled frames.
+struct Flame {
+    particles: u32,
+    flame_particles: f32,
+    height: f32,
+    width: f32,
+    tilt: f32,
+    seconds_per_step: f64,
+}
+
+/// The candle preset at `spacing_ratio` times its own spacing, sampled for 5 s after 4 s of
+/// warm-up in a 1 m/s² wind. The height and width are the extents of the flame particles'
+/// own volumes, one spacing more than the extents of their centres: the centres of a
+/// coarser fire sit further inside the region it fills.
+fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
+    let preset = FirePreset::Candle;
     let base = preset.settings();
     let settings = base.with_spacing(base.rest_spacing() * spacing_ratio);
+    let spacing = settings.rest_spacing();
     let mut app = if on_gpu {
         create_gpu_app(settings.clone())?
     } else {
@@ -20,9 +35,7 @@ fn torch_flame(spacing_ratio: f32, on_gpu: bool) -> Option<(u32, f32, f32, f32, 
     };
     crate::common::set_frame_time(&mut app, 1.0 / 60.0);
     let (wick, wick_size) = preset.heat_source();
-    let budget = (preset.volume_size() / settings.rest_spacing())
-        .ceil()
-        .element_product();
+    let budget = (preset.volume_size() / spacing).ceil().element_product();
     let volume = app
         .world_mut()
         .spawn(FireVolume::new(preset.volume_size(), budget as u32 + 1))
@@ -35,65 +48,71 @@ fn torch_flame(spacing_ratio: f32, on_gpu: bool) -> Option<(u32, f32, f32, f32, 
     for _ in 0..240 {
         app.update();
     }
+    let steps_before = app.world().get::<FireClock>(volume).unwrap().total_steps();
+    let started = Instant::now();
     let mut samples = Vec::new();
     for _ in 0..300 {
         app.update();
         samples.push(*app.world().get::<FireStats>(volume).unwrap());
     }
+    let steps = app.world().get::<FireClock>(volume).unwrap().total_steps() - steps_before;
     let lit: Vec<&FireStats> = samples.iter().filter(|s| s.is_lit()).collect();
-    let height = mean(lit.iter().map(|s| s.size().y));
-    let width = mean(lit.iter().map(|s| s.size().x.max(s.size().z)));
-    let tilt = mean(lit.iter().map(|s| {
-        let d = s.centroid - wick;
-        d.x.atan2(d.y).to_degrees()
-    }));
-    let flame = mean(lit.iter().map(|s| s.flame_particles as f32));
-    Some((samples[0].particles, flame, height, width, tilt))
+    Some(Flame {
+        particles: samples[0].particles,
+        flame_particles: mean(lit.iter().map(|s| s.flame_particles as f32)),
+        height: mean(lit.iter().map(|s| s.size().y + spacing)),
+        width: mean(lit.iter().map(|s| s.size().x.max(s.size().z) + spacing)),
+        tilt: mean(lit.iter().map(|s| {
+            let d = s.centroid - wick;
+            d.x.atan2(d.y).to_degrees()
+        })),
+        seconds_per_step: started.elapsed().as_secs_f64() / steps.max(1) as f64,
+    })
 }
 
 fn check_convergence(on_gpu: bool) {
-    let mut rows = Vec::new();
+    let backend = if on_gpu { "GPU" } else { "CPU" };
+    let mut rows: Vec<Flame> = Vec::new();
     for ratio in [1.0, 0.79, 0.5] {
-        let Some(row) = torch_flame(ratio, on_gpu) else {
+        let Some(row) = candle_flame(ratio, on_gpu) else {
             return;
         };
         println!(
-            "{} spacing × {ratio}: {} particles, {:.0} flame particles, height {:.3} m, width \
-             {:.3} m, tilt {:.1}°",
-            if on_gpu { "GPU" } else { "CPU" },
-            row.0,
-            row.1,
-            row.2,
-            row.3,
-            row.4
+            "{backend} spacing × {ratio}: {} particles, {:.0} flame particles, height {:.2} mm, \
+             width {:.2} mm, tilt {:.1}°, {:.2} ms per step",
+            row.particles,
+            row.flame_particles,
+            row.height * 1e3,
+            row.width * 1e3,
+            row.tilt,
+            row.seconds_per_step * 1e3,
         );
         rows.push(row);
     }
-    let (_, _, h, w, t) = rows[0];
-    for &(n, _, height, width, tilt) in &rows[1..] {
-        assert!(
-            (height / h - 1.0).abs() < 0.15,
-            "{n} particles: height {height} vs {h}"
-        );
-        assert!(
-            (width / w - 1.0).abs() < 0.15,
-            "{n} particles: width {width} vs {w}"
-        );
-        assert!(
-            (tilt / t - 1.0).abs() < 0.15,
-            "{n} particles: tilt {tilt} vs {t}"
-        );
+    let coarse = &rows[0];
+    for row in &rows[1..] {
+        let n = row.particles;
+        for (name, value, reference) in [
+            ("height", row.height, coarse.height),
+            ("width", row.width, coarse.width),
+            ("tilt", row.tilt, coarse.tilt),
+        ] {
+            assert!(
+                (value / reference - 1.0).abs() < 0.15,
+                "{backend}, {n} particles: {name} {value} against {reference} at the coarsest"
+            );
+        }
     }
 }
 
 #[test]
 #[ignore = "minutes at the finest spacing; run with --ignored"]
-fn the_torch_burns_the_same_flame_at_three_resolutions_on_the_cpu() {
+fn the_candle_burns_the_same_flame_at_three_resolutions_on_the_cpu() {
     check_convergence(false);
 }
 
 #[test]
-#[ignore = "many minutes on lavapipe; run with --ignored"]
-fn the_torch_burns_the_same_flame_at_three_resolutions_on_the_gpu() {
+#[ignore = "most of an hour on lavapipe; run with --ignored"]
+fn the_candle_burns_the_same_flame_at_three_resolutions_on_the_gpu() {
     check_convergence(true);
 }
