@@ -1,63 +1,107 @@
-//! Benchmark of the simulation backends on bench 2's scene scaled to several particle counts:
-//! particle-steps per second and mean neighbours per particle for the GPU path (compute
-//! shaders in a headless Bevy app), the CPU grid solver on one thread and on every core, and
-//! the paper's all-pairs loop, each as a ratio to the single-threaded grid solver.
+//! Throughput benchmark on bench 2's scene, scaled from 1,000 particles up: the paper's
+//! all-pairs loop, the CPU grid solver on one thread and on every core, and the GPU path
+//! (compute shaders in a headless Bevy app), in one run. For each path and size it prints the
+//! particles, mean neighbours per particle, seconds per step, particle-steps per second and
+//! the ratio to the single-threaded grid solver; then each path's cost per particle-step at
+//! its smallest and largest size, and on the GPU where each substep's time goes.
 //!
 //! ```text
-//! cargo run --example benchmark            # all three (the dev profile is optimised)
-//! cargo run --example benchmark -- --gpu   # GPU only
-//! cargo run --example benchmark -- --cpu   # CPU only
+//! cargo run --example benchmark                       # every path
+//! cargo run --example benchmark -- --gpu              # GPU only (--cpu: CPU only)
 //! cargo run --example benchmark -- --sizes 1000,100000
+//! cargo run --example benchmark -- --budget 20        # seconds one measurement may take
+//! cargo run --example benchmark -- --json             # one JSON object on stdout
+//! cargo run --example benchmark -- --out bench-out    # CSV and a log–log PNG plot there
 //! ```
 //!
+//! Each path goes up the sizes until its next measurement is projected past the budget
+//! (from the growth between its last two sizes), so the O(n²) loop stops early and the GPU
+//! reaches 1,000,000 where it can.
+//!
 //! The GPU figure is wall time from the first to the last substep, the GPU waited on through
-//! the stats readback at both ends; it includes Bevy's per-frame overhead, spread over 8
-//! substeps a frame.
+//! the stats readback at both ends, so it includes Bevy's per-frame overhead. The per-stage
+//! breakdown comes from Bevy's render diagnostics: GPU timestamps around each stage's
+//! dispatches where the adapter has timestamp queries inside passes; without them the output
+//! says so and only the whole substep's wall time is given.
 
 #[path = "../tests/support/headless.rs"]
 mod headless;
+#[path = "support/plot.rs"]
+mod plot;
+#[path = "support/scaled_scene.rs"]
+mod scaled_scene;
 
+use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
 use bevy::prelude::*;
+use bevy_sph_fire::GpuFireStatus;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
-use bevy_sph_fire::{FireClock, FireStats, GpuFireStatus};
 use glam::Affine3A;
-use headless::{headless_gpu_app, set_frame_time};
+use headless::{profiled_gpu_app, set_frame_time};
+use scaled_scene::ScaledScene;
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// Substeps per frame on the GPU, so the frame's own cost is spread thin (at Δt = 0.03 s,
-/// 0.24 s a frame: under `Time<Virtual>`'s 0.25 s cap on one frame's delta).
-const GPU_SUBSTEPS: u32 = 8;
+/// Particle-steps one measurement aims for: enough to average over several steps.
+const WORK: usize = 2_000_000;
 
-/// Bench 2's scene scaled to about `target` particles: a 1:2:1 box at rest spacing with a
-/// three-spacing heat source low in it.
-struct ScaledScene {
-    size: Vec3,
-    budget: usize,
-    wick: Vec3,
-    wick_size: Vec3,
+/// The GPU's compute stages, as `simulate_fire` names their diagnostic spans.
+const GPU_STAGES: [&str; 7] = [
+    "fire_heat_and_count",
+    "fire_scan",
+    "fire_scatter",
+    "fire_density",
+    "fire_vorticity",
+    "fire_forces",
+    "fire_stats",
+];
+
+/// The paths, in the order they run at each size.
+#[derive(Clone, Copy, PartialEq)]
+enum Path {
+    AllPairs,
+    Grid { threads: usize },
+    Gpu,
 }
 
-impl ScaledScene {
-    fn new(settings: &FireSettings, target: usize) -> Self {
-        let spacing = settings.rest_spacing();
-        let width = (target as f32 / 2.0).cbrt().round() * spacing;
-        Self {
-            size: Vec3::new(width, 2.0 * width, width),
-            budget: target,
-            wick: Vec3::new(0.0, -0.6 * width, 0.0),
-            wick_size: Vec3::splat(3.0 * spacing),
+impl Path {
+    fn name(self, cores: usize) -> String {
+        match self {
+            Path::AllPairs => "CPU all-pairs (paper)".into(),
+            Path::Grid { threads: 1 } => "CPU grid, 1 thread".into(),
+            Path::Grid { .. } => format!("CPU grid, {cores} threads"),
+            Path::Gpu => "GPU".into(),
         }
     }
 }
 
-fn cpu_rate(
+/// One measurement.
+struct Row {
+    path: String,
+    particles: usize,
+    neighbours: f32,
+    seconds_per_step: f64,
+    /// Time for the whole measurement, warm-up included: what the budget limits.
+    wall: f64,
+    /// Mean GPU milliseconds per substep of each stage, where timestamps were recorded.
+    stages: Vec<(&'static str, f64)>,
+}
+
+impl Row {
+    fn rate(&self) -> f64 {
+        self.particles as f64 / self.seconds_per_step
+    }
+}
+
+fn cpu_row(
     settings: &FireSettings,
     scene: &ScaledScene,
     search: NeighborSearch,
     threads: usize,
-) -> (usize, f64, f32) {
+) -> Row {
+    let started = Instant::now();
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
     let heat = [HeatBox {
@@ -72,17 +116,23 @@ fn cpu_rate(
     let mut solver = FireSolver::new(domain, particles)
         .with_search(search)
         .with_threads(threads);
-    // Warm up until the flame has formed, so the timing sees moving, heated air.
-    for _ in 0..30 {
+    // Warm up, so the timing sees moving, heated air.
+    let steps = (WORK / n).clamp(3, 100);
+    for _ in 0..steps.min(30) {
         solver.step(&params, &kernel, &heat);
     }
-    let steps = (300_000 / n).clamp(3, 100);
-    let start = Instant::now();
+    let timed = Instant::now();
     for _ in 0..steps {
         solver.step(&params, &kernel, &heat);
     }
-    let rate = (steps * n) as f64 / start.elapsed().as_secs_f64();
-    (n, rate, solver.mean_neighbors())
+    Row {
+        path: String::new(),
+        particles: n,
+        neighbours: solver.mean_neighbors(),
+        seconds_per_step: timed.elapsed().as_secs_f64() / steps as f64,
+        wall: started.elapsed().as_secs_f64(),
+        stages: Vec::new(),
+    }
 }
 
 /// Pumps frames that advance no time until the GPU reports `steps` substeps done.
@@ -97,50 +147,48 @@ fn wait_for_gpu(app: &mut App, volume: Entity, steps: u64) -> GpuFireStatus {
         }
     }
     panic!(
-        "the GPU never reported {steps} substeps of {volume}: {:?}, {:?}",
+        "the GPU never reported {steps} substeps of {volume}: {:?}",
         app.world().get::<GpuFireStatus>(volume),
-        app.world().get::<FireStats>(volume)
     );
 }
 
-fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32, f64, f32) {
-    let volume = app
-        .world_mut()
-        .spawn(FireVolume::new(scene.size, scene.budget as u32))
-        .id();
-    let source = app
-        .world_mut()
-        .spawn((
-            HeatSource::new(scene.wick_size),
-            Transform::from_translation(scene.wick),
-        ))
-        .id();
-    let frame = settings.time_step * GPU_SUBSTEPS as f32;
-    // Warm up: substeps are skipped until the shaders have loaded and compiled.
-    set_frame_time(app, frame);
+fn stage_path(stage: &str) -> DiagnosticPath {
+    DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"))
+}
+
+fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
+    let started = Instant::now();
+    let (volume, source) = scene.spawn(app.world_mut(), true);
+    // Few substeps a frame at large counts, so a frame stays short and the warm-up cheap.
+    let per_frame = (1_000_000 / scene.budget).clamp(1, 8) as u32;
+    set_frame_time(app, settings.time_step * per_frame as f32);
+    // Substeps are skipped until the shaders have compiled and the buffers exist.
     let mut warm_frames = 0;
     while app
         .world()
         .get::<GpuFireStatus>(volume)
-        .is_none_or(|s| s.steps < 4 * GPU_SUBSTEPS as u64)
+        .is_none_or(|s| s.steps < 2 * per_frame as u64)
     {
         app.update();
         warm_frames += 1;
-        assert!(
-            warm_frames < 1000,
-            "the GPU never started stepping {volume}"
-        );
+        assert!(warm_frames < 1000, "the GPU never started stepping");
     }
-    // Let the reports catch up with what was submitted.
-    set_frame_time(app, 0.0);
-    for _ in 0..5 {
-        app.update();
+    let warm = wait_for_gpu(app, volume, 0).steps;
+    let n = scene.budget.min(
+        app.world()
+            .get::<FireStats>(volume)
+            .map_or(scene.budget, |s| s.particles as usize),
+    );
+    if let Some(mut store) = app.world_mut().get_resource_mut::<DiagnosticsStore>() {
+        for stage in GPU_STAGES {
+            if let Some(d) = store.get_mut(&stage_path(stage)) {
+                d.clear_history();
+            }
+        }
     }
-    let warm = app.world().get::<GpuFireStatus>(volume).unwrap().steps;
-    let n = app.world().get::<FireStats>(volume).unwrap().particles;
-    let frames = ((2_000_000 / n.max(1)) / GPU_SUBSTEPS).clamp(2, 50);
-    let start = Instant::now();
-    set_frame_time(app, frame);
+    let frames = (WORK / (n * per_frame as usize)).clamp(2, 50);
+    let timed = Instant::now();
+    set_frame_time(app, settings.time_step * per_frame as f32);
     let mut done = warm;
     for _ in 0..frames {
         app.update();
@@ -151,44 +199,106 @@ fn gpu_rate(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> (u32
             .steps_this_frame() as u64;
     }
     let status = wait_for_gpu(app, volume, done);
-    let elapsed = start.elapsed();
+    let elapsed = timed.elapsed().as_secs_f64();
+    // A couple more frames so the last timestamps reach the main world.
+    for _ in 0..3 {
+        app.update();
+    }
+    let stages = app
+        .world()
+        .get_resource::<DiagnosticsStore>()
+        .map(|store| {
+            GPU_STAGES
+                .iter()
+                .filter_map(|&stage| {
+                    let d = store.get(&stage_path(stage))?;
+                    let values: Vec<f64> = d.values().copied().collect();
+                    (!values.is_empty())
+                        .then(|| (stage, values.iter().sum::<f64>() / values.len() as f64))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     app.world_mut().despawn(volume);
-    app.world_mut().despawn(source);
-    let rate = ((done - warm) * n as u64) as f64 / elapsed.as_secs_f64();
-    (n, rate, status.mean_neighbors)
+    if let Some(source) = source {
+        app.world_mut().despawn(source);
+    }
+    Row {
+        path: String::new(),
+        particles: n,
+        neighbours: status.mean_neighbors,
+        seconds_per_step: elapsed / (done - warm) as f64,
+        wall: started.elapsed().as_secs_f64(),
+        stages,
+    }
+}
+
+/// Whether `path`'s next measurement, at `n` particles, is projected within `budget`
+/// seconds, from how its cost grew between its last two measurements (linearly, after one).
+fn fits(rows: &[Row], name: &str, n: usize, budget: f64) -> bool {
+    let mine: Vec<&Row> = rows.iter().filter(|r| r.path == name).collect();
+    let Some(last) = mine.last() else {
+        return true;
+    };
+    let exponent = match mine.len() {
+        1 => 1.0,
+        k => {
+            let prev = mine[k - 2];
+            ((last.wall / prev.wall).ln() / (last.particles as f64 / prev.particles as f64).ln())
+                .max(1.0)
+        }
+    };
+    last.wall * (n as f64 / last.particles as f64).powf(exponent) <= budget
+}
+
+fn json_string(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let gpu = !args.iter().any(|a| a == "--cpu");
-    let cpu = !args.iter().any(|a| a == "--gpu");
-    let sizes: Vec<usize> = args
-        .iter()
-        .position(|a| a == "--sizes")
-        .and_then(|i| args.get(i + 1))
+    let flag = |name: &str| args.iter().any(|a| a == name);
+    let value = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let (gpu, cpu, json) = (!flag("--cpu"), !flag("--gpu"), flag("--json"));
+    let sizes: Vec<usize> = value("--sizes")
         .map(|list| list.split(',').filter_map(|s| s.parse().ok()).collect())
-        .unwrap_or_else(|| vec![1_000, 3_000, 10_000, 30_000]);
+        .unwrap_or_else(|| vec![1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]);
+    let budget: f64 = value("--budget")
+        .and_then(|b| b.parse().ok())
+        .unwrap_or(60.0);
+    let out = value("--out").map(PathBuf::from);
+    // With --json the progress goes to stderr and stdout holds only the object.
+    let say = |line: String| {
+        if json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
     let settings = FireSettings {
-        max_substeps: GPU_SUBSTEPS,
+        max_substeps: 8,
         ..TestBench::Bench2.settings()
     };
-    println!(
-        "bench 2 scene, Δt = {} s, s = {:.3}",
-        settings.time_step, settings.smoothing_length
-    );
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut app = if gpu {
-        match headless_gpu_app(settings.clone(), 0.0) {
+        match profiled_gpu_app(settings.clone(), 0.0) {
             Ok(app) => Some(app),
             Err(reason) => {
-                println!("no GPU backend: {reason}");
+                say(format!("no GPU backend: {reason}"));
                 None
             }
         }
     } else {
         None
     };
-    if let Some(app) = &app {
-        use bevy::render::renderer::RenderAdapter;
+    let adapter = app.as_ref().map(|app| {
+        use bevy::render::renderer::{RenderAdapter, RenderDevice};
+        use bevy::render::settings::WgpuFeatures;
         let info = app
             .world()
             .get_resource::<RenderAdapter>()
@@ -197,43 +307,246 @@ fn main() {
                 format!("{} ({:?}, {})", info.name, info.backend, info.driver_info)
             })
             .unwrap_or_else(|| "unknown".into());
-        println!("GPU adapter: {info}");
+        let features = app.world().resource::<RenderDevice>().features();
+        let has = |f: WgpuFeatures| if features.contains(f) { "yes" } else { "no" };
+        format!(
+            "{info}; timestamp queries: {}, inside encoders: {}, inside passes: {}",
+            has(WgpuFeatures::TIMESTAMP_QUERY),
+            has(WgpuFeatures::TIMESTAMP_QUERY_INSIDE_ENCODERS),
+            has(WgpuFeatures::TIMESTAMP_QUERY_INSIDE_PASSES),
+        )
+    });
+    say(format!(
+        "bench 2 scene, Δt = {} s, s = {:.3}; {cores} CPU cores; GPU: {}; budget {budget} s \
+         a measurement",
+        settings.time_step,
+        settings.smoothing_length,
+        adapter.as_deref().unwrap_or("none"),
+    ));
+    say(format!(
+        "{:>9}  {:>22}  {:>10}  {:>12}  {:>16}  {:>13}",
+        "particles", "path", "neighbours", "s per step", "particle-steps/s", "× CPU grid 1t"
+    ));
+    let mut paths = Vec::new();
+    if cpu {
+        paths.extend([
+            Path::Grid { threads: 1 },
+            Path::Grid { threads: cores },
+            Path::AllPairs,
+        ]);
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!(
-        "{:>9}  {:>14}  {:>18}  {:>10}  {:>12}",
-        "particles", "backend", "particle-steps/s", "neighbours", "× CPU grid 1t"
-    );
+    if app.is_some() {
+        paths.push(Path::Gpu);
+    }
+    let mut rows: Vec<Row> = Vec::new();
     for &target in &sizes {
         let scene = ScaledScene::new(&settings, target);
-        let mut rows: Vec<(usize, String, f64, f32)> = Vec::new();
-        if cpu {
-            let mut runs = vec![
-                ("CPU grid, 1 thread".to_string(), NeighborSearch::Grid, 1),
-                (
-                    format!("CPU grid, {cores} threads"),
-                    NeighborSearch::Grid,
-                    cores,
-                ),
-            ];
-            if target <= 10_000 {
-                // The paper's loop, on one thread; minutes per step above this.
-                runs.push(("CPU all-pairs".to_string(), NeighborSearch::AllPairs, 1));
+        for &path in &paths {
+            let name = path.name(cores);
+            if !fits(&rows, &name, target, budget) {
+                continue;
             }
-            for (name, search, threads) in runs {
-                let (n, rate, neighbours) = cpu_rate(&settings, &scene, search, threads);
-                rows.push((n, name, rate, neighbours));
-            }
-        }
-        if let Some(app) = &mut app {
-            let (n, rate, neighbours) = gpu_rate(app, &settings, &scene);
-            rows.push((n as usize, "GPU".to_string(), rate, neighbours));
-        }
-        // The single-threaded grid solver is the yardstick.
-        let reference = rows.first().filter(|_| cpu).map(|r| r.2);
-        for (n, name, rate, neighbours) in rows {
-            let ratio = reference.map_or("".to_string(), |r| format!("{:.2}", rate / r));
-            println!("{n:>9}  {name:>14}  {rate:>18.0}  {neighbours:>10.1}  {ratio:>12}");
+            let mut row = match path {
+                Path::AllPairs => cpu_row(&settings, &scene, NeighborSearch::AllPairs, 1),
+                Path::Grid { threads } => cpu_row(&settings, &scene, NeighborSearch::Grid, threads),
+                Path::Gpu => gpu_row(app.as_mut().unwrap(), &settings, &scene),
+            };
+            row.path = name;
+            let reference = rows
+                .iter()
+                .find(|r| {
+                    r.particles == row.particles && r.path == Path::Grid { threads: 1 }.name(cores)
+                })
+                .map(|r| r.rate());
+            let ratio = match reference {
+                Some(r) => format!("{:.2}", row.rate() / r),
+                None if path == (Path::Grid { threads: 1 }) => "1.00".into(),
+                None => "".into(),
+            };
+            say(format!(
+                "{:>9}  {:>22}  {:>10.1}  {:>12.3e}  {:>16.0}  {:>13}",
+                row.particles,
+                row.path,
+                row.neighbours,
+                row.seconds_per_step,
+                row.rate(),
+                ratio
+            ));
+            rows.push(row);
         }
     }
+
+    // Cost per particle-step at each path's smallest and largest size.
+    say(String::new());
+    say("cost per particle-step (µs), smallest → largest size:".into());
+    let mut costs = Vec::new();
+    for path in &paths {
+        let name = path.name(cores);
+        let mine: Vec<&Row> = rows.iter().filter(|r| r.path == name).collect();
+        if let (Some(first), Some(last)) = (mine.first(), mine.last()) {
+            let (a, b) = (1e6 / first.rate(), 1e6 / last.rate());
+            say(format!(
+                "  {name:>22}: {a:.3} at {} → {b:.3} at {} (× {:.2})",
+                first.particles,
+                last.particles,
+                b / a
+            ));
+            costs.push((name, first.particles, a, last.particles, b));
+        }
+    }
+
+    // Where the GPU's substep goes.
+    let gpu_name = Path::Gpu.name(cores);
+    let gpu_rows: Vec<&Row> = rows.iter().filter(|r| r.path == gpu_name).collect();
+    if !gpu_rows.is_empty() {
+        say(String::new());
+        if gpu_rows.iter().all(|r| r.stages.is_empty()) {
+            say(
+                "GPU per-stage breakdown: the adapter has no timestamp queries inside passes, so \
+                 only the whole substep is timed, by wall time around a wait for the GPU (the \
+                 s per step column)."
+                    .into(),
+            );
+        } else {
+            say("GPU time per substep by stage (ms, from timestamp queries):".into());
+            let header: String = GPU_STAGES
+                .iter()
+                .map(|s| format!("{:>16}", s.trim_start_matches("fire_")))
+                .collect();
+            say(format!(
+                "{:>9}{header}{:>12}{:>12}",
+                "particles", "sum", "wall"
+            ));
+            for row in &gpu_rows {
+                let mut line = format!("{:>9}", row.particles);
+                let mut sum = 0.0;
+                for stage in GPU_STAGES {
+                    match row.stages.iter().find(|(s, _)| *s == stage) {
+                        Some((_, ms)) => {
+                            // Stats run once a frame, not once a substep.
+                            if stage != "fire_stats" {
+                                sum += ms;
+                            }
+                            let _ = write!(line, "{ms:>16.3}");
+                        }
+                        None => line.push_str(&format!("{:>16}", "-")),
+                    }
+                }
+                let _ = write!(line, "{sum:>12.3}{:>12.3}", row.seconds_per_step * 1e3);
+                say(line);
+            }
+            say(
+                "(sum: the substep's stages; stats run once a frame and are left out of it; \
+                 vorticity runs only with confinement on; wall: s per step)"
+                    .into(),
+            );
+        }
+    }
+
+    if json {
+        let mut s = String::from("{");
+        let _ = write!(
+            s,
+            "\"scene\":\"bench 2\",\"time_step\":{},\"cpu_cores\":{cores},\"gpu_adapter\":{},\"rows\":[",
+            settings.time_step,
+            adapter.as_deref().map_or("null".into(), json_string)
+        );
+        for (i, row) in rows.iter().enumerate() {
+            let stages: Vec<String> = row
+                .stages
+                .iter()
+                .map(|(stage, ms)| format!("{}:{ms}", json_string(stage)))
+                .collect();
+            let _ = write!(
+                s,
+                "{}{{\"path\":{},\"particles\":{},\"mean_neighbours\":{},\"seconds_per_step\":{},\
+                 \"particle_steps_per_second\":{},\"gpu_stage_ms_per_substep\":{{{}}}}}",
+                if i > 0 { "," } else { "" },
+                json_string(&row.path),
+                row.particles,
+                row.neighbours,
+                row.seconds_per_step,
+                row.rate(),
+                stages.join(",")
+            );
+        }
+        s.push_str("],\"cost_per_particle_step_us\":[");
+        for (i, (name, n0, a, n1, b)) in costs.iter().enumerate() {
+            let _ = write!(
+                s,
+                "{}{{\"path\":{},\"smallest\":{{\"particles\":{n0},\"us\":{a}}},\
+                 \"largest\":{{\"particles\":{n1},\"us\":{b}}}}}",
+                if i > 0 { "," } else { "" },
+                json_string(name)
+            );
+        }
+        s.push_str("]}");
+        println!("{s}");
+    }
+
+    if let Some(dir) = out {
+        if let Err(e) = write_outputs(&dir, &rows, &paths, cores) {
+            eprintln!("could not write to {}: {e}", dir.display());
+            std::process::exit(1);
+        }
+        say(format!(
+            "wrote {0}/throughput.csv and {0}/throughput.png",
+            dir.display()
+        ));
+    }
+}
+
+fn write_outputs(
+    dir: &std::path::Path,
+    rows: &[Row],
+    paths: &[Path],
+    cores: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.path.clone(),
+                r.particles.to_string(),
+                format!("{:.2}", r.neighbours),
+                format!("{:e}", r.seconds_per_step),
+                format!("{:.0}", r.rate()),
+            ]
+        })
+        .collect();
+    plot::write_csv(
+        &dir.join("throughput.csv"),
+        &[
+            "path",
+            "particles",
+            "mean_neighbours",
+            "seconds_per_step",
+            "particle_steps_per_second",
+        ],
+        &table,
+    )?;
+    let series: Vec<plot::Series> = paths
+        .iter()
+        .map(|p| p.name(cores))
+        .map(|name| plot::Series {
+            points: rows
+                .iter()
+                .filter(|r| r.path == name)
+                .map(|r| (r.particles as f64, r.rate()))
+                .collect(),
+            name,
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    plot::write_line_plot(
+        &dir.join("throughput.png"),
+        &plot::PlotSpec {
+            title: "Throughput on bench 2's scene",
+            x_label: "particles",
+            y_label: "particle-steps per second",
+            log_log: true,
+        },
+        &series,
+    )
 }

@@ -39,7 +39,7 @@ use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::render_phase::{AddRenderCommand, DrawFunctions};
 use bevy::render::render_resource::{DownlevelFlags, SpecializedRenderPipelines, WgpuLimits};
-use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderGraph};
+use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems};
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::load_shader_library;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
@@ -413,7 +413,12 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
                         simulation::map_fire_readbacks.in_set(RenderSystems::Cleanup),
                     ),
                 )
-                .add_systems(RenderGraph, simulation::simulate_fire.before(camera_driver));
+                .add_systems(
+                    RenderGraph,
+                    simulation::simulate_fire
+                        .in_set(RenderGraphSystems::Render)
+                        .before(camera_driver),
+                );
         }
         FireBackend::Cpu => {
             render_app

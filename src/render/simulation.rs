@@ -26,6 +26,7 @@ use crate::wind::Wind;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::Extract;
+use bevy::render::diagnostic::{DiagnosticsRecorder, RecordDiagnostics};
 use bevy::render::render_resource::{
     BindGroup, BindGroupEntries, Buffer, BufferDescriptor, BufferInitDescriptor, BufferUsages,
     ComputePass, ComputePassDescriptor, ComputePipeline, MapMode, PipelineCache, PollType,
@@ -687,6 +688,21 @@ fn dispatch(pass: &mut ComputePass, pipeline: &ComputePipeline, items: u32, grou
     pass.dispatch_workgroups(items.div_ceil(group).max(1), 1, 1);
 }
 
+/// Records `stage`'s dispatches in a span of Bevy's render diagnostics, named `name`: GPU time
+/// per stage where the adapter has timestamp queries inside passes
+/// (`render/<name>/elapsed_gpu` in the `DiagnosticsStore`). Without Bevy's
+/// `RenderDiagnosticsPlugin` it only records.
+fn in_span(
+    pass: &mut ComputePass,
+    diagnostics: Option<&DiagnosticsRecorder>,
+    name: &'static str,
+    stage: impl FnOnce(&mut ComputePass),
+) {
+    let span = diagnostics.pass_span(pass, name);
+    stage(pass);
+    span.end(pass);
+}
+
 /// Runs this frame's substeps and the stats reduction of every volume, and queues the copies
 /// that read results back (`RenderGraph`, before the camera driver so the billboards draw
 /// this frame's particles).
@@ -709,6 +725,8 @@ pub fn simulate_fire(
         }
         return;
     };
+    let diagnostics = render_context.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
     for (entity, volume) in gpu.volumes.iter_mut() {
         let Some(bind_group) = volume.simulation_bind_group.as_ref() else {
             continue;
@@ -728,35 +746,44 @@ pub fn simulate_fire(
             });
             pass.set_bind_group(0, bind_group, &[]);
             for _ in 0..steps {
-                dispatch(&mut pass, passes.clear_cells, cell_entries, SCAN_BLOCK);
-                dispatch(&mut pass, passes.count_cells, n, PARTICLE_WORKGROUP);
+                in_span(&mut pass, diagnostics, "fire_heat_and_count", |pass| {
+                    dispatch(pass, passes.clear_cells, cell_entries, SCAN_BLOCK);
+                    dispatch(pass, passes.count_cells, n, PARTICLE_WORKGROUP);
+                });
                 let levels = &volume.grid.levels;
-                for (k, level) in levels.iter().enumerate() {
-                    pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
-                    dispatch(&mut pass, passes.scan_blocks, level.count, SCAN_BLOCK);
-                }
-                for k in (0..levels.len().saturating_sub(1)).rev() {
-                    pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
-                    dispatch(
-                        &mut pass,
-                        passes.add_block_offsets,
-                        levels[k].count,
-                        SCAN_BLOCK,
-                    );
-                }
-                pass.set_bind_group(0, bind_group, &[]);
-                dispatch(&mut pass, passes.scatter_particles, n, PARTICLE_WORKGROUP);
-                dispatch(&mut pass, passes.compute_density, n, PARTICLE_WORKGROUP);
+                in_span(&mut pass, diagnostics, "fire_scan", |pass| {
+                    for (k, level) in levels.iter().enumerate() {
+                        pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
+                        dispatch(pass, passes.scan_blocks, level.count, SCAN_BLOCK);
+                    }
+                    for k in (0..levels.len().saturating_sub(1)).rev() {
+                        pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
+                        dispatch(pass, passes.add_block_offsets, levels[k].count, SCAN_BLOCK);
+                    }
+                    pass.set_bind_group(0, bind_group, &[]);
+                });
+                in_span(&mut pass, diagnostics, "fire_scatter", |pass| {
+                    dispatch(pass, passes.scatter_particles, n, PARTICLE_WORKGROUP);
+                });
+                in_span(&mut pass, diagnostics, "fire_density", |pass| {
+                    dispatch(pass, passes.compute_density, n, PARTICLE_WORKGROUP);
+                });
                 if confined {
-                    dispatch(&mut pass, passes.compute_vorticity, n, PARTICLE_WORKGROUP);
+                    in_span(&mut pass, diagnostics, "fire_vorticity", |pass| {
+                        dispatch(pass, passes.compute_vorticity, n, PARTICLE_WORKGROUP);
+                    });
                 }
-                dispatch(&mut pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
+                in_span(&mut pass, diagnostics, "fire_forces", |pass| {
+                    dispatch(pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
+                });
             }
             if steps > 0 || volume.steps == 0 {
-                dispatch(&mut pass, passes.reduce_hottest, n, STATS_WORKGROUP);
-                dispatch(&mut pass, passes.finish_hottest, 1, 1);
-                dispatch(&mut pass, passes.reduce_flame, n, STATS_WORKGROUP);
-                dispatch(&mut pass, passes.finish_flame, 1, 1);
+                in_span(&mut pass, diagnostics, "fire_stats", |pass| {
+                    dispatch(pass, passes.reduce_hottest, n, STATS_WORKGROUP);
+                    dispatch(pass, passes.finish_hottest, 1, 1);
+                    dispatch(pass, passes.reduce_flame, n, STATS_WORKGROUP);
+                    dispatch(pass, passes.finish_flame, 1, 1);
+                });
             }
         }
         volume.steps += steps as u64;

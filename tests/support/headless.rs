@@ -47,6 +47,22 @@ pub fn pipelined_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App,
         FirePlugin::default().with_settings(settings),
         frame_time,
         true,
+        |_| {},
+    )?)
+}
+
+/// [`headless_gpu_app`] with Bevy's render diagnostics on, so each compute stage's GPU time
+/// reaches the `DiagnosticsStore` as `render/<stage>/elapsed_gpu` where the adapter has
+/// timestamp queries.
+pub fn profiled_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
+    gpu_app_checked(build_headless_app(
+        synchronous_render_plugin(),
+        FirePlugin::default().with_settings(settings),
+        frame_time,
+        false,
+        |app| {
+            app.add_plugins(bevy::render::diagnostic::RenderDiagnosticsPlugin);
+        },
     )?)
 }
 
@@ -97,14 +113,16 @@ pub fn headless_app_on(
     plugin: FirePlugin,
     frame_time: f32,
 ) -> Result<App, String> {
-    build_headless_app(render, plugin, frame_time, false)
+    build_headless_app(render, plugin, frame_time, false, |_| {})
 }
 
+/// The windowless app with `render`, `plugin` and whatever `extra` adds, finished.
 fn build_headless_app(
     render: RenderPlugin,
     plugin: FirePlugin,
     frame_time: f32,
     pipelined: bool,
+    extra: impl FnOnce(&mut App),
 ) -> Result<App, String> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
         let mut app = App::new();
@@ -117,6 +135,7 @@ fn build_headless_app(
             plugins.set(render).disable::<bevy::log::LogPlugin>(),
             plugin,
         ));
+        extra(&mut app);
         set_frame_time(&mut app, frame_time);
         app.finish();
         app.cleanup();

@@ -1,0 +1,135 @@
+//! CSV and PNG output for the benchmark examples: a table written as CSV, and line plots drawn
+//! with `plotters` in Bevy's embedded default font.
+
+// Each includer uses only some of these helpers.
+#![allow(dead_code)]
+
+use plotters::prelude::*;
+use std::error::Error;
+use std::path::Path;
+
+/// One line of a plot: its name in the legend and its points.
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a plot shows and how its axes are scaled.
+pub struct PlotSpec<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    /// Logarithmic axes on both x and y.
+    pub log_log: bool,
+}
+
+/// Writes `header` and `rows` to `path` as CSV (no field may hold a comma).
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<(), Box<dyn Error>> {
+    let mut text = header.join(",");
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    std::fs::write(path, text)?;
+    Ok(())
+}
+
+/// Draws `series` as lines with markers into a 1280×800 PNG at `path`.
+pub fn write_line_plot(
+    path: &Path,
+    spec: &PlotSpec,
+    series: &[Series],
+) -> Result<(), Box<dyn Error>> {
+    register_font();
+    let points = series.iter().flat_map(|s| s.points.iter().copied());
+    let (mut x_min, mut x_max, mut y_min, mut y_max) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in points {
+        x_min = x_min.min(x);
+        x_max = x_max.max(x);
+        y_min = y_min.min(y);
+        y_max = y_max.max(y);
+    }
+    if x_min > x_max {
+        return Err("nothing to plot".into());
+    }
+    let root = BitMapBackend::new(path, (1280, 800)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(spec.title, ("sans-serif", 30))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(100);
+    if spec.log_log {
+        let mut chart = builder.build_cartesian_2d(
+            (x_min / 1.2..x_max * 1.2).log_scale(),
+            (y_min / 1.5..y_max * 1.5).log_scale(),
+        )?;
+        chart
+            .configure_mesh()
+            .x_desc(spec.x_label)
+            .y_desc(spec.y_label)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style(("sans-serif", 18))
+            .draw()?;
+        draw_series(&mut chart, series)?;
+    } else {
+        let mut chart = builder.build_cartesian_2d(0.0..x_max * 1.05, 0.0..y_max * 1.1)?;
+        chart
+            .configure_mesh()
+            .x_desc(spec.x_label)
+            .y_desc(spec.y_label)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style(("sans-serif", 18))
+            .draw()?;
+        draw_series(&mut chart, series)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn draw_series<'a, X, Y>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    series: &[Series],
+) -> Result<(), Box<dyn Error>>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    for (i, s) in series.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                colour.stroke_width(3),
+            ))?
+            .label(s.name.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 30, y)], colour.stroke_width(3)));
+        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, colour.filled())))?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 20))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+/// Gives `plotters` Bevy's embedded font under the name the plots ask for, so no system font
+/// is needed.
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // Only fails on a font that does not parse, and this one is Bevy's own.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            bevy::text::DEFAULT_FONT_DATA,
+        );
+    });
+}
