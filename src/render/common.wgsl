@@ -58,6 +58,10 @@ struct GpuHeatBox {
 const PARTICLE_WORKGROUP: u32 = 64u;
 const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
+// Grid cells per kernel support on each axis: a particle's neighbours lie within this many
+// cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
+const NEIGHBOR_REACH: i32 = 2;
+const NEIGHBOR_ROWS: u32 = 25u;
 
 // Cubic spline w(r), eq. (2).
 fn kernel_value(p: GpuSimParams, r: f32) -> f32 {
@@ -88,10 +92,15 @@ fn kernel_derivative(p: GpuSimParams, r: f32) -> f32 {
 
 // ∇w(d) for the offset d = x_i - x_j at distance r = |d|.
 fn kernel_gradient(p: GpuSimParams, d: vec3<f32>, r: f32) -> vec3<f32> {
+    return gradient_from_derivative(p, d, r, kernel_derivative(p, r));
+}
+
+// ∇w(d) from dw/dr at r = |d| already in hand, for a pass that needs both.
+fn gradient_from_derivative(p: GpuSimParams, d: vec3<f32>, r: f32, dw: f32) -> vec3<f32> {
     if r <= 1.1920929e-7 * 2.0 * p.smoothing_length {
         return vec3<f32>(0.0);
     }
-    return d * (kernel_derivative(p, r) / r);
+    return d * (dw / r);
 }
 
 // Back into [-size/2, size/2) on every axis.
@@ -124,21 +133,33 @@ fn cell_index(p: GpuSimParams, c: vec3<i32>) -> u32 {
     return u32(w.x + n.x * (w.y + n.y * w.z));
 }
 
-// The cell visited as the `k`th (0..27) around `base`. Along an axis with fewer than three
-// cells the axis is scanned whole from cell 0, so no cell is visited twice; `valid` is false
-// for the offsets beyond that.
-struct NeighborCell {
-    index: u32,
-    valid: bool,
-}
-
-fn neighbor_cell(p: GpuSimParams, base: vec3<i32>, k: u32) -> NeighborCell {
-    let offset = vec3<i32>(i32(k % 3u), i32((k / 3u) % 3u), i32(k / 9u)) - vec3<i32>(1);
+// The `row`th (0..NEIGHBOR_ROWS) row of x-adjacent cells around `base`, as at most two runs
+// of consecutive cell indices, [r.x, r.y) and [r.z, r.w): cells are numbered x fastest, so a
+// row is one run unless it wraps around a periodic x face, and a pass reads each run's
+// particles as one range of the sorted array. Along an axis with fewer cells than a row
+// spans, the axis is scanned whole from cell 0, so no cell is visited twice; the rows past it
+// are empty.
+fn neighbor_row(p: GpuSimParams, base: vec3<i32>, row: u32) -> vec4<u32> {
     let n = vec3<i32>(p.cells);
-    let wide = n >= vec3<i32>(3);
-    // Under three cells: offsets -1, 0, 1 map to cells 0, 1, 2, of which only those < n exist.
-    let narrow = offset + vec3<i32>(1);
-    let c = select(narrow, base + offset, wide);
-    let valid = all(wide | (narrow < n));
-    return NeighborCell(cell_index(p, c), valid);
+    let span = 2 * NEIGHBOR_REACH + 1;
+    let offset = vec2<i32>(i32(row % u32(span)), i32(row / u32(span))) - vec2<i32>(NEIGHBOR_REACH);
+    let wide = n.yz >= vec2<i32>(span);
+    // On a narrow axis the offsets map to cells 0, 1, ..., of which only those < n exist.
+    let narrow = offset + vec2<i32>(NEIGHBOR_REACH);
+    if !all(wide | (narrow < n.yz)) {
+        return vec4<u32>(0u);
+    }
+    let line = cell_index(p, vec3<i32>(0, select(narrow, base.yz + offset, wide)));
+    if n.x < span {
+        return vec4<u32>(line, line + u32(n.x), 0u, 0u);
+    }
+    let lo = base.x - NEIGHBOR_REACH;
+    let hi = base.x + NEIGHBOR_REACH + 1;
+    if lo < 0 {
+        return vec4<u32>(line, line + u32(hi), line + u32(n.x + lo), line + u32(n.x));
+    }
+    if hi > n.x {
+        return vec4<u32>(line + u32(lo), line + u32(n.x), line, line + u32(hi - n.x));
+    }
+    return vec4<u32>(line + u32(lo), line + u32(hi), 0u, 0u);
 }

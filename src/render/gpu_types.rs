@@ -363,6 +363,7 @@ mod tests {
         match module.global_expressions[constant.init] {
             naga::Expression::Literal(naga::Literal::U32(v)) => v as f64,
             naga::Expression::Literal(naga::Literal::F32(v)) => v as f64,
+            naga::Expression::Literal(naga::Literal::I32(v)) => v as f64,
             ref other => panic!("const {name} is {other:?}"),
         }
     }
@@ -387,7 +388,9 @@ mod tests {
 
     #[test]
     fn wgsl_constants_are_the_rust_ones() {
-        use crate::render::pipelines::{PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP};
+        use crate::render::pipelines::{
+            CELLS_PER_SUPPORT, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
+        };
         use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
         use crate::sim::kernel::LAPLACIAN_SOFTENING;
         let scan = include_str!("scan.wgsl");
@@ -404,6 +407,12 @@ mod tests {
             wgsl_constant("", "ABSOLUTE_ZERO_CELSIUS"),
             ABSOLUTE_ZERO_CELSIUS as f64
         );
+        assert_eq!(
+            wgsl_constant("", "NEIGHBOR_REACH"),
+            CELLS_PER_SUPPORT as f64
+        );
+        let span = 2 * CELLS_PER_SUPPORT + 1;
+        assert_eq!(wgsl_constant("", "NEIGHBOR_ROWS"), (span * span) as f64);
         assert_eq!(wgsl_constant(scan, "SCAN_BLOCK"), SCAN_BLOCK as f64);
         assert_eq!(
             wgsl_constant(stats, "STATS_WORKGROUP"),

@@ -10,6 +10,13 @@ use bevy::render::render_resource::{
 use bevy::shader::ShaderCacheError;
 use std::borrow::Cow;
 
+/// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL). Cells half the
+/// support wide put a particle's candidates in the 5 × 5 × 5 cells around its own, 125 s³ of
+/// space against 216 s³ with support-wide cells in 3 × 3 × 3, so about 27 % of the candidates
+/// are neighbours instead of 15 %; the rows of x-adjacent cells are read as contiguous runs,
+/// so the extra cells cost little.
+pub const CELLS_PER_SUPPORT: u32 = 2;
+
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
 pub const PARTICLE_WORKGROUP: u32 = 64;
 /// Entries one workgroup of the prefix sum scans (`SCAN_BLOCK` in WGSL); also the workgroup

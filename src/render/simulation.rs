@@ -10,7 +10,9 @@
 //! ([`ReadbackFireParticles`]).
 
 use super::gpu_types::{GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams};
-use super::pipelines::{FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP};
+use super::pipelines::{
+    CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
+};
 use super::{
     FireParticleUpload, FireParticlesReadback, GpuFireOutbox, GpuMemoryCounter, GpuStatsReport,
     ReadbackFireParticles,
@@ -411,7 +413,8 @@ struct Rejection {
 }
 
 fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
-    UniformGrid::new(Domain::periodic(size), settings.kernel_support()).cells()
+    let cell = settings.kernel_support() / CELLS_PER_SUPPORT as f32;
+    UniformGrid::new(Domain::periodic(size), cell).cells()
 }
 
 /// Why a volume cannot run on this device, if it cannot.

@@ -1,11 +1,12 @@
 // The SPH equations of one substep on the particles in cell order (`sorted`), each particle's
-// neighbours found in the 27 cells around it with periodic wrap-around. The same equations as
-// `src/sim/equations.rs`, which is what the parity tests compare against.
+// neighbours found in the cells around it (half a kernel support wide), read as rows of
+// x-adjacent cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is what the
+// parity tests compare against.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
-    cell_coord,
-    neighbor_cell, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient
+    NEIGHBOR_ROWS, cell_coord,
+    neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
+    kernel_gradient, gradient_from_derivative
 }
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -13,6 +14,14 @@
 @group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
 @group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+
+// The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours around cell `base`, as a range of
+// `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`).
+fn candidate_run(base: vec3<i32>, k: u32) -> vec2<u32> {
+    let cells = neighbor_row(params, base, k / 2u);
+    let run = select(cells.xy, cells.zw, (k & 1u) == 1u);
+    return vec2<u32>(cell_start[run.x], cell_start[run.y]);
+}
 
 // Eqs. (8)-(9): density and pressure of every particle, and how many neighbours it has.
 @compute @workgroup_size(PARTICLE_WORKGROUP)
@@ -26,12 +35,9 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = cell_coord(params, x);
     var weight = 0.0;
     var count = 0u;
-    for (var k = 0u; k < 27u; k++) {
-        let cell = neighbor_cell(params, base, k);
-        if !cell.valid {
-            continue;
-        }
-        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
+    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+        let run = candidate_run(base, k);
+        for (var j = run.x; j < run.y; j++) {
             let d = periodic_offset(params, x, sorted[j].position);
             let r2 = dot(d, d);
             if r2 < support2 {
@@ -63,12 +69,9 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
     let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
     let base = cell_coord(params, me.position);
     var curl = vec3<f32>(0.0);
-    for (var k = 0u; k < 27u; k++) {
-        let cell = neighbor_cell(params, base, k);
-        if !cell.valid {
-            continue;
-        }
-        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
+    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+        let run = candidate_run(base, k);
+        for (var j = run.x; j < run.y; j++) {
             // Field by field: other invocations are writing their `acceleration`.
             let d = periodic_offset(params, me.position, sorted[j].position);
             let r2 = dot(d, d);
@@ -103,29 +106,29 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let confined = params.vorticity_confinement > 0.0;
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
     var vorticity_gradient = vec3<f32>(0.0);
-    for (var k = 0u; k < 27u; k++) {
-        let cell = neighbor_cell(params, base, k);
-        if !cell.valid {
-            continue;
-        }
-        for (var j = cell_start[cell.index]; j < cell_start[cell.index + 1u]; j++) {
-            let other = sorted[j];
-            let d = periodic_offset(params, me.position, other.position);
+    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+        let run = candidate_run(base, k);
+        for (var j = run.x; j < run.y; j++) {
+            // Only the position before the distance test: most candidates are not neighbours.
+            let d = periodic_offset(params, me.position, sorted[j].position);
             let r2 = dot(d, d);
             if r2 >= support2 {
                 continue;
             }
+            let other = sorted[j];
             let r = sqrt(r2);
-            let radial = -r * kernel_derivative(params, r);
-            let c = 2.0 * params.mass / other.density * radial / (r2 + eta2);
+            // One derivative and one reciprocal density serve every term.
+            let dw = kernel_derivative(params, r);
+            let inv_density = 1.0 / other.density;
+            let volume = params.mass * inv_density;
+            let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
             temperature_laplacian += c * (other.temperature - me.temperature);
             velocity_laplacian += c * (other.velocity - me.velocity);
-            let gradient = kernel_gradient(params, d, r);
-            pressure_sum += (own_pressure + other.pressure / (other.density * other.density))
-                * gradient;
+            let gradient = gradient_from_derivative(params, d, r, dw);
+            pressure_sum += (own_pressure + other.pressure * inv_density * inv_density) * gradient;
             if confined {
-                vorticity_gradient += params.mass / other.density
-                    * (length(other.acceleration) - length(own_vorticity)) * gradient;
+                vorticity_gradient +=
+                    volume * (length(other.acceleration) - length(own_vorticity)) * gradient;
             }
         }
     }
