@@ -60,8 +60,8 @@ const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
-const NEIGHBOR_REACH: i32 = 2;
-const NEIGHBOR_ROWS: u32 = 25u;
+const NEIGHBOR_REACH: i32 = 1;
+const NEIGHBOR_ROWS: u32 = 9u;
 
 // Cubic spline w(r), eq. (2).
 fn kernel_value(p: GpuSimParams, r: f32) -> f32 {

@@ -10,12 +10,13 @@ use bevy::render::render_resource::{
 use bevy::shader::ShaderCacheError;
 use std::borrow::Cow;
 
-/// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL). Cells half the
-/// support wide put a particle's candidates in the 5 × 5 × 5 cells around its own, 125 s³ of
-/// space against 216 s³ with support-wide cells in 3 × 3 × 3, so about 27 % of the candidates
-/// are neighbours instead of 15 %; the rows of x-adjacent cells are read as contiguous runs,
-/// so the extra cells cost little.
-pub const CELLS_PER_SUPPORT: u32 = 2;
+/// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL): a particle's
+/// candidate neighbours are the `(2c + 1)³` cells around its own. Cells half the support wide
+/// (`c = 2`, 125 s³ of candidates against 216 s³, so 27 % of them neighbours instead of 15 %)
+/// measured 5 % slower per substep on lavapipe at 28,000 particles than support-wide cells:
+/// the rows of cells are contiguous runs either way, and the distance test of a candidate
+/// costs less than the extra rows.
+pub const CELLS_PER_SUPPORT: u32 = 1;
 
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
 pub const PARTICLE_WORKGROUP: u32 = 64;

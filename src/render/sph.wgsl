@@ -1,7 +1,7 @@
 // The SPH equations of one substep on the particles in cell order (`sorted`), each particle's
-// neighbours found in the cells around it (half a kernel support wide), read as rows of
-// x-adjacent cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is what the
-// parity tests compare against.
+// neighbours found in the cells around it (see CELLS_PER_SUPPORT), read as rows of x-adjacent
+// cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is
+// what the parity tests compare against.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord,

@@ -272,9 +272,9 @@ fn gpu_and_cpu_flames_agree_after_three_hundred_steps() {
     );
 }
 
-/// Uploads `positions` into a `size` box on settings with support 0.5 (the GPU's cells a
-/// [`CELLS_PER_SUPPORT`]th of that, 0.25 wide, exact in binary), runs one substep and checks
-/// the sort and the densities against the CPU.
+/// Uploads `positions` into a `size` box on settings with support 0.5 (cells
+/// 0.5 / [`CELLS_PER_SUPPORT`] = 0.5 wide, exact in binary), runs one substep and checks the
+/// sort and the densities against the CPU.
 fn check_grid_sort(case: &str, size: Vec3, positions: Vec<Vec3>) {
     check_grid_sort_in(case, size, positions, create_gpu_app);
 }
@@ -381,9 +381,9 @@ fn lattice_point(size: Vec3, seed: u32) -> Vec3 {
 #[test]
 fn the_gpu_grid_sort_handles_one_full_cell() {
     let size = Vec3::splat(4.0);
-    // 300 particles crowded into one 0.25-wide cell, the other 4,095 empty.
+    // 300 particles crowded into one 0.5-wide cell, the other 511 empty.
     let positions = (0..300u32)
-        .map(|i| Vec3::splat(0.125) + (lattice_point(Vec3::splat(0.25), i) * 0.9))
+        .map(|i| Vec3::splat(0.25) + (lattice_point(Vec3::splat(0.5), i) * 0.9))
         .map(|p| (p * 64.0).round() / 64.0)
         .collect();
     check_grid_sort("one full cell", size, positions);
@@ -404,8 +404,7 @@ fn with_pipelined_rendering_a_particle_readback_still_shows_the_sorted_grid() {
 #[test]
 fn the_gpu_grid_sort_handles_particles_on_cell_faces() {
     let size = Vec3::new(4.0, 3.0, 2.5);
-    // Every particle on a face, edge or corner of the grid (every other one of its 0.25
-    // faces), the domain's faces included.
+    // Every particle on a face, edge or corner of the 0.5 grid, the domain's faces included.
     let mut positions = Vec::new();
     for z in 0..5 {
         for y in 0..6 {
@@ -423,7 +422,7 @@ fn the_gpu_grid_sort_handles_particles_on_cell_faces() {
 fn the_gpu_grid_sort_handles_more_cells_than_two_scan_levels() {
     // 80³ = 512,000 cells: three levels of the prefix sum (512,001 → 2,001 → 8), and almost
     // every cell empty.
-    let size = Vec3::splat(20.0);
+    let size = Vec3::splat(40.0);
     let positions = (0..2000).map(|i| lattice_point(size, i)).collect();
     check_grid_sort("512k cells", size, positions);
 }
