@@ -14,9 +14,9 @@
 //! cargo run --example benchmark -- --out bench-out    # CSV and a log–log PNG plot there
 //! ```
 //!
-//! Each path goes up the sizes until its next measurement is projected past the budget
-//! (from the growth between its last two sizes), so the O(n²) loop stops early and the GPU
-//! reaches 1,000,000 where it can.
+//! Each path goes up the sizes until its next measurement is projected past the budget (from
+//! its cost per step and how that grew between its last two sizes), so the O(n²) loop stops
+//! early and the GPU reaches 1,000,000 where it can.
 //!
 //! The GPU figure is wall time from the first to the last substep, the GPU waited on through
 //! the stats readback at both ends, so it includes Bevy's per-frame overhead. The per-stage
@@ -83,8 +83,6 @@ struct Row {
     particles: usize,
     neighbours: f32,
     seconds_per_step: f64,
-    /// Time for the whole measurement, warm-up included: what the budget limits.
-    wall: f64,
     /// Mean GPU milliseconds per substep of each stage, where timestamps were recorded.
     stages: Vec<(&'static str, f64)>,
 }
@@ -101,7 +99,6 @@ fn cpu_row(
     search: NeighborSearch,
     threads: usize,
 ) -> Row {
-    let started = Instant::now();
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
     let heat = [HeatBox {
@@ -117,20 +114,19 @@ fn cpu_row(
         .with_search(search)
         .with_threads(threads);
     // Warm up, so the timing sees moving, heated air.
-    let steps = (WORK / n).clamp(3, 100);
-    for _ in 0..steps.min(30) {
-        solver.step(&params, &kernel, &heat);
+    let (warm, steps) = cpu_steps(n);
+    for _ in 0..warm {
+        solver.step(&params, &kernel, &heat, &[]);
     }
     let timed = Instant::now();
     for _ in 0..steps {
-        solver.step(&params, &kernel, &heat);
+        solver.step(&params, &kernel, &heat, &[]);
     }
     Row {
         path: String::new(),
         particles: n,
         neighbours: solver.mean_neighbors(),
         seconds_per_step: timed.elapsed().as_secs_f64() / steps as f64,
-        wall: started.elapsed().as_secs_f64(),
         stages: Vec::new(),
     }
 }
@@ -157,10 +153,8 @@ fn stage_path(stage: &str) -> DiagnosticPath {
 }
 
 fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
-    let started = Instant::now();
     let (volume, source) = scene.spawn(app.world_mut(), true);
-    // Few substeps a frame at large counts, so a frame stays short and the warm-up cheap.
-    let per_frame = (1_000_000 / scene.budget).clamp(1, 8) as u32;
+    let (per_frame, frames) = gpu_frames(scene.budget);
     set_frame_time(app, settings.time_step * per_frame as f32);
     // Substeps are skipped until the shaders have compiled and the buffers exist.
     let mut warm_frames = 0;
@@ -186,7 +180,6 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
             }
         }
     }
-    let frames = (WORK / (n * per_frame as usize)).clamp(2, 50);
     let timed = Instant::now();
     set_frame_time(app, settings.time_step * per_frame as f32);
     let mut done = warm;
@@ -228,14 +221,14 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
         particles: n,
         neighbours: status.mean_neighbors,
         seconds_per_step: elapsed / (done - warm) as f64,
-        wall: started.elapsed().as_secs_f64(),
         stages,
     }
 }
 
-/// Whether `path`'s next measurement, at `n` particles, is projected within `budget`
-/// seconds, from how its cost grew between its last two measurements (linearly, after one).
-fn fits(rows: &[Row], name: &str, n: usize, budget: f64) -> bool {
+/// Whether `path`'s next measurement, at `n` particles and `steps` steps (warm-up
+/// included), is projected within `budget` seconds, from the cost per step at its last size
+/// and how that cost grew between its last two sizes (linearly, after one).
+fn fits(rows: &[Row], name: &str, n: usize, steps: usize, budget: f64) -> bool {
     let mine: Vec<&Row> = rows.iter().filter(|r| r.path == name).collect();
     let Some(last) = mine.last() else {
         return true;
@@ -244,11 +237,26 @@ fn fits(rows: &[Row], name: &str, n: usize, budget: f64) -> bool {
         1 => 1.0,
         k => {
             let prev = mine[k - 2];
-            ((last.wall / prev.wall).ln() / (last.particles as f64 / prev.particles as f64).ln())
-                .max(1.0)
+            ((last.seconds_per_step / prev.seconds_per_step).ln()
+                / (last.particles as f64 / prev.particles as f64).ln())
+            .max(1.0)
         }
     };
-    last.wall * (n as f64 / last.particles as f64).powf(exponent) <= budget
+    let per_step = last.seconds_per_step * (n as f64 / last.particles as f64).powf(exponent);
+    per_step * steps as f64 <= budget
+}
+
+/// Steps a CPU measurement of `n` particles takes: warm-up and timed.
+fn cpu_steps(n: usize) -> (usize, usize) {
+    let timed = (WORK / n).clamp(3, 100);
+    (timed.min(30), timed)
+}
+
+/// Substeps per frame, and timed frames, of a GPU measurement of `n` particles: few
+/// substeps a frame at large counts, so a frame stays short and the warm-up cheap.
+fn gpu_frames(n: usize) -> (u32, usize) {
+    let per_frame = (1_000_000 / n.max(1)).clamp(1, 8) as u32;
+    (per_frame, (WORK / (n * per_frame as usize)).clamp(2, 50))
 }
 
 fn json_string(s: &str) -> String {
@@ -343,7 +351,17 @@ fn main() {
         let scene = ScaledScene::new(&settings, target);
         for &path in &paths {
             let name = path.name(cores);
-            if !fits(&rows, &name, target, budget) {
+            let steps = match path {
+                Path::Gpu => {
+                    let (per_frame, frames) = gpu_frames(scene.budget);
+                    per_frame as usize * (frames + 2)
+                }
+                _ => {
+                    let (warm, timed) = cpu_steps(scene.budget);
+                    warm + timed
+                }
+            };
+            if !fits(&rows, &name, scene.budget, steps, budget) {
                 continue;
             }
             let mut row = match path {

@@ -7,7 +7,7 @@ use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
 use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
 use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
-use crate::wind::Wind;
+use crate::wind::{Wind, WindZone, draught_zones};
 use bevy::math::Affine3A;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
@@ -146,6 +146,7 @@ pub fn step_cpu_simulations(
     global: Res<ActiveFireSettings>,
     wind: Res<Wind>,
     sources: Query<(&HeatSource, &GlobalTransform)>,
+    zones: Query<(&WindZone, &GlobalTransform)>,
     mut volumes: Query<(
         Entity,
         &GlobalTransform,
@@ -172,8 +173,9 @@ pub fn step_cpu_simulations(
             &world_from_sim,
             settings.heat_source_temperature,
         );
+        let draughts = draught_zones(zones.iter(), &world_from_sim);
         for _ in 0..clock.steps_this_frame() {
-            simulation.solver.step(&params, &kernel, &heat);
+            simulation.solver.step(&params, &kernel, &heat, &draughts);
         }
         // Every input is checked, so only a bug (or a cosmic ray) gets here: start the volume
         // afresh rather than let the NaN spread.

@@ -99,7 +99,7 @@ pub use settings::{
     FireSettings, TestBench, VolumeFireSettings,
 };
 pub use volume::{FireStats, FireVolume, VolumeBoundary};
-pub use wind::{Wind, WindGust};
+pub use wind::{Wind, WindGust, WindZone, ZoneShape};
 
 use bevy::app::PostUpdate;
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
@@ -111,7 +111,7 @@ pub mod prelude {
     pub use crate::{
         FireAppearance, FireBackend, FireClock, FireDescription, FirePlugin, FirePreset,
         FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
-        VolumeFireSettings, Wind, WindGust,
+        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -187,6 +187,7 @@ impl Plugin for FirePlugin {
             .register_type::<FireStats>()
             .register_type::<HeatSource>()
             .register_type::<Wind>()
+            .register_type::<WindZone>()
             .register_type::<FireBackend>()
             .init_resource::<FireBackend>()
             // The CPU until `finish` has looked at the render device (an app pumped with
@@ -219,6 +220,7 @@ impl Plugin for FirePlugin {
                     .chain(),
                 wind::update_wind,
                 heat::warn_invalid_heat_sources,
+                wind::warn_invalid_wind_zones,
                 render::restore_fire_backend,
             )
                 .in_set(FireSystems::Configure),

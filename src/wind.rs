@@ -1,7 +1,10 @@
-//! [`Wind`], the external acceleration game code drives, and [`WindGust`], the message that
-//! adds a passing gust to it.
+//! [`Wind`], the external acceleration game code drives, [`WindZone`], a draught where it
+//! is, and [`WindGust`], the message that adds a passing gust to either.
 
 use crate::settings::{ConfigError, Rule, check, check_vec};
+use crate::sim::DraughtZone;
+use crate::volume::simulation_frame;
+use bevy::math::Affine3A;
 use bevy::prelude::*;
 
 /// The air's external acceleration (the paper's `a_ext`, eq. 14), in world space, shared by
@@ -21,15 +24,41 @@ pub struct Wind {
     /// The `base` in effect: the last one that passed the check.
     #[reflect(ignore)]
     applied_base: Vec3,
-    gusts: Vec3,
     #[reflect(ignore)]
+    gusts: GustTrain,
+}
+
+/// The gusts blowing in one place (the whole air, or one [`WindZone`]) and their sum.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct GustTrain {
     active: Vec<ActiveGust>,
+    sum: Vec3,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 struct ActiveGust {
     gust: WindGust,
     elapsed: f32,
+}
+
+impl GustTrain {
+    /// Advances the active gusts by `dt`, starts `new` ones (at elapsed 0, so their envelope
+    /// this frame is its start), drops those that are over and sums the rest.
+    fn advance(&mut self, dt: f32, new: impl IntoIterator<Item = WindGust>) {
+        for g in &mut self.active {
+            g.elapsed += dt;
+        }
+        self.active.retain(|g| g.elapsed < g.gust.duration());
+        self.active.extend(
+            new.into_iter()
+                .map(|gust| ActiveGust { gust, elapsed: 0.0 }),
+        );
+        self.sum = self
+            .active
+            .iter()
+            .map(|g| g.gust.acceleration_at(g.elapsed))
+            .sum();
+    }
 }
 
 impl Wind {
@@ -55,36 +84,145 @@ impl Wind {
 
     /// The acceleration from gusts alone, as of this frame.
     pub fn gusts(&self) -> Vec3 {
-        self.gusts
+        self.gusts.sum
     }
 
     /// The total acceleration the air feels this frame: the base in effect plus gusts.
     pub fn acceleration(&self) -> Vec3 {
-        self.applied_base + self.gusts
+        self.applied_base + self.gusts.sum
     }
 
     /// Number of gusts still blowing.
     pub fn active_gusts(&self) -> usize {
-        self.active.len()
+        self.gusts.active.len()
     }
 
     /// Advances the active gusts by `dt`, starts `new` ones (at elapsed 0, so their envelope
     /// this frame is its start), drops those that are over and sums the rest.
     pub fn advance(&mut self, dt: f32, new: impl IntoIterator<Item = WindGust>) {
-        for g in &mut self.active {
-            g.elapsed += dt;
-        }
-        self.active.retain(|g| g.elapsed < g.gust.duration());
-        self.active.extend(
-            new.into_iter()
-                .map(|gust| ActiveGust { gust, elapsed: 0.0 }),
-        );
-        self.gusts = self
-            .active
-            .iter()
-            .map(|g| g.gust.acceleration_at(g.elapsed))
-            .sum();
+        self.gusts.advance(dt, new);
     }
+}
+
+/// The shape of a [`WindZone`], in the zone entity's frame.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub enum ZoneShape {
+    /// A box of these full extents: a doorway, a window's opening, the draught along a
+    /// corridor.
+    Box(Vec3),
+    /// A sphere of this radius: the air a fan or a fireball stirs around itself.
+    Sphere(f32),
+}
+
+/// A local draught: wind that blows where the zone is, on top of the global [`Wind`], such as
+/// the air that comes in through an open window, strongest at the window and weaker across
+/// the room.
+///
+/// Its entity's `GlobalTransform` places and turns it; the transform's scale multiplies the
+/// shape's sizes (as it does a [`FireVolume`](crate::FireVolume)'s) but not the push. Every
+/// volume feels every enabled zone, wherever it overlaps the volume. Gusts sent with
+/// [`WindGust::in_zone`] blow in the zone alone.
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Debug)]
+#[require(Transform)]
+pub struct WindZone {
+    /// Where it blows, in its entity's frame.
+    pub shape: ZoneShape,
+    /// Direction the air is pushed, in its entity's frame (normalised when used).
+    pub direction: Vec3,
+    /// Acceleration inside the shape, m/s². With [`FireSettings::air_drag`](crate::FireSettings::air_drag)
+    /// `d`, air held in it moves at `strength / d`.
+    pub strength: f32,
+    /// Distance beyond the shape's surface, m, over which the push fades to nothing, as
+    /// `(1 − d/falloff)²`; 0 stops it at the surface.
+    pub falloff: f32,
+    /// Whether it blows.
+    pub enabled: bool,
+    #[reflect(ignore)]
+    gusts: GustTrain,
+}
+
+impl WindZone {
+    /// A zone of `shape` pushing along `direction` at `strength` m/s², with no falloff.
+    pub fn new(shape: ZoneShape, direction: Vec3, strength: f32) -> Self {
+        Self {
+            shape,
+            direction,
+            strength,
+            falloff: 0.0,
+            enabled: true,
+            gusts: GustTrain::default(),
+        }
+    }
+
+    /// Sets the falloff distance, m.
+    pub fn with_falloff(mut self, falloff: f32) -> Self {
+        self.falloff = falloff;
+        self
+    }
+
+    /// Checks that every value is finite, sizes positive and the falloff not negative.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        const OWNER: &str = "WindZone";
+        match self.shape {
+            ZoneShape::Box(size) => check_vec(
+                OWNER,
+                ["shape.x", "shape.y", "shape.z"],
+                size,
+                Rule::Positive,
+            )?,
+            ZoneShape::Sphere(radius) => check(OWNER, "shape", radius, Rule::Positive)?,
+        }
+        check_vec(
+            OWNER,
+            ["direction.x", "direction.y", "direction.z"],
+            self.direction,
+            Rule::Finite,
+        )?;
+        check(OWNER, "strength", self.strength, Rule::Acceleration)?;
+        check(OWNER, "falloff", self.falloff, Rule::NonNegative)
+    }
+
+    /// The push inside the zone this frame, world space: its own plus its gusts'.
+    pub fn acceleration(&self, transform: &GlobalTransform) -> Vec3 {
+        let own = transform.rotation() * self.direction.normalize_or_zero() * self.strength;
+        own + self.gusts.sum
+    }
+
+    /// Number of gusts blowing in it.
+    pub fn active_gusts(&self) -> usize {
+        self.gusts.active.len()
+    }
+}
+
+/// The enabled, valid zones as [`DraughtZone`]s in a volume's
+/// [`simulation_frame`] `world_from_sim`.
+pub(crate) fn draught_zones<'a>(
+    zones: impl Iterator<Item = (&'a WindZone, &'a GlobalTransform)>,
+    world_from_sim: &Affine3A,
+) -> Vec<DraughtZone> {
+    let sim_from_world = world_from_sim.inverse();
+    zones
+        .filter(|(zone, transform)| {
+            zone.enabled && zone.validate().is_ok() && transform.affine().is_finite()
+        })
+        .map(|(zone, transform)| {
+            let scale = transform.scale().abs();
+            let (half_extents, radius) = match zone.shape {
+                ZoneShape::Box(size) => (size * scale * 0.5, 0.0),
+                ZoneShape::Sphere(radius) => (Vec3::ZERO, radius * scale.max_element()),
+            };
+            let volume_to_zone = simulation_frame(transform).inverse() * *world_from_sim;
+            DraughtZone {
+                volume_to_zone,
+                centre: sim_from_world.transform_point3(transform.translation()),
+                half_extents,
+                radius,
+                falloff: zone.falloff,
+                acceleration: sim_from_world.transform_vector3(zone.acceleration(transform)),
+            }
+        })
+        .collect()
 }
 
 /// A passing gust of wind, sent by game code when something moves air: a window opens, a door
@@ -105,6 +243,8 @@ pub struct WindGust {
     pub hold: f32,
     /// Seconds from peak back to zero.
     pub fall: f32,
+    /// The [`WindZone`] it blows in alone, or `None` for all the air.
+    pub zone: Option<Entity>,
 }
 
 impl WindGust {
@@ -116,7 +256,15 @@ impl WindGust {
             rise: 0.25,
             hold: 1.0,
             fall: 0.5,
+            zone: None,
         }
+    }
+
+    /// Blows in the [`WindZone`] on `zone` alone (its falloff included), not in all the air. A
+    /// gust for an entity with no zone is dropped with a warning.
+    pub fn in_zone(mut self, zone: Entity) -> Self {
+        self.zone = Some(zone);
+        self
     }
 
     /// Sets the rise, hold and fall times, in seconds.
@@ -166,6 +314,16 @@ impl WindGust {
     }
 }
 
+/// Logs, once per change, any [`WindZone`] whose values are invalid; such a zone pushes
+/// nothing until it is fixed.
+pub fn warn_invalid_wind_zones(zones: Query<(Entity, &WindZone), Changed<WindZone>>) {
+    for (entity, zone) in &zones {
+        if let Err(error) = zone.validate() {
+            warn!("{error} on {entity}; the zone pushes nothing");
+        }
+    }
+}
+
 /// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`], and
 /// puts a changed [`Wind::base`] into effect once it passes [`Wind::validate`]. An invalid gust
 /// is logged and ignored; an invalid base is logged once and the last good one kept.
@@ -173,6 +331,7 @@ pub fn update_wind(
     time: Res<Time>,
     mut gusts: MessageReader<WindGust>,
     mut wind: ResMut<Wind>,
+    mut zones: Query<(Entity, &mut WindZone)>,
     mut reported: Local<Option<[u32; 3]>>,
 ) {
     // Compared bit for bit, so that a NaN base counts as unchanged once reported.
@@ -186,20 +345,32 @@ pub fn update_wind(
             }
         }
     }
-    let new: Vec<WindGust> = gusts
-        .read()
-        .filter(|gust| match gust.validate() {
-            Ok(()) => true,
-            Err(error) => {
-                warn!("{error}; the gust is ignored");
-                false
-            }
-        })
-        .copied()
-        .collect();
+    let mut new: Vec<WindGust> = Vec::new();
+    let mut for_zones: Vec<(Entity, WindGust)> = Vec::new();
+    for gust in gusts.read() {
+        if let Err(error) = gust.validate() {
+            warn!("{error}; the gust is ignored");
+            continue;
+        }
+        match gust.zone {
+            None => new.push(*gust),
+            Some(entity) if zones.contains(entity) => for_zones.push((entity, *gust)),
+            Some(entity) => warn!("a WindGust for {entity}, which has no WindZone, is ignored"),
+        }
+    }
+    let dt = time.delta_secs();
     // Still air stays unchanged, so the render world is not sent it again.
-    if !new.is_empty() || !wind.active.is_empty() {
-        wind.advance(time.delta_secs(), new);
+    if !new.is_empty() || !wind.gusts.active.is_empty() {
+        wind.advance(dt, new);
+    }
+    for (entity, mut zone) in &mut zones {
+        let arriving = for_zones
+            .iter()
+            .filter(|(e, _)| *e == entity)
+            .map(|(_, g)| *g);
+        if arriving.clone().next().is_some() || !zone.gusts.active.is_empty() {
+            zone.gusts.advance(dt, arriving);
+        }
     }
 }
 
@@ -240,6 +411,45 @@ mod tests {
         assert_eq!(wind.active_gusts(), 1);
         wind.advance(1.0, []);
         assert_eq!((wind.acceleration(), wind.active_gusts()), (Vec3::Z, 0));
+    }
+
+    #[test]
+    fn a_zone_turned_and_scaled_with_its_entity_becomes_a_draught_in_the_volume_frame() {
+        let zone =
+            WindZone::new(ZoneShape::Box(Vec3::new(2.0, 1.0, 4.0)), Vec3::X, 3.0).with_falloff(0.5);
+        // Turned a quarter about y, doubled, at (1, 2, 3); the volume at (1, 0, 0).
+        let transform = GlobalTransform::from(
+            Transform::from_xyz(1.0, 2.0, 3.0)
+                .with_rotation(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2))
+                .with_scale(Vec3::splat(2.0)),
+        );
+        let world_from_sim = Affine3A::from_translation(Vec3::X);
+        let [draught] = draught_zones([(&zone, &transform)].into_iter(), &world_from_sim)[..]
+        else {
+            panic!("one zone");
+        };
+        assert!((draught.acceleration - Vec3::new(0.0, 0.0, -3.0)).length() < 1e-5);
+        assert!((draught.centre - Vec3::new(0.0, 2.0, 3.0)).length() < 1e-6);
+        assert!((draught.half_extents - Vec3::new(2.0, 1.0, 4.0)).length() < 1e-5);
+        // The zone's own frame is unscaled: its centre maps to the origin.
+        let local = draught.volume_to_zone.transform_point3(draught.centre);
+        assert!(local.length() < 1e-5, "{local}");
+        // A disabled or invalid zone is left out.
+        let off = WindZone {
+            enabled: false,
+            ..zone.clone()
+        };
+        let bad = WindZone::new(ZoneShape::Sphere(-1.0), Vec3::X, 3.0);
+        assert!(
+            draught_zones(
+                [(&off, &transform), (&bad, &transform)].into_iter(),
+                &world_from_sim
+            )
+            .is_empty()
+        );
+        let error = bad.validate().unwrap_err();
+        assert_eq!(error.field, "shape");
+        assert!(error.to_string().starts_with("WindZone.shape"));
     }
 
     #[test]

@@ -6,8 +6,9 @@
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 
-/// Bench 2's scene scaled to about `target` particles: a 1:2:1 box at rest spacing with a
-/// three-spacing heat source low in it.
+/// Bench 2's scene scaled to about `target` particles: a box about twice as tall as wide,
+/// a whole number of rest spacings on every axis and filled at rest density (so its count is
+/// within half a layer of `target`), with a three-spacing heat source a fifth of the way up.
 pub struct ScaledScene {
     pub size: Vec3,
     pub budget: usize,
@@ -18,12 +19,14 @@ pub struct ScaledScene {
 impl ScaledScene {
     pub fn new(settings: &FireSettings, target: usize) -> Self {
         let spacing = settings.rest_spacing();
-        let width = (target as f32 / 2.0).cbrt().round().max(1.0) * spacing;
+        let across = (target as f32 / 2.0).cbrt().round().max(1.0);
+        let up = (target as f32 / (across * across)).round().max(1.0);
+        let size = Vec3::new(across, up, across) * spacing;
         Self {
-            size: Vec3::new(width, 2.0 * width, width),
-            budget: target,
-            wick: Vec3::new(0.0, -0.6 * width, 0.0),
-            wick_size: Vec3::splat(3.0 * spacing),
+            size,
+            budget: (across * across * up) as usize,
+            wick: Vec3::new(0.0, -0.3 * size.y, 0.0),
+            wick_size: Vec3::splat(3.0) * spacing,
         }
     }
 

@@ -38,9 +38,9 @@ struct GpuSimParams {
     flame_threshold: f32,
     kernel_norm: f32,
     vorticity_confinement: f32,
+    wind_zone_count: u32,
     // Uniform structs are padded to 16 bytes (naga_oil refuses, in an imported module, a name
     // with a leading underscore or a trailing digit).
-    padding_x: f32,
     padding_y: f32,
     padding_z: f32,
 }
@@ -50,6 +50,18 @@ struct GpuHeatBox {
     volume_to_box: mat4x4<f32>,
     half_extents: vec3<f32>,
     temperature: f32,
+}
+
+// A local draught (src/sim/mod.rs `DraughtZone`): `acceleration` inside a box of
+// `half_extents` rounded by `radius`, fading as (1 - d/falloff)^2 over the distance d beyond it.
+struct GpuWindZone {
+    volume_to_zone: mat4x4<f32>,
+    centre: vec3<f32>,
+    falloff: f32,
+    half_extents: vec3<f32>,
+    radius: f32,
+    acceleration: vec3<f32>,
+    padding: f32,
 }
 
 // Particle passes run one invocation per particle in workgroups of this size, and the
@@ -162,4 +174,19 @@ fn neighbor_row(p: GpuSimParams, base: vec3<i32>, row: u32) -> vec4<u32> {
         return vec4<u32>(line + u32(lo), line + u32(n.x), line, line + u32(hi - n.x));
     }
     return vec4<u32>(line + u32(lo), line + u32(hi), 0u, 0u);
+}
+
+// The push of `zone` on air at `x`, the zone seen at its periodic image nearest `x`.
+fn draught_acceleration(p: GpuSimParams, zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
+    let nearest = zone.centre + periodic_offset(p, x, zone.centre);
+    let local = (zone.volume_to_zone * vec4<f32>(nearest, 1.0)).xyz;
+    let d = max(length(max(abs(local) - zone.half_extents, vec3<f32>(0.0))) - zone.radius, 0.0);
+    var weight = 0.0;
+    if d <= 0.0 {
+        weight = 1.0;
+    } else if zone.falloff > 0.0 {
+        let w = max(1.0 - d / zone.falloff, 0.0);
+        weight = w * w;
+    }
+    return zone.acceleration * weight;
 }

@@ -3,7 +3,7 @@
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
 use crate::settings::FireSettings;
-use crate::sim::{FlameSummary, HeatBox, Particles, SphParams};
+use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
 
@@ -118,8 +118,10 @@ pub struct GpuSimParams {
     pub kernel_norm: f32,
     /// Vorticity confinement strength `ε`, 1/s (0: the vorticity pass is skipped).
     pub vorticity_confinement: f32,
+    /// Entries of the wind-zone buffer in use.
+    pub wind_zone_count: u32,
     /// Uniforms are padded to 16 bytes.
-    pub _padding: [f32; 3],
+    pub _padding: [f32; 2],
 }
 
 impl GpuSimParams {
@@ -151,13 +153,20 @@ impl GpuSimParams {
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
             vorticity_confinement: params.vorticity_confinement,
-            _padding: [0.0; 3],
+            wind_zone_count: 0,
+            _padding: [0.0; 2],
         }
     }
 
-    /// These constants for `particle_count` particles and `heat_box_count` heat boxes on a
-    /// grid of `cells`.
-    pub fn for_buffers(self, particle_count: u32, cells: UVec3, heat_box_count: u32) -> Self {
+    /// These constants for `particle_count` particles, `heat_box_count` heat boxes and
+    /// `wind_zone_count` wind zones on a grid of `cells`.
+    pub fn for_buffers(
+        self,
+        particle_count: u32,
+        cells: UVec3,
+        heat_box_count: u32,
+        wind_zone_count: u32,
+    ) -> Self {
         let domain_size = Vec3::from_array(self.domain_size);
         Self {
             particle_count,
@@ -165,6 +174,7 @@ impl GpuSimParams {
             cell_count: cells.element_product(),
             cell_size: (domain_size / cells.as_vec3()).to_array(),
             heat_box_count,
+            wind_zone_count,
             ..self
         }
     }
@@ -188,6 +198,40 @@ impl From<&HeatBox> for GpuHeatBox {
             volume_to_box: Mat4::from(heat.volume_to_box).to_cols_array_2d(),
             half_extents: heat.half_extents.to_array(),
             temperature: heat.temperature,
+        }
+    }
+}
+
+/// A local draught in a volume's frame ([`DraughtZone`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuWindZone {
+    /// Volume-local positions to the zone's frame (column-major).
+    pub volume_to_zone: [[f32; 4]; 4],
+    /// The shape's centre in the volume's frame.
+    pub centre: [f32; 3],
+    /// Distance beyond the surface over which the push fades.
+    pub falloff: f32,
+    /// Half the extents of the shape's box.
+    pub half_extents: [f32; 3],
+    /// How far the box is rounded out.
+    pub radius: f32,
+    /// The push inside, in the volume's frame.
+    pub acceleration: [f32; 3],
+    /// Storage structs are padded to 16 bytes.
+    pub _padding: f32,
+}
+
+impl From<&DraughtZone> for GpuWindZone {
+    fn from(zone: &DraughtZone) -> Self {
+        Self {
+            volume_to_zone: Mat4::from(zone.volume_to_zone).to_cols_array_2d(),
+            centre: zone.centre.to_array(),
+            falloff: zone.falloff,
+            half_extents: zone.half_extents.to_array(),
+            radius: zone.radius,
+            acceleration: zone.acceleration.to_array(),
+            _padding: 0.0,
         }
     }
 }
@@ -478,12 +522,25 @@ mod tests {
                 flame_threshold,
                 kernel_norm,
                 vorticity_confinement,
+                wind_zone_count,
             ]
         );
         assert_layout!(
             common,
             GpuHeatBox,
             [volume_to_box, half_extents, temperature]
+        );
+        assert_layout!(
+            common,
+            GpuWindZone,
+            [
+                volume_to_zone,
+                centre,
+                falloff,
+                half_extents,
+                radius,
+                acceleration,
+            ]
         );
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
         // The billboard shader imports Bevy's view, which naga cannot see here: check its

@@ -30,7 +30,8 @@ pub const STATS_WORKGROUP: u32 = 256;
 #[derive(Resource)]
 pub struct FirePipelines {
     /// The layout every simulation and stats pass binds: params, particles, sorted particles,
-    /// cell starts, particle cells, heat boxes, neighbour counts, stats partials, stats.
+    /// cell starts, particle cells, heat boxes, neighbour counts, stats partials, stats, wind
+    /// zones.
     pub simulation_layout: BindGroupLayoutDescriptor,
     /// One level of the prefix sum: its count, its data and the next level's block sums.
     pub scan_layout: BindGroupLayoutDescriptor,
@@ -135,6 +136,7 @@ pub fn init_fire_pipelines(
                 storage(),
                 storage(),
                 storage(),
+                storage_buffer_read_only_sized(false, None),
             ),
         ),
     );

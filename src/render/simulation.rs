@@ -9,7 +9,9 @@
 //! when a game uploads them ([`FireParticleUpload`]) or asks for them
 //! ([`ReadbackFireParticles`]).
 
-use super::gpu_types::{GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams};
+use super::gpu_types::{
+    GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone,
+};
 use super::pipelines::{
     CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
 };
@@ -24,7 +26,7 @@ use crate::settings::{ActiveFireSettings, ConfigError, FireSettings, VolumeSetti
 use crate::sim::grid::{Domain, UniformGrid};
 use crate::sim::lattice_fill;
 use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
-use crate::wind::Wind;
+use crate::wind::{Wind, WindZone, draught_zones};
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::Extract;
@@ -46,6 +48,8 @@ pub struct ExtractedFireFrame {
     pub volumes: HashMap<Entity, ExtractedFireVolume>,
     /// Heat sources seen last frame, to notice one despawned.
     source_count: usize,
+    /// How many wind zones there were last frame, so a removed one counts as a change.
+    zone_count: usize,
 }
 
 /// One volume's inputs.
@@ -66,6 +70,8 @@ pub struct ExtractedFireVolume {
     pub params: GpuSimParams,
     /// The enabled heat sources in the volume's frame.
     pub heat: Vec<GpuHeatBox>,
+    /// The enabled wind zones in the volume's frame.
+    pub draughts: Vec<GpuWindZone>,
     /// Particles the game uploaded, if any.
     pub upload: Option<Arc<Vec<GpuParticle>>>,
     /// Whether the game asked for the particles this frame.
@@ -101,6 +107,16 @@ pub fn extract_fire_volumes(
             ),
         >,
     >,
+    zones: Extract<Query<(&WindZone, &GlobalTransform)>>,
+    changed_zones: Extract<
+        Query<
+            (),
+            (
+                With<WindZone>,
+                Or<(Changed<WindZone>, Changed<GlobalTransform>)>,
+            ),
+        >,
+    >,
     volumes: Extract<
         Query<(
             Entity,
@@ -115,11 +131,15 @@ pub fn extract_fire_volumes(
     >,
 ) {
     let source_count = sources.iter().len();
+    let zone_count = zones.iter().len();
     let everything = global.is_changed()
         || wind.is_changed()
         || !changed_sources.is_empty()
-        || source_count != frame.source_count;
+        || !changed_zones.is_empty()
+        || source_count != frame.source_count
+        || zone_count != frame.zone_count;
     frame.source_count = source_count;
+    frame.zone_count = zone_count;
     let live: HashSet<Entity> = volumes
         .iter()
         .filter(|(.., own)| own.get(&global).is_some())
@@ -164,6 +184,10 @@ pub fn extract_fire_volumes(
         .iter()
         .map(GpuHeatBox::from)
         .collect();
+        let draughts = draught_zones(zones.iter(), &world_from_sim)
+            .iter()
+            .map(GpuWindZone::from)
+            .collect();
         let transform_error = check_volume_transform(&transform).err();
         let volume = volume.in_world(&transform);
         let revision = frame.volumes.get(&entity).map_or(0, |v| v.revision + 1);
@@ -177,6 +201,7 @@ pub fn extract_fire_volumes(
                 params: GpuSimParams::new(&sph, settings, volume.size),
                 volume,
                 heat,
+                draughts,
                 upload: upload.map(|u| u.particles.clone()),
                 readback,
                 world_from_volume: Mat4::from(world_from_sim),
@@ -360,8 +385,8 @@ pub struct GpuFireVolume {
     partials: TrackedBuffer,
     stats: TrackedBuffer,
     params: TrackedBuffer,
-    heat: TrackedBuffer,
-    heat_capacity: usize,
+    heat: InputBuffer,
+    draughts: InputBuffer,
     grid: GpuGrid,
     stats_staging: Arc<TrackedBuffer>,
     stats_busy: Arc<AtomicBool>,
@@ -487,8 +512,8 @@ fn create_volume(
         partials: alloc.storage("fire_stats_partials", partial_bytes),
         stats: alloc.storage("fire_stats", size_of::<GpuFlameStats>() as u64),
         params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
-        heat: alloc.storage("fire_heat_boxes", size_of::<GpuHeatBox>() as u64),
-        heat_capacity: 1,
+        heat: InputBuffer::new(alloc, "fire_heat_boxes", size_of::<GpuHeatBox>()),
+        draughts: InputBuffer::new(alloc, "fire_wind_zones", size_of::<GpuWindZone>()),
         grid: GpuGrid::new(alloc, cells),
         stats_staging: Arc::new(
             alloc.staging("fire_stats_readback", size_of::<GpuFlameStats>() as u64),
@@ -635,10 +660,11 @@ pub fn prepare_fire_buffers(
                 volume.sorted.as_entire_binding(),
                 volume.grid.cell_start.as_entire_binding(),
                 volume.particle_cell.as_entire_binding(),
-                volume.heat.as_entire_binding(),
+                volume.heat.buffer.as_entire_binding(),
                 volume.neighbor_counts.as_entire_binding(),
                 volume.partials.as_entire_binding(),
                 volume.stats.as_entire_binding(),
+                volume.draughts.buffer.as_entire_binding(),
             )),
         ));
         let scan_layout = pipeline_cache.get_bind_group_layout(&pipelines.scan_layout);
@@ -658,7 +684,7 @@ pub fn prepare_fire_buffers(
     }
 }
 
-/// Writes a volume's uniform and heat boxes from what was extracted.
+/// Writes a volume's uniform, heat boxes and wind zones from what was extracted.
 fn write_inputs(
     alloc: &Allocator,
     queue: &RenderQueue,
@@ -666,24 +692,58 @@ fn write_inputs(
     extracted: &ExtractedFireVolume,
     cells: UVec3,
 ) {
-    let params =
-        extracted
-            .params
-            .for_buffers(volume.particle_count, cells, extracted.heat.len() as u32);
+    let params = extracted.params.for_buffers(
+        volume.particle_count,
+        cells,
+        extracted.heat.len() as u32,
+        extracted.draughts.len() as u32,
+    );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
     volume.written_step_length = params.time_step;
-    if extracted.heat.len() > volume.heat_capacity {
-        volume.heat_capacity = extracted.heat.len().next_power_of_two();
-        volume.heat = alloc.storage(
-            "fire_heat_boxes",
-            (volume.heat_capacity * size_of::<GpuHeatBox>()) as u64,
-        );
+    let regrown = volume.heat.write(alloc, queue, &extracted.heat)
+        | volume.draughts.write(alloc, queue, &extracted.draughts);
+    if regrown {
         volume.simulation_bind_group = None;
     }
-    if !extracted.heat.is_empty() {
-        queue.write_buffer(&volume.heat, 0, bytemuck::cast_slice(&extracted.heat));
-    }
     volume.written_revision = Some(extracted.revision);
+}
+
+/// A storage buffer of inputs the volume rewrites when they change (heat boxes, wind zones),
+/// replaced by one of the next power of two in size when they outgrow it.
+struct InputBuffer {
+    buffer: TrackedBuffer,
+    capacity: usize,
+    label: &'static str,
+    item_size: usize,
+}
+
+impl InputBuffer {
+    fn new(alloc: &Allocator, label: &'static str, item_size: usize) -> Self {
+        Self {
+            buffer: alloc.storage(label, item_size as u64),
+            capacity: 1,
+            label,
+            item_size,
+        }
+    }
+
+    /// Writes `items`; true if the buffer was replaced, so its bind group must be rebuilt.
+    fn write<T: bytemuck::Pod>(
+        &mut self,
+        alloc: &Allocator,
+        queue: &RenderQueue,
+        items: &[T],
+    ) -> bool {
+        let regrown = items.len() > self.capacity;
+        if regrown {
+            self.capacity = items.len().next_power_of_two();
+            self.buffer = alloc.storage(self.label, (self.capacity * self.item_size) as u64);
+        }
+        if !items.is_empty() {
+            queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(items));
+        }
+        regrown
+    }
 }
 
 fn dispatch(pass: &mut ComputePass, pipeline: &ComputePipeline, items: u32, group: u32) {

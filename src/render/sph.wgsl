@@ -3,10 +3,10 @@
 // cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is
 // what the parity tests compare against.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
+    GpuParticle, GpuSimParams, GpuWindZone, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient, gradient_from_derivative
+    kernel_gradient, gradient_from_derivative, draught_acceleration
 }
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -14,6 +14,7 @@
 @group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
 @group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+@group(0) @binding(9) var<storage, read> wind_zones: array<GpuWindZone>;
 
 // The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours around cell `base`, as a range of
 // `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`).
@@ -86,8 +87,8 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 // For every particle: diffusion (12, as kappa * laplacian T) and cooling, acceleration (14)
-// with pressure (10), explicit Morris viscosity (11, nu * laplacian u), buoyancy (13) and
-// wind, drag, the CFL clamp (15) and integration (1) with periodic wrap-around. Reads
+// with pressure (10), explicit Morris viscosity (11, nu * laplacian u), buoyancy (13), wind
+// and local draughts, drag, the CFL clamp (15) and integration (1) with periodic wrap-around. Reads
 // `sorted`, writes the next state to `particles` at the same index.
 @compute @workgroup_size(PARTICLE_WORKGROUP)
 fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -149,8 +150,12 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
     let buoyancy = params.buoyancy * ((t0 - t) / t);
+    var draught = vec3<f32>(0.0);
+    for (var z = 0u; z < params.wind_zone_count; z++) {
+        draught += draught_acceleration(params, wind_zones[z], me.position);
+    }
     let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
-        + buoyancy + params.external_acceleration + confinement;
+        + buoyancy + params.external_acceleration + draught + confinement;
     var u = (me.velocity + acceleration * dt) * drag;
     let speed = length(u);
     if speed > params.max_speed {

@@ -80,6 +80,50 @@ impl HeatBox {
     }
 }
 
+/// A local draught in the volume's frame (see [`WindZone`](crate::WindZone)): `acceleration`
+/// inside a box of `half_extents` rounded by `radius` (a box when the radius is 0, a sphere
+/// when the extents are), fading as `(1 − d/falloff)²` over the distance `d` beyond its
+/// surface. A periodic volume sees it at the periodic image nearest the particle, like
+/// everything else in it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DraughtZone {
+    /// Maps volume-local positions into the zone's frame, where its shape is centred on the
+    /// origin and axis-aligned. Rotation and translation only.
+    pub volume_to_zone: Affine3A,
+    /// The shape's centre in the volume's frame.
+    pub centre: Vec3,
+    /// Half the extents of the shape's box, in its own frame.
+    pub half_extents: Vec3,
+    /// How far the box is rounded out.
+    pub radius: f32,
+    /// Distance beyond the surface over which the push fades to nothing; 0 stops it there.
+    pub falloff: f32,
+    /// The push inside, in the volume's frame, m/s².
+    pub acceleration: Vec3,
+}
+
+impl DraughtZone {
+    /// How far `p` lies outside the shape (0 inside), in `domain`.
+    pub fn distance_outside(&self, domain: &Domain, p: Vec3) -> f32 {
+        let nearest = self.centre + domain.offset(p, self.centre);
+        let local = self.volume_to_zone.transform_point3(nearest);
+        ((local.abs() - self.half_extents).max(Vec3::ZERO).length() - self.radius).max(0.0)
+    }
+
+    /// The acceleration it gives air at `p`.
+    pub fn acceleration_at(&self, domain: &Domain, p: Vec3) -> Vec3 {
+        let d = self.distance_outside(domain, p);
+        let weight = if d <= 0.0 {
+            1.0
+        } else if self.falloff > 0.0 {
+            (1.0 - d / self.falloff).max(0.0).powi(2)
+        } else {
+            0.0
+        };
+        self.acceleration * weight
+    }
+}
+
 /// How the solver finds neighbours.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum NeighborSearch {
@@ -323,12 +367,19 @@ impl FireSolver {
 
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
     /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
-    /// (11, `ν∇²u`), drag, the CFL clamp (15) and integration (1), with periodic wrap-around.
+    /// (11, `ν∇²u`) and the local `draughts`, drag, the CFL clamp (15) and integration (1),
+    /// with periodic wrap-around.
     ///
     /// Viscosity and diffusion are explicit, so `params.time_step` must be within their limit
     /// (`dt·max(ν, κ)·W ≤ 1`); [`FireSettings::substeps`](crate::FireSettings::substeps) splits
     /// a settings' `Δt` into such steps.
-    pub fn step(&mut self, params: &SphParams, kernel: &impl SmoothingKernel, heat: &[HeatBox]) {
+    pub fn step(
+        &mut self,
+        params: &SphParams,
+        kernel: &impl SmoothingKernel,
+        heat: &[HeatBox],
+        draughts: &[DraughtZone],
+    ) {
         self.apply_heat(heat);
         self.find_neighbors(kernel.support());
         self.compute_density_pressure(params, kernel);
@@ -355,6 +406,7 @@ impl FireSolver {
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let drag = 1.0 / (1.0 + params.air_drag * dt);
         let (p, neighbors, vorticities) = (&self.particles, &self.neighbors, &self.vorticities);
+        let domain = &self.domain;
         // Each particle's new velocity, temperature and acceleration, from the old state only.
         let next = &mut self.next_rows;
         next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
@@ -392,6 +444,10 @@ impl FireSolver {
                         t_new,
                     )
                     + params.external_acceleration
+                    + draughts
+                        .iter()
+                        .map(|zone| zone.acceleration_at(domain, p.positions[i]))
+                        .sum::<Vec3>()
                     + if confined {
                         equations::vorticity_confinement(
                             params.vorticity_confinement,
@@ -506,6 +562,48 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_draught_pushes_inside_its_shape_fades_over_its_falloff_and_wraps() {
+        let domain = Domain::periodic(Vec3::splat(10.0));
+        let zone = |half_extents: Vec3, radius: f32, falloff: f32| DraughtZone {
+            volume_to_zone: Affine3A::from_translation(Vec3::new(-4.0, 0.0, 0.0)),
+            centre: Vec3::new(4.0, 0.0, 0.0),
+            half_extents,
+            radius,
+            falloff,
+            acceleration: Vec3::new(0.0, 3.0, 0.0),
+        };
+        // A box 2 × 2 × 2 around x = 4, fading over 2 m.
+        let cube = zone(Vec3::ONE, 0.0, 2.0);
+        assert_eq!(
+            cube.acceleration_at(&domain, Vec3::new(4.5, 0.9, -0.9)).y,
+            3.0
+        );
+        // 1 m beyond the +x face: (1 − 1/2)² = 1/4 of the push.
+        let beyond = cube.acceleration_at(&domain, Vec3::new(4.0, 2.0, 0.0));
+        assert!((beyond.y - 0.75).abs() < 1e-6, "{beyond}");
+        // Past the falloff: nothing.
+        assert_eq!(
+            cube.acceleration_at(&domain, Vec3::new(0.5, 0.0, 0.0)),
+            Vec3::ZERO
+        );
+        // Across the periodic face at x = ±5: x = −4.5 is 1.5 m from the centre's image.
+        assert!(cube.distance_outside(&domain, Vec3::new(-4.5, 0.0, 0.0)) - 0.5 < 1e-5);
+        // Diagonally past a corner the distance is Euclidean: (1, 1, 0) beyond → √2.
+        let corner = cube.distance_outside(&domain, Vec3::new(6.0, 2.0, 0.0));
+        assert!((corner - 2f32.sqrt()).abs() < 1e-5, "{corner}");
+        // A sphere of radius 1.5 with no falloff stops at its surface.
+        let ball = zone(Vec3::ZERO, 1.5, 0.0);
+        assert_eq!(
+            ball.acceleration_at(&domain, Vec3::new(4.0, 1.4, 0.0)).y,
+            3.0
+        );
+        assert_eq!(
+            ball.acceleration_at(&domain, Vec3::new(4.0, 1.6, 0.0)),
+            Vec3::ZERO
+        );
+    }
+
+    #[test]
     fn a_step_is_the_same_bit_for_bit_on_any_number_of_threads() {
         let settings = crate::TestBench::Bench2.settings();
         let bench = crate::TestBench::Bench2;
@@ -525,7 +623,7 @@ mod tests {
             )
             .with_threads(threads);
             for _ in 0..40 {
-                solver.step(&params, &settings.kernel(), &heat);
+                solver.step(&params, &settings.kernel(), &heat, &[]);
             }
             solver.particles().clone()
         };

@@ -155,6 +155,7 @@ fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
             &settings.sph_params(settings.gravity, settings.external_acceleration),
             &settings.kernel(),
             &[],
+            &[],
         );
         let cpu = cpu.particles();
         let index = match_particles(&readback.sorted, &start.positions);

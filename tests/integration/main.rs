@@ -4,6 +4,7 @@
 mod benches;
 mod common;
 mod convergence;
+mod draughts;
 mod ecs;
 mod fuzz;
 mod gpu;

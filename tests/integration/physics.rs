@@ -82,7 +82,7 @@ fn run_on_cpu(settings: &FireSettings, particles: Particles, seconds: f32) -> Ru
     let params = settings.sph_params(settings.gravity, Vec3::ZERO);
     let steps = (seconds / settings.time_step).round() as u32 * settings.substeps();
     for _ in 0..steps {
-        solver.step(&params, &settings.kernel(), &[]);
+        solver.step(&params, &settings.kernel(), &[], &[]);
     }
     Run {
         particles: solver.particles().clone(),

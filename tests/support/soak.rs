@@ -81,7 +81,7 @@ pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
     let start = Instant::now();
     let mut finite = true;
     for _ in 0..steps {
-        solver.step(&params, &kernel, &heat);
+        solver.step(&params, &kernel, &heat, &[]);
         finite &= solver.particles().is_finite();
     }
     SoakReport {
