@@ -201,7 +201,7 @@ pub(crate) fn draught_zones<'a>(
     zones: impl Iterator<Item = (&'a WindZone, &'a GlobalTransform)>,
     world_from_sim: &Affine3A,
 ) -> Vec<DraughtZone> {
-    let sim_from_world = world_from_sim.inverse();
+    let sim_from_world = world_from_sim.matrix3.transpose();
     zones
         .filter(|(zone, transform)| {
             zone.enabled && zone.validate().is_ok() && transform.affine().is_finite()
@@ -215,11 +215,10 @@ pub(crate) fn draught_zones<'a>(
             let volume_to_zone = simulation_frame(transform).inverse() * *world_from_sim;
             DraughtZone {
                 volume_to_zone,
-                centre: sim_from_world.transform_point3(transform.translation()),
                 half_extents,
                 radius,
                 falloff: zone.falloff,
-                acceleration: sim_from_world.transform_vector3(zone.acceleration(transform)),
+                acceleration: sim_from_world * zone.acceleration(transform),
             }
         })
         .collect()
@@ -429,11 +428,17 @@ mod tests {
             panic!("one zone");
         };
         assert!((draught.acceleration - Vec3::new(0.0, 0.0, -3.0)).length() < 1e-5);
-        assert!((draught.centre - Vec3::new(0.0, 2.0, 3.0)).length() < 1e-6);
         assert!((draught.half_extents - Vec3::new(2.0, 1.0, 4.0)).length() < 1e-5);
-        // The zone's own frame is unscaled: its centre maps to the origin.
-        let local = draught.volume_to_zone.transform_point3(draught.centre);
+        // The zone's own frame is unscaled: its centre, (0, 2, 3) in the volume, maps to the
+        // origin, and a point 1 m along the zone's x (world −z) to 1 m along x.
+        let local = draught
+            .volume_to_zone
+            .transform_point3(Vec3::new(0.0, 2.0, 3.0));
         assert!(local.length() < 1e-5, "{local}");
+        let along = draught
+            .volume_to_zone
+            .transform_point3(Vec3::new(0.0, 2.0, 2.0));
+        assert!((along - Vec3::X).length() < 1e-5, "{along}");
         // A disabled or invalid zone is left out.
         let off = WindZone {
             enabled: false,

@@ -56,12 +56,10 @@ struct GpuHeatBox {
 // `half_extents` rounded by `radius`, fading as (1 - d/falloff)^2 over the distance d beyond it.
 struct GpuWindZone {
     volume_to_zone: mat4x4<f32>,
-    centre: vec3<f32>,
-    falloff: f32,
     half_extents: vec3<f32>,
     radius: f32,
     acceleration: vec3<f32>,
-    padding: f32,
+    falloff: f32,
 }
 
 // Particle passes run one invocation per particle in workgroups of this size, and the
@@ -176,10 +174,10 @@ fn neighbor_row(p: GpuSimParams, base: vec3<i32>, row: u32) -> vec4<u32> {
     return vec4<u32>(line + u32(lo), line + u32(hi), 0u, 0u);
 }
 
-// The push of `zone` on air at `x`, the zone seen at its periodic image nearest `x`.
-fn draught_acceleration(p: GpuSimParams, zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
-    let nearest = zone.centre + periodic_offset(p, x, zone.centre);
-    let local = (zone.volume_to_zone * vec4<f32>(nearest, 1.0)).xyz;
+// The push of `zone` on air at `x`, measured from x itself (the zone is a place in the world,
+// not tiled with the periodic box).
+fn draught_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
+    let local = (zone.volume_to_zone * vec4<f32>(x, 1.0)).xyz;
     let d = max(length(max(abs(local) - zone.half_extents, vec3<f32>(0.0))) - zone.radius, 0.0);
     var weight = 0.0;
     if d <= 0.0 {

@@ -208,30 +208,24 @@ impl From<&HeatBox> for GpuHeatBox {
 pub struct GpuWindZone {
     /// Volume-local positions to the zone's frame (column-major).
     pub volume_to_zone: [[f32; 4]; 4],
-    /// The shape's centre in the volume's frame.
-    pub centre: [f32; 3],
-    /// Distance beyond the surface over which the push fades.
-    pub falloff: f32,
     /// Half the extents of the shape's box.
     pub half_extents: [f32; 3],
     /// How far the box is rounded out.
     pub radius: f32,
     /// The push inside, in the volume's frame.
     pub acceleration: [f32; 3],
-    /// Storage structs are padded to 16 bytes.
-    pub _padding: f32,
+    /// Distance beyond the surface over which the push fades.
+    pub falloff: f32,
 }
 
 impl From<&DraughtZone> for GpuWindZone {
     fn from(zone: &DraughtZone) -> Self {
         Self {
             volume_to_zone: Mat4::from(zone.volume_to_zone).to_cols_array_2d(),
-            centre: zone.centre.to_array(),
-            falloff: zone.falloff,
             half_extents: zone.half_extents.to_array(),
             radius: zone.radius,
             acceleration: zone.acceleration.to_array(),
-            _padding: 0.0,
+            falloff: zone.falloff,
         }
     }
 }
@@ -533,14 +527,7 @@ mod tests {
         assert_layout!(
             common,
             GpuWindZone,
-            [
-                volume_to_zone,
-                centre,
-                falloff,
-                half_extents,
-                radius,
-                acceleration,
-            ]
+            [volume_to_zone, half_extents, radius, acceleration, falloff]
         );
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
         // The billboard shader imports Bevy's view, which naga cannot see here: check its

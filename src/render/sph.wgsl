@@ -152,7 +152,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let buoyancy = params.buoyancy * ((t0 - t) / t);
     var draught = vec3<f32>(0.0);
     for (var z = 0u; z < params.wind_zone_count; z++) {
-        draught += draught_acceleration(params, wind_zones[z], me.position);
+        draught += draught_acceleration(wind_zones[z], me.position);
     }
     let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
         + buoyancy + params.external_acceleration + draught + confinement;

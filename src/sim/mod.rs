@@ -83,15 +83,13 @@ impl HeatBox {
 /// A local draught in the volume's frame (see [`WindZone`](crate::WindZone)): `acceleration`
 /// inside a box of `half_extents` rounded by `radius` (a box when the radius is 0, a sphere
 /// when the extents are), fading as `(1 − d/falloff)²` over the distance `d` beyond its
-/// surface. A periodic volume sees it at the periodic image nearest the particle, like
-/// everything else in it.
+/// surface. The zone is a place in the world, so it is measured from a particle's own
+/// position, not from a periodic image: air that wraps around a periodic face leaves it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DraughtZone {
     /// Maps volume-local positions into the zone's frame, where its shape is centred on the
     /// origin and axis-aligned. Rotation and translation only.
     pub volume_to_zone: Affine3A,
-    /// The shape's centre in the volume's frame.
-    pub centre: Vec3,
     /// Half the extents of the shape's box, in its own frame.
     pub half_extents: Vec3,
     /// How far the box is rounded out.
@@ -103,16 +101,15 @@ pub struct DraughtZone {
 }
 
 impl DraughtZone {
-    /// How far `p` lies outside the shape (0 inside), in `domain`.
-    pub fn distance_outside(&self, domain: &Domain, p: Vec3) -> f32 {
-        let nearest = self.centre + domain.offset(p, self.centre);
-        let local = self.volume_to_zone.transform_point3(nearest);
+    /// How far the volume-local position `p` lies outside the shape (0 inside).
+    pub fn distance_outside(&self, p: Vec3) -> f32 {
+        let local = self.volume_to_zone.transform_point3(p);
         ((local.abs() - self.half_extents).max(Vec3::ZERO).length() - self.radius).max(0.0)
     }
 
     /// The acceleration it gives air at `p`.
-    pub fn acceleration_at(&self, domain: &Domain, p: Vec3) -> Vec3 {
-        let d = self.distance_outside(domain, p);
+    pub fn acceleration_at(&self, p: Vec3) -> Vec3 {
+        let d = self.distance_outside(p);
         let weight = if d <= 0.0 {
             1.0
         } else if self.falloff > 0.0 {
@@ -406,7 +403,6 @@ impl FireSolver {
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let drag = 1.0 / (1.0 + params.air_drag * dt);
         let (p, neighbors, vorticities) = (&self.particles, &self.neighbors, &self.vorticities);
-        let domain = &self.domain;
         // Each particle's new velocity, temperature and acceleration, from the old state only.
         let next = &mut self.next_rows;
         next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
@@ -446,7 +442,7 @@ impl FireSolver {
                     + params.external_acceleration
                     + draughts
                         .iter()
-                        .map(|zone| zone.acceleration_at(domain, p.positions[i]))
+                        .map(|zone| zone.acceleration_at(p.positions[i]))
                         .sum::<Vec3>()
                     + if confined {
                         equations::vorticity_confinement(
@@ -562,11 +558,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_draught_pushes_inside_its_shape_fades_over_its_falloff_and_wraps() {
-        let domain = Domain::periodic(Vec3::splat(10.0));
+    fn a_draught_pushes_inside_its_shape_and_fades_over_its_falloff() {
         let zone = |half_extents: Vec3, radius: f32, falloff: f32| DraughtZone {
             volume_to_zone: Affine3A::from_translation(Vec3::new(-4.0, 0.0, 0.0)),
-            centre: Vec3::new(4.0, 0.0, 0.0),
             half_extents,
             radius,
             falloff,
@@ -574,33 +568,20 @@ mod tests {
         };
         // A box 2 × 2 × 2 around x = 4, fading over 2 m.
         let cube = zone(Vec3::ONE, 0.0, 2.0);
-        assert_eq!(
-            cube.acceleration_at(&domain, Vec3::new(4.5, 0.9, -0.9)).y,
-            3.0
-        );
+        assert_eq!(cube.acceleration_at(Vec3::new(4.5, 0.9, -0.9)).y, 3.0);
         // 1 m beyond the +x face: (1 − 1/2)² = 1/4 of the push.
-        let beyond = cube.acceleration_at(&domain, Vec3::new(4.0, 2.0, 0.0));
+        let beyond = cube.acceleration_at(Vec3::new(4.0, 2.0, 0.0));
         assert!((beyond.y - 0.75).abs() < 1e-6, "{beyond}");
-        // Past the falloff: nothing.
-        assert_eq!(
-            cube.acceleration_at(&domain, Vec3::new(0.5, 0.0, 0.0)),
-            Vec3::ZERO
-        );
-        // Across the periodic face at x = ±5: x = −4.5 is 1.5 m from the centre's image.
-        assert!(cube.distance_outside(&domain, Vec3::new(-4.5, 0.0, 0.0)) - 0.5 < 1e-5);
+        // Past the falloff: nothing, however a periodic box would wrap the position.
+        assert_eq!(cube.acceleration_at(Vec3::new(0.5, 0.0, 0.0)), Vec3::ZERO);
+        assert_eq!(cube.acceleration_at(Vec3::new(-4.5, 0.0, 0.0)), Vec3::ZERO);
         // Diagonally past a corner the distance is Euclidean: (1, 1, 0) beyond → √2.
-        let corner = cube.distance_outside(&domain, Vec3::new(6.0, 2.0, 0.0));
+        let corner = cube.distance_outside(Vec3::new(6.0, 2.0, 0.0));
         assert!((corner - 2f32.sqrt()).abs() < 1e-5, "{corner}");
         // A sphere of radius 1.5 with no falloff stops at its surface.
         let ball = zone(Vec3::ZERO, 1.5, 0.0);
-        assert_eq!(
-            ball.acceleration_at(&domain, Vec3::new(4.0, 1.4, 0.0)).y,
-            3.0
-        );
-        assert_eq!(
-            ball.acceleration_at(&domain, Vec3::new(4.0, 1.6, 0.0)),
-            Vec3::ZERO
-        );
+        assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.4, 0.0)).y, 3.0);
+        assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.6, 0.0)), Vec3::ZERO);
     }
 
     #[test]
