@@ -33,8 +33,19 @@ const FIRE_SCALE: f32 = 0.05;
 const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
 /// The window is in the +x wall; air comes in through it towards −x.
 const DRAUGHT: Vec3 = Vec3::NEG_X;
-/// Steady acceleration of the air while the window is open, m/s².
-const DRAUGHT_STRENGTH: f32 = 2.5;
+/// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
+/// 2 m), fading over 3 m beyond it, so at the candle, 1.5 m from it, the push is a quarter
+/// of the window's.
+const DRAUGHT_ZONE_CENTRE: Vec3 = Vec3::new(1.75, 1.2, 0.0);
+const DRAUGHT_ZONE_SIZE: Vec3 = Vec3::new(0.5, 1.0, 1.0);
+const DRAUGHT_FALLOFF: f32 = 3.0;
+/// Steady acceleration of the air in the window's opening while it is open, m/s² (2.5 at the
+/// candle).
+const DRAUGHT_STRENGTH: f32 = 10.0;
+
+/// The draught that comes in at the window.
+#[derive(Component)]
+struct WindowDraught;
 
 #[derive(Resource, Clone, Debug)]
 struct Options {
@@ -275,6 +286,13 @@ fn setup_fire(mut commands: Commands, options: Res<Options>) {
         HeatSource::new(wick_size * FIRE_SCALE),
         Transform::from_translation(WICK),
     ));
+    // Still until the window opens.
+    commands.spawn((
+        WindZone::new(ZoneShape::Box(DRAUGHT_ZONE_SIZE), DRAUGHT, 0.0)
+            .with_falloff(DRAUGHT_FALLOFF),
+        Transform::from_translation(DRAUGHT_ZONE_CENTRE),
+        WindowDraught,
+    ));
     commands.spawn((
         PointLight {
             color: Color::srgb(1.0, 0.62, 0.3),
@@ -350,13 +368,13 @@ fn orbit_camera(
 }
 
 /// Opens or closes the window (Space, or the script), sending the gust of air that moves
-/// and setting the draught that stays while it is open.
+/// and setting the draught that stays while it is open, both in the window's zone.
 fn toggle_window(
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
     time: Res<Time>,
     mut state: ResMut<WindowState>,
-    mut wind: ResMut<Wind>,
+    mut draughts: Query<(Entity, &mut WindZone), With<WindowDraught>>,
     mut gusts: MessageWriter<WindGust>,
 ) {
     let frame = state.frame;
@@ -372,13 +390,24 @@ fn toggle_window(
         return;
     }
     state.open = !state.open;
+    let Ok((zone, mut draught)) = draughts.single_mut() else {
+        return;
+    };
     if state.open {
-        gusts.write(WindGust::new(DRAUGHT, 6.0).with_envelope(0.3, 0.7, 1.0));
-        wind.base = DRAUGHT * DRAUGHT_STRENGTH;
+        gusts.write(
+            WindGust::new(DRAUGHT, 24.0)
+                .with_envelope(0.3, 0.7, 1.0)
+                .in_zone(zone),
+        );
+        draught.strength = DRAUGHT_STRENGTH;
     } else {
         // The last push of air as the window shuts.
-        gusts.write(WindGust::new(DRAUGHT, 2.0).with_envelope(0.1, 0.1, 0.4));
-        wind.base = Vec3::ZERO;
+        gusts.write(
+            WindGust::new(DRAUGHT, 8.0)
+                .with_envelope(0.1, 0.1, 0.4)
+                .in_zone(zone),
+        );
+        draught.strength = 0.0;
     }
 }
 

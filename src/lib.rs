@@ -60,6 +60,10 @@
 //! app.update();
 //! ```
 //!
+//! Wind is global ([`Wind`], with passing [`WindGust`]s) or local: a [`WindZone`] is a draught
+//! where it is, a box or sphere that pushes the air inside it and less beyond, such as the air
+//! that comes in at an open window.
+//!
 //! # What runs where
 //!
 //! The simulation runs in the systems of [`FireSystems`], in `PostUpdate` after transform
@@ -67,7 +71,8 @@
 //!
 //! - **GPU** ([`render`]): with a render sub-app (`DefaultPlugins`) whose device can run the
 //!   shaders, every volume is stepped in compute shaders on storage buffers owned by the
-//!   render world; only settings, heat sources and wind cross to it each frame, and
+//!   render world; only settings, heat sources, wind and wind zones cross to it when they
+//!   change, and
 //!   [`FireStats`] come back asynchronously. Add `FirePlugin` after `DefaultPlugins`, so that
 //!   the device exists when it looks for it.
 //! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
