@@ -72,9 +72,8 @@
 //! - **GPU** ([`render`]): with a render sub-app (`DefaultPlugins`) whose device can run the
 //!   shaders, every volume is stepped in compute shaders on storage buffers owned by the
 //!   render world; only settings, heat sources, wind and wind zones cross to it when they
-//!   change, and
-//!   [`FireStats`] come back asynchronously. Add `FirePlugin` after `DefaultPlugins`, so that
-//!   the device exists when it looks for it.
+//!   change, and [`FireStats`] come back asynchronously. Add `FirePlugin` after
+//!   `DefaultPlugins`, so that the device exists when it looks for it.
 //! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
 //!   need) the reference solver of [`sim`] runs in the main world.
 //!
