@@ -4,9 +4,10 @@
 use crate::clock::FireClock;
 use crate::heat::HeatSource;
 use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
-use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
-use crate::volume::{FireStats, FireVolume, check_volume_transform, simulation_frame};
+use crate::volume::{
+    FireStats, FireVolume, VolumeBoundary, check_volume_transform, simulation_frame,
+};
 use crate::wind::{Wind, WindZone, draught_zones};
 use bevy::math::Affine3A;
 use bevy::platform::collections::HashMap;
@@ -92,7 +93,7 @@ pub fn create_cpu_simulations(
 
 /// A solver over `volume` (its size in world units) filled with particles at rest.
 fn fill_volume(entity: Entity, volume: &FireVolume, settings: &FireSettings) -> FireSolver {
-    let domain = Domain::periodic(volume.size);
+    let domain = volume.boundary.domain(volume.size);
     let spacing = settings.rest_spacing();
     let (positions, used) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
     if used.max_element() > spacing * 1.05 {
@@ -182,7 +183,8 @@ pub fn step_cpu_simulations(
         if !simulation.solver.particles().is_finite() {
             error!("a particle of {entity} became non-finite; the volume is refilled at rest");
             let domain = *simulation.solver.domain();
-            let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32);
+            let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32)
+                .with_boundary(VolumeBoundary::OpenAlong(domain.open));
             simulation.solver = fill_volume(entity, &volume, settings);
         }
     }

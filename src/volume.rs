@@ -5,6 +5,7 @@ use crate::clock::FireClock;
 use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
+use crate::sim::grid::Domain;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 
@@ -45,9 +46,37 @@ pub struct FireVolume {
 #[reflect(Debug, PartialEq, Default)]
 pub enum VolumeBoundary {
     /// A particle that leaves through a face comes back through the opposite one with the same
-    /// velocity, and particles near a face are supported by those across it (paper §3.2.2).
+    /// velocity and temperature, and particles near a face are supported by those across it
+    /// (paper §3.2.2). For a fire that is the whole world (a test bench), or a tile of a
+    /// larger one.
     #[default]
     Periodic,
+    /// Open air on every face: a particle that leaves through a face is recycled at the
+    /// opposite one, now an inflow, at the ambient temperature and with the velocity of the
+    /// flow it joins there. Support still reaches across the faces, so the air at a face has
+    /// the density and pressure of the air inside, and the particle count never changes. For a
+    /// fire in a room or outdoors: hot air that rises out of the top, or is blown out of a
+    /// side, never comes back hot.
+    Open,
+    /// Open on the axes that are `true`, periodic on the others: for instance open at the top
+    /// and bottom and periodic around the sides, for a fire in a long row of them.
+    OpenAlong(BVec3),
+}
+
+impl VolumeBoundary {
+    /// The axes whose faces are open.
+    pub fn open_axes(&self) -> BVec3 {
+        match *self {
+            VolumeBoundary::Periodic => BVec3::FALSE,
+            VolumeBoundary::Open => BVec3::TRUE,
+            VolumeBoundary::OpenAlong(axes) => axes,
+        }
+    }
+
+    /// The simulation domain of a box of `size` with these faces.
+    pub fn domain(&self, size: Vec3) -> Domain {
+        Domain::periodic(size).with_open_faces(self.open_axes())
+    }
 }
 
 impl FireVolume {

@@ -39,10 +39,11 @@ struct GpuSimParams {
     kernel_norm: f32,
     vorticity_confinement: f32,
     wind_zone_count: u32,
+    // One bit per open axis (x 1, y 2, z 4).
+    open_faces: u32,
     // Uniform structs are padded to 16 bytes (naga_oil refuses, in an imported module, a name
     // with a leading underscore or a trailing digit).
-    padding_y: f32,
-    padding_z: f32,
+    padding: f32,
 }
 
 struct GpuHeatBox {

@@ -3,6 +3,7 @@
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
 use crate::settings::FireSettings;
+use crate::sim::grid::Domain;
 use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
@@ -120,15 +121,19 @@ pub struct GpuSimParams {
     pub vorticity_confinement: f32,
     /// Entries of the wind-zone buffer in use.
     pub wind_zone_count: u32,
+    /// The open axes, one bit each (x 1, y 2, z 4): air that wraps through their faces comes
+    /// back in at ambient temperature.
+    pub open_faces: u32,
     /// Uniforms are padded to 16 bytes.
-    pub _padding: [f32; 2],
+    pub _padding: f32,
 }
 
 impl GpuSimParams {
-    /// The uniform of a volume over `domain_size`, with the particle count, grid and heat-box
+    /// The uniform of a volume over `domain`, with the particle count, grid and heat-box
     /// count left for the render world to fill in ([`GpuSimParams::for_buffers`]).
-    pub fn new(params: &SphParams, settings: &FireSettings, domain_size: Vec3) -> Self {
+    pub fn new(params: &SphParams, settings: &FireSettings, domain: &Domain) -> Self {
         let s = settings.smoothing_length;
+        let domain_size = domain.size;
         Self {
             domain_size: domain_size.to_array(),
             particle_count: 0,
@@ -154,7 +159,8 @@ impl GpuSimParams {
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
             vorticity_confinement: params.vorticity_confinement,
             wind_zone_count: 0,
-            _padding: [0.0; 2],
+            open_faces: domain.open.bitmask(),
+            _padding: 0.0,
         }
     }
 
@@ -517,6 +523,7 @@ mod tests {
                 kernel_norm,
                 vorticity_confinement,
                 wind_zone_count,
+                open_faces,
             ]
         );
         assert_layout!(

@@ -198,7 +198,7 @@ pub fn extract_fire_volumes(
                 steps,
                 step_length,
                 settings: settings.clone(),
-                params: GpuSimParams::new(&sph, settings, volume.size),
+                params: GpuSimParams::new(&sph, settings, &volume.boundary.domain(volume.size)),
                 volume,
                 heat,
                 draughts,

@@ -161,9 +161,16 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     if speed > params.max_speed {
         u *= params.max_speed / speed;
     }
+    // Air that leaves through an open face comes back in at the opposite one as fresh ambient
+    // air, with the velocity of the flow it joins there.
+    let unwrapped = me.position + u * dt;
+    let half = params.domain_size * 0.5;
+    let outside = (unwrapped < -half) | (unwrapped >= half);
+    let open = (vec3<u32>(params.open_faces) & vec3<u32>(1u, 2u, 4u)) != vec3<u32>(0u);
+    let recycled = any(outside & open);
     particles[i] = GpuParticle(
-        wrap_position(params, me.position + u * dt),
-        temperature,
+        wrap_position(params, unwrapped),
+        select(temperature, params.ambient_temperature, recycled),
         u,
         me.density,
         acceleration,

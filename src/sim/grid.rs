@@ -7,19 +7,42 @@
 //! particles sticking to the box). [`all_pairs`] is the paper's own O(n²) loop, kept as the
 //! baseline that tests and benchmarks compare the grid against.
 
-use glam::{IVec3, UVec3, Vec3, Vec3A};
+use glam::{BVec3, IVec3, UVec3, Vec3, Vec3A};
 
 /// The axis-aligned box a volume simulates, centred on the origin of the volume's local space.
+/// Every face pair wraps around (positions and neighbour support alike); on an `open` axis a
+/// particle that wraps is recycled as fresh ambient air (see
+/// [`FireSolver::step`](super::FireSolver::step)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Domain {
     /// Full extents of the box.
     pub size: Vec3,
+    /// The axes whose faces are open: air that leaves through one comes back in through the
+    /// opposite one as ambient air.
+    pub open: BVec3,
 }
 
 impl Domain {
     /// A periodic box of the given full extents, centred on the origin.
     pub fn periodic(size: Vec3) -> Self {
-        Self { size }
+        Self {
+            size,
+            open: BVec3::FALSE,
+        }
+    }
+
+    /// The box with the faces of the `open` axes open.
+    pub fn with_open_faces(mut self, open: BVec3) -> Self {
+        self.open = open;
+        self
+    }
+
+    /// Whether a particle that moved from inside the box to `unwrapped` (before
+    /// [`wrap_position`](Self::wrap_position)) left through an open face.
+    pub fn leaves_through_open_face(&self, unwrapped: Vec3) -> bool {
+        let half = self.size * 0.5;
+        let outside = unwrapped.cmplt(-half) | unwrapped.cmpge(half);
+        (outside & self.open).any()
     }
 
     /// Brings a position back into `[-size/2, size/2)` on every axis.

@@ -365,7 +365,8 @@ impl FireSolver {
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
     /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
     /// (11, `ν∇²u`) and the local `draughts`, drag, the CFL clamp (15) and integration (1),
-    /// with periodic wrap-around.
+    /// with periodic wrap-around; air that wraps through an open face of the domain comes back
+    /// in at ambient temperature.
     ///
     /// Viscosity and diffusion are explicit, so `params.time_step` must be within their limit
     /// (`dt·max(ν, κ)·W ≤ 1`); [`FireSettings::substeps`](crate::FireSettings::substeps) splits
@@ -471,8 +472,20 @@ impl FireSolver {
             p.temperatures[i] = t;
             p.accelerations[i] = a;
         }
-        for (x, u) in p.positions.iter_mut().zip(&p.velocities) {
-            *x = self.domain.wrap_position(*x + *u * dt);
+        let ambient = params.ambient_temperature;
+        for ((x, u), t) in p
+            .positions
+            .iter_mut()
+            .zip(&p.velocities)
+            .zip(&mut p.temperatures)
+        {
+            let unwrapped = *x + *u * dt;
+            // Air that leaves through an open face comes back in at the opposite one as fresh
+            // ambient air, with the velocity of the flow it joins there.
+            if self.domain.leaves_through_open_face(unwrapped) {
+                *t = ambient;
+            }
+            *x = self.domain.wrap_position(unwrapped);
         }
     }
 }
@@ -582,6 +595,40 @@ mod tests {
         let ball = zone(Vec3::ZERO, 1.5, 0.0);
         assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.4, 0.0)).y, 3.0);
         assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.6, 0.0)), Vec3::ZERO);
+    }
+
+    #[test]
+    fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
+        let settings = crate::TestBench::Bench2.settings();
+        let size = Vec3::splat(4.0);
+        let params = SphParams {
+            gravity: Vec3::ZERO,
+            ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
+        };
+        // Two hot particles about to leave through the top, one fast enough to cross it in a
+        // step; open only along y, then only along x.
+        let run = |open: glam::BVec3| {
+            let mut particles = Particles::at_rest(
+                vec![Vec3::new(0.0, 1.99, 0.0), Vec3::new(1.0, 1.0, 1.0)],
+                600.0,
+            );
+            particles.velocities[0] = Vec3::Y * 1.0;
+            let domain = Domain::periodic(size).with_open_faces(open);
+            let mut solver = FireSolver::new(domain, particles);
+            solver.step(&params, &settings.kernel(), &[], &[]);
+            solver.particles().clone()
+        };
+        let open_top = run(glam::BVec3::new(false, true, false));
+        // It wrapped to the bottom, still rising, as ambient air.
+        assert!(open_top.positions[0].y < -1.9, "{}", open_top.positions[0]);
+        assert!(open_top.velocities[0].y > 0.9);
+        assert_eq!(open_top.temperatures[0], settings.ambient_temperature);
+        // The one that stayed inside only cooled.
+        assert!(open_top.temperatures[1] > 500.0);
+        // Through a periodic face the air comes back as hot as it left.
+        let open_sides = run(glam::BVec3::new(true, false, false));
+        assert!(open_sides.positions[0].y < -1.9);
+        assert!(open_sides.temperatures[0] > 500.0);
     }
 
     #[test]

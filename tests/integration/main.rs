@@ -2,6 +2,7 @@
 //! area.
 
 mod benches;
+mod boundaries;
 mod common;
 mod convergence;
 mod draughts;
