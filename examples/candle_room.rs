@@ -23,29 +23,11 @@ use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
+use candle_fire::{WICK, WindowDraught, candle_settings, spawn_candle_fire, window_draught};
 use std::path::PathBuf;
 
-/// The candle is the paper's bench 2 made a twentieth the size (a flame about 20 cm tall, a
-/// storybook candle), with the same gravity: it burns √20 times faster than the bench.
-const FIRE_SCALE: f32 = 0.05;
-/// The wick: the heat source's centre, just above the top of the candle (0.93 m) so the
-/// hottest air is not hidden in the wax.
-const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
-/// The window is in the +x wall; air comes in through it towards −x.
-const DRAUGHT: Vec3 = Vec3::NEG_X;
-/// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
-/// 2 m), fading over 3 m beyond it, so at the candle, 1.5 m from it, the push is a quarter
-/// of the window's.
-const DRAUGHT_ZONE_CENTRE: Vec3 = Vec3::new(1.75, 1.2, 0.0);
-const DRAUGHT_ZONE_SIZE: Vec3 = Vec3::new(0.5, 1.0, 1.0);
-const DRAUGHT_FALLOFF: f32 = 3.0;
-/// Steady acceleration of the air in the window's opening while it is open, m/s² (2.5 at the
-/// candle).
-const DRAUGHT_STRENGTH: f32 = 10.0;
-
-/// The draught that comes in at the window.
-#[derive(Component)]
-struct WindowDraught;
+#[path = "../tests/support/candle_fire.rs"]
+mod candle_fire;
 
 #[derive(Resource, Clone, Debug)]
 struct Options {
@@ -121,28 +103,25 @@ fn main() -> AppExit {
             ..default()
         }));
     }
-    app.add_plugins(
-        FirePlugin::default()
-            .with_settings(TestBench::Bench2.settings().at_length_scale(FIRE_SCALE)),
-    )
-    .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
-    .insert_resource(GlobalAmbientLight {
-        color: Color::srgb(0.6, 0.7, 1.0),
-        brightness: 30.0,
-        ..default()
-    })
-    .insert_resource(options.clone())
-    .init_resource::<WindowState>()
-    .add_systems(Startup, (setup_room, setup_fire, setup_camera))
-    .add_systems(
-        Update,
-        (
-            toggle_window,
-            swing_window_pane,
-            follow_flame_with_light,
-            orbit_camera,
-        ),
-    );
+    app.add_plugins(FirePlugin::default().with_settings(candle_settings()))
+        .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
+        .insert_resource(GlobalAmbientLight {
+            color: Color::srgb(0.6, 0.7, 1.0),
+            brightness: 30.0,
+            ..default()
+        })
+        .insert_resource(options.clone())
+        .init_resource::<WindowState>()
+        .add_systems(Startup, (setup_room, setup_fire, setup_camera))
+        .add_systems(
+            Update,
+            (
+                toggle_window,
+                swing_window_pane,
+                follow_flame_with_light,
+                orbit_camera,
+            ),
+        );
     if !options.headless {
         return app.run();
     }
@@ -271,28 +250,9 @@ fn setup_room(
 }
 
 fn setup_fire(mut commands: Commands, options: Res<Options>) {
-    let bench = TestBench::Bench2;
-    let (wick_local, wick_size) = bench.heat_source();
-    // The volume is placed so that its heat source sits on the candle's wick.
-    let bench_volume = FireVolume::for_bench(bench);
-    commands.spawn((
-        FireVolume {
-            size: bench_volume.size * FIRE_SCALE,
-            ..bench_volume
-        },
-        Transform::from_translation(WICK - wick_local * FIRE_SCALE),
-    ));
-    commands.spawn((
-        HeatSource::new(wick_size * FIRE_SCALE),
-        Transform::from_translation(WICK),
-    ));
-    // Still until the window opens.
-    commands.spawn((
-        WindZone::new(ZoneShape::Box(DRAUGHT_ZONE_SIZE), DRAUGHT, 0.0)
-            .with_falloff(DRAUGHT_FALLOFF),
-        Transform::from_translation(DRAUGHT_ZONE_CENTRE),
-        WindowDraught,
-    ));
+    commands.queue(|world: &mut World| {
+        spawn_candle_fire(world);
+    });
     commands.spawn((
         PointLight {
             color: Color::srgb(1.0, 0.62, 0.3),
@@ -393,22 +353,9 @@ fn toggle_window(
     let Ok((zone, mut draught)) = draughts.single_mut() else {
         return;
     };
-    if state.open {
-        gusts.write(
-            WindGust::new(DRAUGHT, 24.0)
-                .with_envelope(0.3, 0.7, 1.0)
-                .in_zone(zone),
-        );
-        draught.strength = DRAUGHT_STRENGTH;
-    } else {
-        // The last push of air as the window shuts.
-        gusts.write(
-            WindGust::new(DRAUGHT, 8.0)
-                .with_envelope(0.1, 0.1, 0.4)
-                .in_zone(zone),
-        );
-        draught.strength = 0.0;
-    }
+    let (strength, gust) = window_draught(state.open, zone);
+    draught.strength = strength;
+    gusts.write(gust);
 }
 
 fn swing_window_pane(

@@ -124,6 +124,11 @@ fn wrap_position(p: GpuSimParams, x: vec3<f32>) -> vec3<f32> {
     return w - half;
 }
 
+// Which axes' faces are open (`open_faces`, one bit per axis).
+fn open_axes(p: GpuSimParams) -> vec3<bool> {
+    return (vec3<u32>(p.open_faces) & vec3<u32>(1u, 2u, 4u)) != vec3<u32>(0u);
+}
+
 // The minimum-image offset a - b of two wrapped positions.
 fn periodic_offset(p: GpuSimParams, a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     let half = p.domain_size * 0.5;

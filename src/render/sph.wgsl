@@ -4,7 +4,7 @@
 // what the parity tests compare against.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, GpuWindZone, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
-    NEIGHBOR_ROWS, cell_coord,
+    NEIGHBOR_ROWS, cell_coord, open_axes,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, draught_acceleration
 }
@@ -105,12 +105,14 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     var velocity_laplacian = vec3<f32>(0.0);
     var pressure_sum = vec3<f32>(0.0);
     let confined = params.vorticity_confinement > 0.0;
+    let open = open_axes(params);
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
     var vorticity_gradient = vec3<f32>(0.0);
     for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
         let run = candidate_run(base, k);
         for (var j = run.x; j < run.y; j++) {
             // Only the position before the distance test: most candidates are not neighbours.
+            let raw = me.position - sorted[j].position;
             let d = periodic_offset(params, me.position, sorted[j].position);
             let r2 = dot(d, d);
             if r2 >= support2 {
@@ -123,7 +125,10 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             let inv_density = 1.0 / other.density;
             let volume = params.mass * inv_density;
             let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
-            temperature_laplacian += c * (other.temperature - me.temperature);
+            // A neighbour across an open face stands in for the room's air beyond it.
+            let across_open_face = any((d != raw) & open);
+            let t_j = select(other.temperature, params.ambient_temperature, across_open_face);
+            temperature_laplacian += c * (t_j - me.temperature);
             velocity_laplacian += c * (other.velocity - me.velocity);
             let gradient = gradient_from_derivative(params, d, r, dw);
             pressure_sum += (own_pressure + other.pressure * inv_density * inv_density) * gradient;
@@ -166,7 +171,6 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let unwrapped = me.position + u * dt;
     let half = params.domain_size * 0.5;
     let outside = (unwrapped < -half) | (unwrapped >= half);
-    let open = (vec3<u32>(params.open_faces) & vec3<u32>(1u, 2u, 4u)) != vec3<u32>(0u);
     let recycled = any(outside & open);
     particles[i] = GpuParticle(
         wrap_position(params, unwrapped),

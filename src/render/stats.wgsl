@@ -3,7 +3,7 @@
 // anchor); the second sums the flame particles' positions unwrapped to their periodic image
 // nearest the anchor, as `summarize_flame` does on the CPU, so a flame bent across a face
 // stays in one piece.
-#import bevy_sph_fire::common::{GpuParticle, GpuSimParams, periodic_offset}
+#import bevy_sph_fire::common::{GpuParticle, GpuSimParams, open_axes, periodic_offset}
 
 struct GpuFlameStats {
     anchor: vec3<f32>,
@@ -108,7 +108,9 @@ fn reduce_flame(
         value.neighbor_total = neighbor_counts[id.x];
         value.particle_count = select(0u, 1u, finite);
         if finite && p.temperature > params.flame_threshold {
-            let x = stats.anchor + periodic_offset(params, p.position, stats.anchor);
+            // Never across an open face: the room's air is beyond it, not the other side.
+            let folded = periodic_offset(params, p.position, stats.anchor);
+            let x = stats.anchor + select(folded, p.position - stats.anchor, open_axes(params));
             value.position_sum = x;
             value.flame_count = 1u;
             value.min = x;

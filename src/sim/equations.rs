@@ -61,14 +61,13 @@ pub fn laplacian_weights<'a>(
     kernel: &'a impl SmoothingKernel,
     neighbors: &'a [Neighbor],
     densities: &'a [f32],
-) -> impl Iterator<Item = (usize, f32)> + 'a {
+) -> impl Iterator<Item = (&'a Neighbor, f32)> + 'a {
     let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
     neighbors.iter().map(move |n| {
-        let j = n.index as usize;
         let radial = -n.distance * kernel.derivative(n.distance);
         (
-            j,
-            2.0 * mass / densities[j] * radial / (n.distance * n.distance + eta2),
+            n,
+            2.0 * mass / densities[n.index as usize] * radial / (n.distance * n.distance + eta2),
         )
     })
 }
@@ -76,7 +75,10 @@ pub fn laplacian_weights<'a>(
 /// Eq. (11)'s `∇²u_i` and the temperature's `∇²T_i`, with [`laplacian_weights`], in one pass
 /// over them (as the force shader takes them). The viscous acceleration is `ν ∇²u_i`, and
 /// thermal diffusion `dT_i/dt = κ ∇²T_i`, with the diffusivity `κ` in m²/s whatever the step
-/// and spacing (Cleary & Monaghan's form of the paper's eq. 12).
+/// and spacing (Cleary & Monaghan's form of the paper's eq. 12). A neighbour across an open
+/// face stands in for the room's air beyond it, at `open_air_temperature`, so no heat leaks
+/// round to the opposite face.
+#[allow(clippy::too_many_arguments)]
 pub fn velocity_and_temperature_laplacians(
     mass: f32,
     kernel: &impl SmoothingKernel,
@@ -85,13 +87,20 @@ pub fn velocity_and_temperature_laplacians(
     densities: &[f32],
     velocities: &[Vec3],
     temperatures: &[f32],
+    open_air_temperature: f32,
 ) -> (Vec3, f32) {
     laplacian_weights(mass, kernel, neighbors, densities).fold(
         (Vec3::ZERO, 0.0),
-        |(u, t), (j, c)| {
+        |(u, t), (n, c)| {
+            let j = n.index as usize;
+            let t_j = if n.across_open_face {
+                open_air_temperature
+            } else {
+                temperatures[j]
+            };
             (
                 u + c * (velocities[j] - velocities[i]),
-                t + c * (temperatures[j] - temperatures[i]),
+                t + c * (t_j - temperatures[i]),
             )
         },
     )
@@ -217,11 +226,13 @@ mod tests {
             index,
             offset: Vec3::ZERO,
             distance: 0.0,
+            across_open_face: false,
         };
         let other = |index, sign: f32| Neighbor {
             index,
             offset: Vec3::X * r * sign,
             distance: r,
+            across_open_face: false,
         };
         [vec![me(0), other(1, -1.0)], vec![me(1), other(0, 1.0)]]
     }
@@ -338,6 +349,7 @@ mod tests {
             &densities,
             &velocities,
             &temperatures,
+            0.0,
         );
         // Within 5 % (it is 2.7 % here: the lattice Shepard sum is not exactly 1).
         let expected = Vec3::new(2.0, 4.0, 0.0);
@@ -363,6 +375,7 @@ mod tests {
             &densities,
             &velocities,
             &temperatures,
+            0.0,
         );
         let weight: f32 = laplacian_weights(M, &k, neighbors, &densities)
             .map(|(_, c)| c)
@@ -408,6 +421,7 @@ mod tests {
                 &densities,
                 &still,
                 &temperatures,
+                0.0,
             )
             .1
         };

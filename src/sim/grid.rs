@@ -37,6 +37,12 @@ impl Domain {
         self
     }
 
+    /// The image of `p` nearest `anchor`: across the periodic faces, but never across an open
+    /// one (air beyond it is the room's, not the box's own other side).
+    pub fn image_near(&self, p: Vec3, anchor: Vec3) -> Vec3 {
+        anchor + Vec3::select(self.open, p - anchor, self.offset(p, anchor))
+    }
+
     /// Whether a particle that moved from inside the box to `unwrapped` (before
     /// [`wrap_position`](Self::wrap_position)) left through an open face.
     pub fn leaves_through_open_face(&self, unwrapped: Vec3) -> bool {
@@ -75,6 +81,9 @@ pub struct Neighbor {
     pub offset: Vec3,
     /// `|x_i − x_j|`.
     pub distance: f32,
+    /// Whether the minimum image reaches `j` across an open face of the domain: beyond an
+    /// open face is the room's air, so `j` stands in for it only as far as density goes.
+    pub across_open_face: bool,
 }
 
 /// Neighbours of every particle in compressed rows, in one part per thread that found them:
@@ -314,8 +323,8 @@ impl UniformGrid {
 fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborRows) {
     let size = Vec3A::from(domain.size);
     let half = size * 0.5;
-    let d = p - q;
-    let d = Vec3A::select(d.cmpgt(half), d - size, d);
+    let raw = p - q;
+    let d = Vec3A::select(raw.cmpgt(half), raw - size, raw);
     let offset = Vec3A::select(d.cmplt(-half), d + size, d);
     let d2 = offset.length_squared();
     if d2 < support * support {
@@ -323,6 +332,9 @@ fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: 
             index: j,
             offset: offset.into(),
             distance: d2.sqrt(),
+            across_open_face: (offset.cmpne(raw)
+                & glam::BVec3A::from(<[bool; 3]>::from(domain.open)))
+            .any(),
         });
     }
 }

@@ -420,6 +420,7 @@ impl FireSolver {
                         &p.densities,
                         &p.velocities,
                         &p.temperatures,
+                        params.ambient_temperature,
                     );
                 let t_new = params.ambient_temperature
                     + (p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian
@@ -550,7 +551,7 @@ pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -
     let mut sum = Vec3::ZERO;
     for (&p, &t) in particles.positions.iter().zip(&particles.temperatures) {
         if t > threshold {
-            let p = anchor + domain.offset(p, anchor);
+            let p = domain.image_near(p, anchor);
             summary.count += 1;
             sum += p;
             summary.min = summary.min.min(p);

@@ -3,6 +3,7 @@
 
 mod benches;
 mod boundaries;
+mod candle;
 mod common;
 mod convergence;
 mod draughts;

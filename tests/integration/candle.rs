@@ -1,0 +1,95 @@
+//! The candle room's fire (`examples/candle_room.rs`, shared through
+//! `tests/support/candle_fire.rs`) headless on the CPU solver: with the window open the flame
+//! leans away from it, and no detached flame comes back on the window side, as it did while
+//! the fire's box was periodic.
+//!
+//! `cargo test --test integration candle -- --nocapture` prints the figures.
+
+#[path = "../support/candle_fire.rs"]
+mod candle_fire;
+
+use crate::common::{create_app, mean, set_frame_time};
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+use candle_fire::{WICK, candle_settings, candle_wick_size, spawn_candle_fire, window_draught};
+
+/// What the flame does with the window shut and then open, with the fire's box on `boundary`.
+struct Outcome {
+    /// Mean flame width (x) with the window shut.
+    upright_width: f32,
+    /// How far the mean flame centroid moved along x once the window opened.
+    shift: f32,
+    /// The farthest any flame particle got on the window side (+x) of the wick while open.
+    farthest_towards_window: f32,
+}
+
+fn burn(boundary: VolumeBoundary) -> Outcome {
+    let mut app = create_app(candle_settings());
+    set_frame_time(&mut app, 1.0 / 60.0);
+    let (volume, draught) = spawn_candle_fire(app.world_mut());
+    let mut fire = app.world().get::<FireVolume>(volume).unwrap().clone();
+    fire.boundary = boundary;
+    app.world_mut().entity_mut(volume).insert(fire);
+    let sample = |app: &mut App, frames: u32| -> Vec<FireStats> {
+        (0..frames)
+            .map(|_| {
+                app.update();
+                *app.world().get::<FireStats>(volume).unwrap()
+            })
+            .collect()
+    };
+    sample(&mut app, 120);
+    let upright = sample(&mut app, 60);
+    let (strength, gust) = window_draught(true, draught);
+    app.world_mut()
+        .get_mut::<WindZone>(draught)
+        .unwrap()
+        .strength = strength;
+    app.world_mut().write_message(gust);
+    sample(&mut app, 60);
+    let open = sample(&mut app, 120);
+    assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
+    let centroid = |s: &[FireStats]| mean(s.iter().map(|s| s.centroid.x));
+    Outcome {
+        upright_width: mean(upright.iter().map(|s| s.size().x)),
+        shift: centroid(&open) - centroid(&upright),
+        farthest_towards_window: open
+            .iter()
+            .map(|s| s.max.x - WICK.x)
+            .fold(f32::MIN, f32::max),
+    }
+}
+
+#[test]
+fn with_the_window_open_the_candle_leans_away_and_no_flame_comes_back_on_the_window_side() {
+    let wick = candle_wick_size().x;
+    let open = burn(VolumeBoundary::Open);
+    let periodic = burn(VolumeBoundary::Periodic);
+    for (name, o) in [("open faces", &open), ("periodic", &periodic)] {
+        println!(
+            "{name}: upright width {:.1} mm; the window opens: centroid moves {:+.1} mm, flame \
+             reaches {:.1} mm towards the window (the wick is {:.1} mm wide)",
+            o.upright_width * 1e3,
+            o.shift * 1e3,
+            o.farthest_towards_window * 1e3,
+            wick * 1e3
+        );
+    }
+    assert!(
+        open.farthest_towards_window <= wick,
+        "no flame on the window side: {} m past the wick",
+        open.farthest_towards_window
+    );
+    assert!(
+        open.shift <= -0.5 * open.upright_width,
+        "the flame leans away from the window: {} m against a {} m wide flame",
+        open.shift,
+        open.upright_width
+    );
+    assert!(
+        periodic.farthest_towards_window > wick,
+        "in a periodic box the blown-out flame comes back on the window side, so the check \
+         can fail: {} m",
+        periodic.farthest_towards_window
+    );
+}

@@ -1,0 +1,93 @@
+//! The candle room's fire and the draught from its window, shared by the `candle_room`
+//! example and the tests that check what a player would see in it.
+
+// Each includer uses only some of these helpers.
+#![allow(dead_code)]
+
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+
+/// The candle is the paper's bench 2 made a twentieth the size (a flame about 20 cm tall, a
+/// storybook candle), with the same gravity: it burns √20 times faster than the bench.
+pub const FIRE_SCALE: f32 = 0.05;
+/// The wick: the heat source's centre, just above the top of the candle (0.93 m) so the
+/// hottest air is not hidden in the wax.
+pub const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
+/// The window is in the +x wall; air comes in through it towards −x.
+pub const DRAUGHT: Vec3 = Vec3::NEG_X;
+/// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
+/// 2 m), fading over 3 m beyond it, so at the candle, 1.5 m from it, the push is a quarter
+/// of the window's.
+pub const DRAUGHT_ZONE_CENTRE: Vec3 = Vec3::new(1.75, 1.2, 0.0);
+pub const DRAUGHT_ZONE_SIZE: Vec3 = Vec3::new(0.5, 1.0, 1.0);
+pub const DRAUGHT_FALLOFF: f32 = 3.0;
+/// Steady acceleration of the air in the window's opening while it is open, m/s² (2.5 at the
+/// candle).
+pub const DRAUGHT_STRENGTH: f32 = 10.0;
+
+/// The draught that comes in at the window.
+#[derive(Component)]
+pub struct WindowDraught;
+
+/// The fire's settings.
+pub fn candle_settings() -> FireSettings {
+    TestBench::Bench2.settings().at_length_scale(FIRE_SCALE)
+}
+
+/// The fire's heat source.
+pub fn candle_wick_size() -> Vec3 {
+    TestBench::Bench2.heat_source().1 * FIRE_SCALE
+}
+
+/// Spawns the fire's volume (open to the room on every face, so the air the draught blows
+/// out of it comes back in as room air), its heat source on the wick, and the window's
+/// draught, still until the window opens; returns the volume and the draught.
+pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
+    let bench = TestBench::Bench2;
+    let (wick_local, _) = bench.heat_source();
+    // The volume is placed so that its heat source sits on the candle's wick.
+    let bench_volume = FireVolume::for_bench(bench);
+    let volume = world
+        .spawn((
+            FireVolume {
+                size: bench_volume.size * FIRE_SCALE,
+                ..bench_volume
+            }
+            .with_boundary(VolumeBoundary::Open),
+            Transform::from_translation(WICK - wick_local * FIRE_SCALE),
+        ))
+        .id();
+    world.spawn((
+        HeatSource::new(candle_wick_size()),
+        Transform::from_translation(WICK),
+    ));
+    let draught = world
+        .spawn((
+            WindZone::new(ZoneShape::Box(DRAUGHT_ZONE_SIZE), DRAUGHT, 0.0)
+                .with_falloff(DRAUGHT_FALLOFF),
+            Transform::from_translation(DRAUGHT_ZONE_CENTRE),
+            WindowDraught,
+        ))
+        .id();
+    (volume, draught)
+}
+
+/// Opens or shuts the window: the draught's steady strength, and the gust of air that moves
+/// as the window swings (a push in, or a last puff as it shuts), blowing in its zone.
+pub fn window_draught(open: bool, draught: Entity) -> (f32, WindGust) {
+    if open {
+        (
+            DRAUGHT_STRENGTH,
+            WindGust::new(DRAUGHT, 24.0)
+                .with_envelope(0.3, 0.7, 1.0)
+                .in_zone(draught),
+        )
+    } else {
+        (
+            0.0,
+            WindGust::new(DRAUGHT, 8.0)
+                .with_envelope(0.1, 0.1, 0.4)
+                .in_zone(draught),
+        )
+    }
+}
