@@ -92,7 +92,7 @@ pub struct ExtractedFireVolume {
 /// transform, its settings, the wind or any heat source changed; new and removed volumes (a
 /// volume whose own settings have never been valid counts as removed). Particles cross
 /// only where the game uploads them, or where the CPU backend simulates them (to be drawn).
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn extract_fire_volumes(
     mut frame: ResMut<ExtractedFireFrame>,
     global: Extract<Res<ActiveFireSettings>>,
