@@ -52,11 +52,12 @@ pub enum VolumeBoundary {
     #[default]
     Periodic,
     /// Open air on every face: a particle that leaves through a face is recycled at the
-    /// opposite one, now an inflow, at the ambient temperature and with the velocity of the
-    /// flow it joins there. Support still reaches across the faces, so the air at a face has
-    /// the density and pressure of the air inside, and the particle count never changes. For a
-    /// fire in a room or outdoors: hot air that rises out of the top, or is blown out of a
-    /// side, never comes back hot.
+    /// opposite one, now an inflow, as ambient air: at the ambient temperature, keeping its
+    /// velocity (the flow is continuous across the pair of faces). Support still reaches across
+    /// the faces for density and pressure, so the air at a face has the density of the air
+    /// inside, but not for heat: a neighbour across an open face counts as ambient room air.
+    /// The particle count never changes. For a fire in a room or outdoors: hot air that rises
+    /// out of the top, or is blown out of a side, never comes back hot.
     Open,
     /// Open on the axes that are `true`, periodic on the others: for instance open at the top
     /// and bottom and periodic around the sides, for a fire in a long row of them.

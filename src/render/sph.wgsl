@@ -167,7 +167,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
         u *= params.max_speed / speed;
     }
     // Air that leaves through an open face comes back in at the opposite one as fresh ambient
-    // air, with the velocity of the flow it joins there.
+    // air, keeping its velocity (the flow is continuous across the faces).
     let unwrapped = me.position + u * dt;
     let half = params.domain_size * 0.5;
     let outside = (unwrapped < -half) | (unwrapped >= half);

@@ -482,7 +482,7 @@ impl FireSolver {
         {
             let unwrapped = *x + *u * dt;
             // Air that leaves through an open face comes back in at the opposite one as fresh
-            // ambient air, with the velocity of the flow it joins there.
+            // ambient air, keeping its velocity (the flow is continuous across the faces).
             if self.domain.leaves_through_open_face(unwrapped) {
                 *t = ambient;
             }
