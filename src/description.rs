@@ -11,7 +11,7 @@ use crate::settings::{
 };
 use crate::sim::equations;
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
-use crate::volume::FireVolume;
+use crate::volume::{FireVolume, VolumeBoundary};
 
 /// The density of air at room temperature, kg/m³: a described fire's rest density. Only the
 /// pressure stiffness per unit density moves the air, so this sets the particle mass and
@@ -223,10 +223,12 @@ impl FireDescription {
         Vec3::new(across, up, across) * h
     }
 
-    /// A periodic [`FireVolume`] of [`volume_size`](Self::volume_size), with room for the
-    /// particles that fill it at rest.
+    /// A [`FireVolume`] of [`volume_size`](Self::volume_size) open on every face (a fire in
+    /// the open air of a room: [`VolumeBoundary::Open`]), with room for the particles that fill
+    /// it at rest.
     pub fn volume(&self) -> FireVolume {
         FireVolume::new(self.volume_size(), self.particle_count())
+            .with_boundary(VolumeBoundary::Open)
     }
 
     /// The heat source's centre in the volume's frame: a fifth of the height above the floor.
