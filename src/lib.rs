@@ -103,7 +103,7 @@ pub use settings::{
     FireSettings, TestBench, VolumeFireSettings,
 };
 pub use volume::{FireStats, FireVolume, VolumeBoundary};
-pub use wind::{Wind, WindGust, WindZone, ZoneShape};
+pub use wind::{MAX_WIND_ZONES, Wind, WindGust, WindZone, ZoneShape};
 
 use bevy::app::PostUpdate;
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};

@@ -104,6 +104,11 @@ impl Wind {
     }
 }
 
+/// Most [`WindZone`]s a volume feels at once (the GPU keeps them in one small uniform buffer,
+/// so that the fire's passes stay within WebGPU's eight storage buffers per stage). Past it
+/// the rest are ignored, and a warning says so.
+pub const MAX_WIND_ZONES: usize = 8;
+
 /// The shape of a [`WindZone`], in the zone entity's frame.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
 pub enum ZoneShape {
@@ -196,7 +201,7 @@ impl WindZone {
 }
 
 /// The enabled, valid zones as [`DraughtZone`]s in a volume's
-/// [`simulation_frame`] `world_from_sim`.
+/// [`simulation_frame`] `world_from_sim`: the first [`MAX_WIND_ZONES`] of them.
 pub(crate) fn draught_zones<'a>(
     zones: impl Iterator<Item = (&'a WindZone, &'a GlobalTransform)>,
     world_from_sim: &Affine3A,
@@ -221,6 +226,7 @@ pub(crate) fn draught_zones<'a>(
                 acceleration: sim_from_world * zone.acceleration(transform),
             }
         })
+        .take(MAX_WIND_ZONES)
         .collect()
 }
 
@@ -313,14 +319,26 @@ impl WindGust {
     }
 }
 
-/// Logs, once per change, any [`WindZone`] whose values are invalid; such a zone pushes
-/// nothing until it is fixed.
-pub fn warn_invalid_wind_zones(zones: Query<(Entity, &WindZone), Changed<WindZone>>) {
+/// Logs, once per change, any [`WindZone`] whose values are invalid (such a zone pushes
+/// nothing until it is fixed), and once when there are more than [`MAX_WIND_ZONES`].
+pub fn warn_invalid_wind_zones(
+    zones: Query<(Entity, &WindZone), Changed<WindZone>>,
+    all: Query<(), With<WindZone>>,
+    mut too_many: Local<bool>,
+) {
     for (entity, zone) in &zones {
         if let Err(error) = zone.validate() {
             warn!("{error} on {entity}; the zone pushes nothing");
         }
     }
+    let over = all.iter().len() > MAX_WIND_ZONES;
+    if over && !*too_many {
+        warn!(
+            "{} wind zones: volumes feel the first {MAX_WIND_ZONES}",
+            all.iter().len()
+        );
+    }
+    *too_many = over;
 }
 
 /// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`], and

@@ -63,6 +63,12 @@ struct GpuWindZone {
     falloff: f32,
 }
 
+// Every wind zone of a volume, in a uniform (MAX_WIND_ZONES is `wind::MAX_WIND_ZONES`).
+const MAX_WIND_ZONES: u32 = 8u;
+struct GpuWindZones {
+    zones: array<GpuWindZone, MAX_WIND_ZONES>,
+}
+
 // Particle passes run one invocation per particle in workgroups of this size, and the
 // Laplacian's softening is eta^2 = LAPLACIAN_SOFTENING s^2. Each constant here has a Rust
 // twin of the same name; a test reads both and compares them.

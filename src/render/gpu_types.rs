@@ -5,6 +5,7 @@
 use crate::settings::FireSettings;
 use crate::sim::grid::Domain;
 use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
+use crate::wind::MAX_WIND_ZONES;
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
 
@@ -236,6 +237,26 @@ impl From<&DraughtZone> for GpuWindZone {
     }
 }
 
+/// Every wind zone a volume feels (the uniform at binding 9), the first
+/// [`GpuSimParams::wind_zone_count`] in use.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuWindZones {
+    /// The zones.
+    pub zones: [GpuWindZone; MAX_WIND_ZONES],
+}
+
+impl GpuWindZones {
+    /// `zones` (at most [`MAX_WIND_ZONES`] of them) and the rest zeroed.
+    pub fn new(zones: &[GpuWindZone]) -> Self {
+        let mut all = Self::default();
+        for (slot, zone) in all.zones.iter_mut().zip(zones) {
+            *slot = *zone;
+        }
+        all
+    }
+}
+
 /// The element count of one level of the prefix sum.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -455,6 +476,10 @@ mod tests {
             wgsl_constant("", "NEIGHBOR_REACH"),
             CELLS_PER_SUPPORT as f64
         );
+        assert_eq!(
+            wgsl_constant("", "MAX_WIND_ZONES"),
+            crate::wind::MAX_WIND_ZONES as f64
+        );
         let span = 2 * CELLS_PER_SUPPORT + 1;
         assert_eq!(wgsl_constant("", "NEIGHBOR_ROWS"), (span * span) as f64);
         assert_eq!(wgsl_constant(scan, "SCAN_BLOCK"), SCAN_BLOCK as f64);
@@ -536,6 +561,7 @@ mod tests {
             GpuWindZone,
             [volume_to_zone, half_extents, radius, acceleration, falloff]
         );
+        assert_layout!(common, GpuWindZones, [zones]);
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
         // The billboard shader imports Bevy's view, which naga cannot see here: check its
         // struct on its own.

@@ -29,6 +29,7 @@ pub mod simulation;
 pub use billboard::FireAppearance;
 pub use gpu_types::{
     GpuBillboardParams, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams,
+    GpuWindZone, GpuWindZones,
 };
 
 use crate::volume::{FireStats, simulation_frame};

@@ -136,7 +136,7 @@ pub fn init_fire_pipelines(
                 storage(),
                 storage(),
                 storage(),
-                storage_buffer_read_only_sized(false, None),
+                uniform_buffer_sized(false, None),
             ),
         ),
     );

@@ -10,7 +10,7 @@
 //! ([`ReadbackFireParticles`]).
 
 use super::gpu_types::{
-    GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone,
+    GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone, GpuWindZones,
 };
 use super::pipelines::{
     CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
@@ -386,7 +386,7 @@ pub struct GpuFireVolume {
     stats: TrackedBuffer,
     params: TrackedBuffer,
     heat: InputBuffer,
-    draughts: InputBuffer,
+    draughts: TrackedBuffer,
     grid: GpuGrid,
     stats_staging: Arc<TrackedBuffer>,
     stats_busy: Arc<AtomicBool>,
@@ -513,7 +513,10 @@ fn create_volume(
         stats: alloc.storage("fire_stats", size_of::<GpuFlameStats>() as u64),
         params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
         heat: InputBuffer::new(alloc, "fire_heat_boxes", size_of::<GpuHeatBox>()),
-        draughts: InputBuffer::new(alloc, "fire_wind_zones", size_of::<GpuWindZone>()),
+        draughts: alloc.uniform(
+            "fire_wind_zones",
+            bytemuck::bytes_of(&GpuWindZones::new(&extracted.draughts)),
+        ),
         grid: GpuGrid::new(alloc, cells),
         stats_staging: Arc::new(
             alloc.staging("fire_stats_readback", size_of::<GpuFlameStats>() as u64),
@@ -664,7 +667,7 @@ pub fn prepare_fire_buffers(
                 volume.neighbor_counts.as_entire_binding(),
                 volume.partials.as_entire_binding(),
                 volume.stats.as_entire_binding(),
-                volume.draughts.buffer.as_entire_binding(),
+                volume.draughts.as_entire_binding(),
             )),
         ));
         let scan_layout = pipeline_cache.get_bind_group_layout(&pipelines.scan_layout);
@@ -700,16 +703,19 @@ fn write_inputs(
     );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
     volume.written_step_length = params.time_step;
-    let regrown = volume.heat.write(alloc, queue, &extracted.heat)
-        | volume.draughts.write(alloc, queue, &extracted.draughts);
-    if regrown {
+    if volume.heat.write(alloc, queue, &extracted.heat) {
         volume.simulation_bind_group = None;
     }
+    queue.write_buffer(
+        &volume.draughts,
+        0,
+        bytemuck::bytes_of(&GpuWindZones::new(&extracted.draughts)),
+    );
     volume.written_revision = Some(extracted.revision);
 }
 
-/// A storage buffer of inputs the volume rewrites when they change (heat boxes, wind zones),
-/// replaced by one of the next power of two in size when they outgrow it.
+/// A storage buffer of inputs the volume rewrites when they change (its heat boxes), replaced
+/// by one of the next power of two in size when they outgrow it.
 struct InputBuffer {
     buffer: TrackedBuffer,
     capacity: usize,

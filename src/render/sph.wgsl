@@ -3,7 +3,7 @@
 // cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is
 // what the parity tests compare against.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, GpuWindZone, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
+    GpuParticle, GpuSimParams, GpuWindZones, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, draught_acceleration
@@ -14,7 +14,7 @@
 @group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
 @group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
-@group(0) @binding(9) var<storage, read> wind_zones: array<GpuWindZone>;
+@group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 
 // The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours around cell `base`, as a range of
 // `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`).
@@ -157,7 +157,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let buoyancy = params.buoyancy * ((t0 - t) / t);
     var draught = vec3<f32>(0.0);
     for (var z = 0u; z < params.wind_zone_count; z++) {
-        draught += draught_acceleration(wind_zones[z], me.position);
+        draught += draught_acceleration(wind_zones.zones[z], me.position);
     }
     let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
         + buoyancy + params.external_acceleration + draught + confinement;
