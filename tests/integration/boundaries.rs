@@ -137,3 +137,82 @@ fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_gpu() {
     );
     assert!(counts.iter().all(|&n| n == 2904), "{counts:?}");
 }
+
+/// Mean density of the particles within a spacing of an x face, of a y face and well inside,
+/// for bench 2's box at rest.
+fn face_densities(positions_and_densities: &[(Vec3, f32)]) -> (f32, f32, f32) {
+    let bench = TestBench::Bench2;
+    let half = 0.5 * bench.volume_size();
+    let spacing = bench.settings().rest_spacing();
+    let near = |v: f32, h: f32| v.abs() > h - spacing;
+    let of = |keep: &dyn Fn(Vec3) -> bool| {
+        mean(
+            positions_and_densities
+                .iter()
+                .filter(|(x, _)| keep(*x))
+                .map(|(_, d)| *d),
+        )
+    };
+    (
+        of(&|x| near(x.x, half.x)),
+        of(&|x| near(x.y, half.y)),
+        of(&|x| (x.abs() - half).max_element() < -3.0 * spacing),
+    )
+}
+
+fn check_face_densities(backend: &str, (x_face, y_face, inside): (f32, f32, f32)) {
+    println!(
+        "{backend}, open top and bottom: density {x_face:.4} at a periodic face, {y_face:.4} at \
+         an open face, {inside:.4} inside"
+    );
+    for (name, value) in [("periodic", x_face), ("open", y_face)] {
+        assert!(
+            (value / inside - 1.0).abs() < 0.005,
+            "{backend}: at the {name} face {value} against {inside} inside"
+        );
+    }
+}
+
+/// Faces of both kinds in one box: air at rest next to a periodic face and next to an open
+/// one has the density of the air inside it.
+#[test]
+fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_both_backends() {
+    let settings = TestBench::Bench2.settings();
+    let boundary = VolumeBoundary::OpenAlong(BVec3::new(false, true, false));
+    let mut cpu = create_app(settings.clone());
+    let volume = cpu
+        .world_mut()
+        .spawn(FireVolume::for_bench(TestBench::Bench2).with_boundary(boundary))
+        .id();
+    // The first frame fills the volume, the second steps it once.
+    cpu.update();
+    cpu.update();
+    let p = cpu
+        .world()
+        .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+        .unwrap()
+        .solver()
+        .particles()
+        .clone();
+    let pairs: Vec<(Vec3, f32)> = p.positions.iter().copied().zip(p.densities).collect();
+    check_face_densities("CPU", face_densities(&pairs));
+
+    let Some(mut gpu) = create_gpu_app(settings) else {
+        return;
+    };
+    let volume = gpu
+        .world_mut()
+        .spawn(FireVolume::for_bench(TestBench::Bench2).with_boundary(boundary))
+        .id();
+    crate::common::settle(&mut gpu, 3);
+    crate::common::set_frame_time(&mut gpu, TestBench::Bench2.settings().time_step);
+    gpu.update();
+    let readback = read_particles(&mut gpu, volume, 1);
+    // The sorted copy holds the densities of the step's start, the rest state.
+    let pairs: Vec<(Vec3, f32)> = readback
+        .sorted
+        .iter()
+        .map(|p| (p.position(), p.density))
+        .collect();
+    check_face_densities("GPU", face_densities(&pairs));
+}
