@@ -4,6 +4,7 @@
 // Each includer uses only some of these helpers.
 #![allow(dead_code)]
 
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::error::Error;
 use std::path::Path;
@@ -62,43 +63,37 @@ pub fn write_line_plot(
         .x_label_area_size(60)
         .y_label_area_size(100);
     if spec.log_log {
-        let mut chart = builder.build_cartesian_2d(
+        let chart = builder.build_cartesian_2d(
             (x_min / 1.2..x_max * 1.2).log_scale(),
             (y_min / 1.5..y_max * 1.5).log_scale(),
         )?;
-        chart
-            .configure_mesh()
-            .x_desc(spec.x_label)
-            .y_desc(spec.y_label)
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .label_style(("sans-serif", 18))
-            .draw()?;
-        draw_series(&mut chart, series)?;
+        draw_chart(chart, spec, series)?;
     } else {
-        let mut chart = builder.build_cartesian_2d(0.0..x_max * 1.05, 0.0..y_max * 1.1)?;
-        chart
-            .configure_mesh()
-            .x_desc(spec.x_label)
-            .y_desc(spec.y_label)
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .label_style(("sans-serif", 18))
-            .draw()?;
-        draw_series(&mut chart, series)?;
+        let chart = builder.build_cartesian_2d(0.0..x_max * 1.05, 0.0..y_max * 1.1)?;
+        draw_chart(chart, spec, series)?;
     }
     root.present()?;
     Ok(())
 }
 
-fn draw_series<'a, X, Y>(
-    chart: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+/// The axes, labels, lines, markers and legend of a chart on either kind of axes.
+fn draw_chart<'a, X, Y>(
+    mut chart: ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    spec: &PlotSpec,
     series: &[Series],
 ) -> Result<(), Box<dyn Error>>
 where
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
+    chart
+        .configure_mesh()
+        .x_desc(spec.x_label)
+        .y_desc(spec.y_label)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style(("sans-serif", 18))
+        .draw()?;
     for (i, s) in series.iter().enumerate() {
         let colour = Palette99::pick(i).to_rgba();
         chart

@@ -63,16 +63,8 @@ fn summarise(samples: &[(f32, f32)]) -> (f32, f32) {
     )
 }
 
-#[test]
-fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_cpu() {
-    let ambient = TestBench::Bench2.settings().ambient_temperature;
-    let (periodic, _) = cpu_inflow(VolumeBoundary::Periodic);
-    let (open, count) = cpu_inflow(VolumeBoundary::Open);
-    println!(
-        "CPU: air in the bottom layer at {:.1} °C (hottest {:.1}) with open faces, {:.1} °C \
-         (hottest {:.1}) periodic; ambient {ambient} °C",
-        open.0, open.1, periodic.0, periodic.1
-    );
+/// The inflow of an open volume, (mean, hottest), is ambient air.
+fn check_inflow(open: (f32, f32), ambient: f32) {
     assert!(
         (open.0 - ambient).abs() < 5.0,
         "the inflow is ambient air: {} °C",
@@ -84,6 +76,19 @@ fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_cpu() {
         "no hot air comes round: {} °C",
         open.1
     );
+}
+
+#[test]
+fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_cpu() {
+    let ambient = TestBench::Bench2.settings().ambient_temperature;
+    let (periodic, _) = cpu_inflow(VolumeBoundary::Periodic);
+    let (open, count) = cpu_inflow(VolumeBoundary::Open);
+    println!(
+        "CPU: air in the bottom layer at {:.1} °C (hottest {:.1}) with open faces, {:.1} °C \
+         (hottest {:.1}) periodic; ambient {ambient} °C",
+        open.0, open.1, periodic.0, periodic.1
+    );
+    check_inflow(open, ambient);
     assert!(
         periodic.1 > ambient + 10.0,
         "a periodic box does bring hot air round, so the check can fail: {} °C",
@@ -124,17 +129,7 @@ fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_gpu() {
          {ambient} °C",
         open.0, open.1
     );
-    assert!(
-        (open.0 - ambient).abs() < 5.0,
-        "the inflow is ambient air: {} °C",
-        open.0
-    );
-    // Fresh air warms a little from the hot air across the face it came in at, no more.
-    assert!(
-        open.1 < ambient + 10.0,
-        "no hot air comes round: {} °C",
-        open.1
-    );
+    check_inflow(open, ambient);
     assert!(counts.iter().all(|&n| n == 2904), "{counts:?}");
 }
 
