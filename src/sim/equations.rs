@@ -106,6 +106,53 @@ pub fn velocity_and_temperature_laplacians(
     )
 }
 
+/// The push of boundary particles `b` on air particle `i` (Akinci et al. 2012, with pressure
+/// mirroring): `−m Σ_b 2 p_i/ρ_i² ∇w(x_i − x_b)`. A boundary particle weighs `m` and takes the
+/// pressure and density of the air it pushes, so the term is eq. (10) with `p_b/ρ_b² = p_i/ρ_i²`:
+/// a wall pushes back exactly as hard as the air it stands in for would have, whatever the
+/// background pressure, and air at rest beside it stays at rest.
+pub fn boundary_pressure_acceleration(
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    density_i: f32,
+    pressure_i: f32,
+    boundary: &[Neighbor],
+) -> Vec3 {
+    let own = pressure_i / (density_i * density_i);
+    -2.0 * mass * own * boundary.iter().map(|n| kernel.gradient(n.offset)).sum::<Vec3>()
+}
+
+/// The boundary particles' terms of [`velocity_and_temperature_laplacians`]: each weighs `m`
+/// at the air's own density (as in [`boundary_pressure_acceleration`]) and moves with its
+/// solid, so viscosity drags the air along a moving solid; only those that `conduct` take
+/// part in the heat flow, so a solid that does not is insulating (no flux through its
+/// surface).
+#[allow(clippy::too_many_arguments)]
+pub fn boundary_laplacians(
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    density_i: f32,
+    velocity_i: Vec3,
+    temperature_i: f32,
+    boundary: &[Neighbor],
+    velocities: &[Vec3],
+    temperatures: &[f32],
+    conducts: &[bool],
+) -> (Vec3, f32) {
+    let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
+    boundary.iter().fold((Vec3::ZERO, 0.0), |(u, t), n| {
+        let b = n.index as usize;
+        let radial = -n.distance * kernel.derivative(n.distance);
+        let c = 2.0 * mass / density_i * radial / (n.distance * n.distance + eta2);
+        let heat = if conducts[b] {
+            c * (temperatures[b] - temperature_i)
+        } else {
+            0.0
+        };
+        (u + c * (velocities[b] - velocity_i), t + heat)
+    })
+}
+
 /// Eq. (12) as printed: the temperature change of one step,
 /// `ΔT_i = α m Σ_j (T_j − T_i)/ρ_i · w(|x_i − x_j|)`.
 ///
@@ -402,6 +449,50 @@ mod tests {
         );
         // The paper's ν = 80 and Δt = 0.03 are 2.4 / Σc ≈ 100× past it.
         assert!(!inside(velocities[i] + 2.4 * lap));
+    }
+
+    #[test]
+    fn a_wall_of_boundary_particles_stands_in_for_the_air_beyond_it() {
+        // A lattice of air; the layers below the centre particle become boundary particles.
+        let (positions, list, densities, centre, kernel) = lattice(0.4);
+        let neighbors = list.of(centre);
+        let (wall, air): (Vec<Neighbor>, Vec<Neighbor>) =
+            neighbors.iter().partition(|n| n.offset.y > 0.2);
+        assert!(!wall.is_empty() && air.len() > wall.len());
+        // The density is the full neighbourhood's.
+        let rho = densities[centre];
+        let split = density(M, &kernel, &air) + density(M, &kernel, &wall);
+        assert!(close(split, rho, 1e-5 * rho), "{split} vs {rho}");
+        // Under a uniform pressure the air alone draws the particle into the wall; the wall's
+        // mirrored push cancels that.
+        let uniform = vec![50.0; positions.len()];
+        let air_push = pressure_acceleration(M, &kernel, centre, &air, &densities, &uniform);
+        let wall_push = boundary_pressure_acceleration(M, &kernel, rho, 50.0, &wall);
+        assert!(air_push.y < -1.0, "{air_push}");
+        let net = air_push + wall_push;
+        assert!(net.length() < 1e-4 * air_push.length(), "{air_push} + {wall_push}");
+        // A wall sliding along x drags the air as sliding air would.
+        let sliding: Vec<Vec3> = (0..positions.len())
+            .map(|j| if j == centre { Vec3::ZERO } else { Vec3::X })
+            .collect();
+        let ambient = vec![25.0; positions.len()];
+        let conducts = vec![true; positions.len()];
+        let (drag, no_heat) = boundary_laplacians(
+            M, &kernel, rho, Vec3::ZERO, 25.0, &wall, &sliding, &ambient, &conducts,
+        );
+        let (as_air, _) = velocity_and_temperature_laplacians(
+            M, &kernel, centre, &wall, &densities, &sliding, &ambient, 25.0,
+        );
+        assert!(drag.x > 0.0 && (drag - as_air).length() < 1e-5 * drag.x, "{drag} {as_air}");
+        assert_eq!(no_heat, 0.0);
+        // A hot wall that conducts heats the air; an insulating one does not.
+        let hot = vec![100.0; positions.len()];
+        let insulating = vec![false; positions.len()];
+        let heat = |conducts: &[bool]| {
+            boundary_laplacians(M, &kernel, rho, Vec3::ZERO, 25.0, &wall, &sliding, &hot, conducts).1
+        };
+        assert!(heat(&conducts) > 0.0);
+        assert_eq!(heat(&insulating), 0.0);
     }
 
     #[test]

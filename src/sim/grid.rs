@@ -247,6 +247,17 @@ impl UniformGrid {
         );
     }
 
+    /// Every particle index in cell order, after [`UniformGrid::build`].
+    pub fn sorted_indices(&self) -> &[u32] {
+        &self.sorted
+    }
+
+    /// `cell_start[c]..cell_start[c + 1]` indexes [`sorted_indices`](Self::sorted_indices)
+    /// for cell `c`: one entry per cell and one past the end.
+    pub fn cell_starts(&self) -> &[u32] {
+        &self.cell_start
+    }
+
     /// Particle indices in cell `index`, after [`UniformGrid::build`].
     pub fn cell_particles(&self, index: u32) -> &[u32] {
         let i = index as usize;

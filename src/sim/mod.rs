@@ -4,12 +4,15 @@
 //! It is the ground truth the GPU path is tested against and the backend that runs when an
 //! app has no renderer. [`FireSolver`] owns one volume's particles and steps them;
 //! [`SphParams`] is everything a step reads; [`equations`] holds one function per equation
-//! of the paper, [`kernel`] the smoothing kernels and [`grid`] the neighbour search.
+//! of the paper, [`kernel`] the smoothing kernels, [`grid`] the neighbour search and
+//! [`boundary`] the rigid solids the air flows around.
 
+pub mod boundary;
 pub mod equations;
 pub mod grid;
 pub mod kernel;
 
+use boundary::SolidBoundary;
 use glam::{Affine3A, Vec3};
 use grid::{Domain, NeighborList, UniformGrid};
 use kernel::SmoothingKernel;
@@ -247,6 +250,9 @@ pub struct FireSolver {
     next_rows: Vec<(Vec3, f32, Vec3)>,
     /// Each particle's vorticity, where confinement is on.
     vorticities: Vec<Vec3>,
+    /// The solids in the volume, if any, and each particle's boundary neighbours among them.
+    boundary: Option<SolidBoundary>,
+    boundary_neighbors: NeighborList,
 }
 
 impl FireSolver {
@@ -262,7 +268,21 @@ impl FireSolver {
             density_rows: Vec::new(),
             next_rows: Vec::new(),
             vorticities: Vec::new(),
+            boundary: None,
+            boundary_neighbors: NeighborList::default(),
         }
+    }
+
+    /// Sets the solids the air flows around (see [`boundary`]), sampled for the kernel
+    /// support the solver steps with; an empty boundary removes them. The particles are left
+    /// where they are: air that is now inside a solid is moved out by the next step.
+    pub fn set_boundary(&mut self, boundary: SolidBoundary) {
+        self.boundary = (!boundary.colliders.is_empty()).then_some(boundary);
+    }
+
+    /// The solids in the volume, if any.
+    pub fn boundary(&self) -> Option<&SolidBoundary> {
+        self.boundary.as_ref()
     }
 
     /// Sets how many threads a step uses (every core by default). The result is the same bit
@@ -327,6 +347,22 @@ impl FireSolver {
                 grid.neighbors_parallel(positions, support, self.threads, &mut self.neighbors);
             }
         }
+        if let Some(boundary) = &self.boundary {
+            boundary.grid().neighbors_parallel(
+                positions,
+                support,
+                self.threads,
+                &mut self.boundary_neighbors,
+            );
+        }
+    }
+
+    /// The boundary particles near particle `i` in the last step (none without solids).
+    fn boundary_neighbors_of(&self, i: usize) -> &[grid::Neighbor] {
+        match self.boundary {
+            Some(_) => self.boundary_neighbors.of(i),
+            None => &[],
+        }
     }
 
     /// Sets the temperature of every particle inside a heat source (paper §3.3).
@@ -343,14 +379,17 @@ impl FireSolver {
         }
     }
 
-    /// Eqs. (8)–(9) for every particle. Needs [`FireSolver::find_neighbors`] first.
+    /// Eqs. (8)–(9) for every particle, boundary particles included in the density sum.
+    /// Needs [`FireSolver::find_neighbors`] first.
     pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
-        let neighbors = &self.neighbors;
-        let rows = &mut self.density_rows;
+        let mut rows = std::mem::take(&mut self.density_rows);
         rows.resize(self.particles.len(), (0.0, 0.0));
-        for_each_chunk(self.threads, rows, |start, chunk| {
+        let this = &*self;
+        for_each_chunk(self.threads, &mut rows, |start, chunk| {
             for (k, row) in chunk.iter_mut().enumerate() {
-                let rho = equations::density(params.mass, kernel, neighbors.of(start + k));
+                let i = start + k;
+                let rho = equations::density(params.mass, kernel, this.neighbors.of(i))
+                    + equations::density(params.mass, kernel, this.boundary_neighbors_of(i));
                 let p = equations::pressure(params.stiffness, rho, params.rest_density);
                 *row = (rho, p + params.background_pressure);
             }
@@ -360,13 +399,16 @@ impl FireSolver {
             p.densities[i] = rho;
             p.pressures[i] = pressure;
         }
+        self.density_rows = rows;
     }
 
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
     /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
     /// (11, `ν∇²u`) and the local `draughts`, drag, the CFL clamp (15) and integration (1),
     /// with periodic wrap-around; air that wraps through an open face of the domain comes back
-    /// in at ambient temperature.
+    /// in at ambient temperature. The solids of [`set_boundary`](Self::set_boundary) add to
+    /// density, pressure, viscosity and heat flow through their boundary particles, and air
+    /// that would end the step inside one is moved out to its surface.
     ///
     /// Viscosity and diffusion are explicit, so `params.time_step` must be within their limit
     /// (`dt·max(ν, κ)·W ≤ 1`); [`FireSettings::substeps`](crate::FireSettings::substeps) splits
@@ -403,14 +445,30 @@ impl FireSolver {
         let dt = params.time_step;
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let drag = 1.0 / (1.0 + params.air_drag * dt);
-        let (p, neighbors, vorticities) = (&self.particles, &self.neighbors, &self.vorticities);
+        let mut next = std::mem::take(&mut self.next_rows);
+        let this = &*self;
+        let (p, vorticities) = (&this.particles, &this.vorticities);
         // Each particle's new velocity, temperature and acceleration, from the old state only.
-        let next = &mut self.next_rows;
         next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
-        for_each_chunk(self.threads, next, |start, chunk| {
+        for_each_chunk(self.threads, &mut next, |start, chunk| {
             for (k, out) in chunk.iter_mut().enumerate() {
                 let i = start + k;
-                let neighbors = neighbors.of(i);
+                let neighbors = this.neighbors.of(i);
+                let solid = this.boundary_neighbors_of(i);
+                let (solid_velocity, solid_temperature) = match &this.boundary {
+                    Some(b) => equations::boundary_laplacians(
+                        params.mass,
+                        kernel,
+                        p.densities[i],
+                        p.velocities[i],
+                        p.temperatures[i],
+                        solid,
+                        &b.velocities,
+                        &b.temperatures,
+                        &b.conducts,
+                    ),
+                    None => (Vec3::ZERO, 0.0),
+                };
                 let (velocity_laplacian, temperature_laplacian) =
                     equations::velocity_and_temperature_laplacians(
                         params.mass,
@@ -422,6 +480,10 @@ impl FireSolver {
                         &p.temperatures,
                         params.ambient_temperature,
                     );
+                let (velocity_laplacian, temperature_laplacian) = (
+                    velocity_laplacian + solid_velocity,
+                    temperature_laplacian + solid_temperature,
+                );
                 let t_new = params.ambient_temperature
                     + (p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian
                         - params.ambient_temperature)
@@ -434,6 +496,13 @@ impl FireSolver {
                         neighbors,
                         &p.densities,
                         &p.pressures,
+                    )
+                    + equations::boundary_pressure_acceleration(
+                        params.mass,
+                        kernel,
+                        p.densities[i],
+                        p.pressures[i],
+                        solid,
                     )
                     + equations::buoyancy_acceleration(
                         params.gravity,
@@ -473,14 +542,19 @@ impl FireSolver {
             p.temperatures[i] = t;
             p.accelerations[i] = a;
         }
+        self.next_rows = next;
         let ambient = params.ambient_temperature;
         for ((x, u), t) in p
             .positions
             .iter_mut()
-            .zip(&p.velocities)
+            .zip(&mut p.velocities)
             .zip(&mut p.temperatures)
         {
-            let unwrapped = *x + *u * dt;
+            let mut unwrapped = *x + *u * dt;
+            // No air ends a step inside a solid.
+            if let Some(boundary) = &self.boundary {
+                (unwrapped, *u) = boundary.resolve(unwrapped, *u);
+            }
             // Air that leaves through an open face comes back in at the opposite one as fresh
             // ambient air, keeping its velocity (the flow is continuous across the faces).
             if self.domain.leaves_through_open_face(unwrapped) {
