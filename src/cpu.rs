@@ -2,8 +2,11 @@
 //! world, for apps without a renderer (`MinimalPlugins`, servers, tests).
 
 use crate::clock::FireClock;
+use crate::collider::VolumeSolids;
 use crate::heat::HeatSource;
 use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
+use crate::sim::boundary::SolidBoundary;
+use crate::sim::grid::Domain;
 use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
 use crate::volume::{
     FireStats, FireVolume, VolumeBoundary, check_volume_transform, simulation_frame,
@@ -45,12 +48,13 @@ pub fn create_cpu_simulations(
         Ref<FireVolume>,
         &GlobalTransform,
         Option<&CpuSimulation>,
+        &VolumeSolids,
         VolumeSettings,
     )>,
     mut refused: Local<HashMap<Entity, String>>,
 ) {
     refused.retain(|entity, _| volumes.contains(*entity));
-    for (entity, volume, transform, simulation, own) in &volumes {
+    for (entity, volume, transform, simulation, solids, own) in &volumes {
         let settings_changed = global.is_changed() || own.changed();
         let Some(settings) = own.get(&global) else {
             // Its own settings have never been valid (and were reported as such).
@@ -86,16 +90,27 @@ pub fn create_cpu_simulations(
             continue;
         }
         commands.entity(entity).insert(CpuSimulation {
-            solver: fill_volume(entity, &volume_in_world, settings),
+            solver: fill_volume(entity, &volume_in_world, settings, solids),
         });
     }
 }
 
-/// A solver over `volume` (its size in world units) filled with particles at rest.
-fn fill_volume(entity: Entity, volume: &FireVolume, settings: &FireSettings) -> FireSolver {
+/// A solver over `volume` (its size in world units) filled with particles at rest, none
+/// inside its solids.
+fn fill_volume(
+    entity: Entity,
+    volume: &FireVolume,
+    settings: &FireSettings,
+    solids: &VolumeSolids,
+) -> FireSolver {
     let domain = volume.boundary.domain(volume.size);
     let spacing = settings.rest_spacing();
-    let (positions, used) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
+    let (positions, used) = fill_around_solids(
+        &domain,
+        spacing,
+        volume.particle_budget,
+        solids.boundary().map(|b| &**b),
+    );
     if used.max_element() > spacing * 1.05 {
         warn!(
             "FireVolume.particle_budget {} is too small to fill {entity} at rest density \
@@ -103,10 +118,27 @@ fn fill_volume(entity: Entity, volume: &FireVolume, settings: &FireSettings) -> 
             volume.particle_budget
         );
     }
-    FireSolver::new(
+    let mut solver = FireSolver::new(
         domain,
         Particles::at_rest(positions, settings.ambient_temperature),
-    )
+    );
+    solver.set_boundary(solids.boundary().cloned());
+    solver
+}
+
+/// [`lattice_fill`] of `domain`, less the positions inside `solids`: what both backends start
+/// a volume from.
+pub(crate) fn fill_around_solids(
+    domain: &Domain,
+    spacing: f32,
+    budget: u32,
+    solids: Option<&SolidBoundary>,
+) -> (Vec<Vec3>, Vec3) {
+    let (mut positions, used) = lattice_fill(domain, spacing, budget as usize);
+    if let Some(boundary) = solids {
+        positions.retain(|&p| !boundary.covers(p));
+    }
+    (positions, used)
 }
 
 /// Frees the particles of entities that lost their [`FireVolume`].
@@ -153,13 +185,17 @@ pub fn step_cpu_simulations(
         &GlobalTransform,
         &FireClock,
         VolumeSettings,
+        Ref<VolumeSolids>,
         &mut CpuSimulation,
     )>,
 ) {
-    for (entity, transform, clock, own, mut simulation) in &mut volumes {
+    for (entity, transform, clock, own, solids, mut simulation) in &mut volumes {
         let Some(settings) = own.get(&global) else {
             continue;
         };
+        if solids.is_changed() && !simulation.is_added() {
+            simulation.solver.set_boundary(solids.boundary().cloned());
+        }
         if clock.steps_this_frame() == 0 {
             continue;
         }
@@ -185,7 +221,7 @@ pub fn step_cpu_simulations(
             let domain = *simulation.solver.domain();
             let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32)
                 .with_boundary(VolumeBoundary::OpenAlong(domain.open));
-            simulation.solver = fill_volume(entity, &volume, settings);
+            simulation.solver = fill_volume(entity, &volume, settings, &solids);
         }
     }
 }

@@ -85,6 +85,7 @@
 #![warn(missing_docs)]
 
 pub mod clock;
+pub mod collider;
 pub mod cpu;
 pub mod description;
 pub mod heat;
@@ -95,6 +96,7 @@ pub mod volume;
 pub mod wind;
 
 pub use clock::FireClock;
+pub use collider::{ColliderMotion, ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
@@ -113,7 +115,8 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        FireAppearance, FireBackend, FireClock, FireDescription, FirePlugin, FirePreset,
+        ColliderShape, FireAppearance, FireBackend, FireClock, FireCollider, FireDescription,
+        FirePlugin, FirePreset,
         FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
         VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
@@ -192,6 +195,8 @@ impl Plugin for FirePlugin {
             .register_type::<HeatSource>()
             .register_type::<Wind>()
             .register_type::<WindZone>()
+            .register_type::<FireCollider>()
+            .register_type::<ColliderMotion>()
             .register_type::<FireBackend>()
             .init_resource::<FireBackend>()
             // The CPU until `finish` has looked at the render device (an app pumped with
@@ -223,6 +228,10 @@ impl Plugin for FirePlugin {
                 )
                     .chain(),
                 wind::update_wind,
+                (collider::track_collider_motion, collider::update_volume_solids)
+                    .chain()
+                    .after(settings::apply_volume_fire_settings),
+                collider::warn_invalid_fire_colliders,
                 heat::warn_invalid_heat_sources,
                 wind::warn_invalid_wind_zones,
                 render::restore_fire_backend,

@@ -2,6 +2,7 @@
 //! back about the flame in it.
 
 use crate::clock::FireClock;
+use crate::collider::VolumeSolids;
 use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
@@ -30,7 +31,7 @@ pub const MAX_GRID_CELLS: u32 = 1 << 24;
 /// removing this component, frees its particles.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq)]
-#[require(Transform, FireStats, FireClock)]
+#[require(Transform, FireStats, FireClock, VolumeSolids)]
 pub struct FireVolume {
     /// Full extents of the box, centred on the entity, in its local space.
     pub size: Vec3,

@@ -41,9 +41,9 @@ struct GpuSimParams {
     wind_zone_count: u32,
     // One bit per open axis (x 1, y 2, z 4).
     open_faces: u32,
-    // Uniform structs are padded to 16 bytes (naga_oil refuses, in an imported module, a name
-    // with a leading underscore or a trailing digit).
-    padding: f32,
+    // Colliders in use. With any, `sorted` holds the boundary particles after the volume's
+    // own, and `cell_start` their cells' starts after its own, from entry cell_count + 1.
+    collider_count: u32,
 }
 
 struct GpuHeatBox {
@@ -67,6 +67,27 @@ struct GpuWindZone {
 const MAX_WIND_ZONES: u32 = 8u;
 struct GpuWindZones {
     zones: array<GpuWindZone, MAX_WIND_ZONES>,
+}
+
+// A rigid solid (src/sim/boundary.rs `SolidCollider`): a box of `half_extents` rounded by
+// `radius`, moving at `velocity` and turning at `angular_velocity` about `centre`. Padding
+// names: naga_oil refuses, in an imported module, a leading underscore or a trailing digit.
+struct GpuCollider {
+    volume_to_collider: mat4x4<f32>,
+    half_extents: vec3<f32>,
+    radius: f32,
+    velocity: vec3<f32>,
+    padding_a: f32,
+    angular_velocity: vec3<f32>,
+    padding_b: f32,
+    centre: vec3<f32>,
+    padding_c: f32,
+}
+
+// Every collider of a volume, in a uniform (MAX_FIRE_COLLIDERS is `collider::MAX_FIRE_COLLIDERS`).
+const MAX_FIRE_COLLIDERS: u32 = 16u;
+struct GpuColliders {
+    colliders: array<GpuCollider, MAX_FIRE_COLLIDERS>,
 }
 
 // Particle passes run one invocation per particle in workgroups of this size, and the
@@ -199,4 +220,40 @@ fn draught_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
         weight = w * w;
     }
     return zone.acceleration * weight;
+}
+
+// Air at x moving at u after the solid: moved out to its surface if inside, and without its
+// velocity into the solid relative to the solid's own (`SolidCollider::resolve`).
+struct ResolvedAir {
+    position: vec3<f32>,
+    velocity: vec3<f32>,
+}
+
+fn resolve_collider(solid: GpuCollider, x: vec3<f32>, u: vec3<f32>) -> ResolvedAir {
+    let local = (solid.volume_to_collider * vec4<f32>(x, 1.0)).xyz;
+    let q = abs(local) - solid.half_extents;
+    let outside = max(q, vec3<f32>(0.0));
+    let d = length(outside) + min(max(q.x, max(q.y, q.z)), 0.0) - solid.radius;
+    if d >= 0.0 {
+        return ResolvedAir(x, u);
+    }
+    // Which side of each axis x is on (a point on a mid-plane counts as the + side).
+    let side = select(vec3<f32>(-1.0), vec3<f32>(1.0), local >= vec3<f32>(0.0));
+    var n_local: vec3<f32>;
+    if dot(outside, outside) > 0.0 {
+        n_local = normalize(outside) * side;
+    } else if q.x >= q.y && q.x >= q.z {
+        n_local = vec3<f32>(side.x, 0.0, 0.0);
+    } else if q.y >= q.z {
+        n_local = vec3<f32>(0.0, side.y, 0.0);
+    } else {
+        n_local = vec3<f32>(0.0, 0.0, side.z);
+    }
+    // The frame is a rotation and a translation: its inverse rotation is its transpose.
+    let m = solid.volume_to_collider;
+    let n = transpose(mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz)) * n_local;
+    let moved = x - n * d;
+    let wall = solid.velocity + cross(solid.angular_velocity, moved - solid.centre);
+    let into = dot(u - wall, n);
+    return ResolvedAir(moved, select(u, u - n * into, into < 0.0));
 }

@@ -5,6 +5,8 @@
 use crate::settings::FireSettings;
 use crate::sim::grid::Domain;
 use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
+use crate::collider::MAX_FIRE_COLLIDERS;
+use crate::sim::boundary::{SolidBoundary, SolidCollider};
 use crate::wind::MAX_WIND_ZONES;
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
@@ -125,8 +127,10 @@ pub struct GpuSimParams {
     /// The open axes, one bit each (x 1, y 2, z 4): air that wraps through their faces comes
     /// back in at ambient temperature.
     pub open_faces: u32,
-    /// Uniforms are padded to 16 bytes.
-    pub _padding: f32,
+    /// Entries of the collider uniform in use; with any, the sorted particle buffer holds
+    /// the volume's boundary particles after its own and the cell-start buffer their cells'
+    /// starts after its own (see `sph.wgsl`).
+    pub collider_count: u32,
 }
 
 impl GpuSimParams {
@@ -161,18 +165,17 @@ impl GpuSimParams {
             vorticity_confinement: params.vorticity_confinement,
             wind_zone_count: 0,
             open_faces: domain.open.bitmask(),
-            _padding: 0.0,
+            collider_count: 0,
         }
     }
 
-    /// These constants for `particle_count` particles, `heat_box_count` heat boxes and
-    /// `wind_zone_count` wind zones on a grid of `cells`.
+    /// These constants for `particle_count` particles on a grid of `cells`, with these many
+    /// heat boxes, wind zones and colliders.
     pub fn for_buffers(
         self,
         particle_count: u32,
         cells: UVec3,
-        heat_box_count: u32,
-        wind_zone_count: u32,
+        [heat_box_count, wind_zone_count, collider_count]: [u32; 3],
     ) -> Self {
         let domain_size = Vec3::from_array(self.domain_size);
         Self {
@@ -182,6 +185,7 @@ impl GpuSimParams {
             cell_size: (domain_size / cells.as_vec3()).to_array(),
             heat_box_count,
             wind_zone_count,
+            collider_count,
             ..self
         }
     }
@@ -255,6 +259,78 @@ impl GpuWindZones {
         }
         all
     }
+}
+
+/// A rigid solid in a volume's frame ([`SolidCollider`]): what the force pass needs to move
+/// air out of it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCollider {
+    /// Volume-local positions to the solid's frame (column-major).
+    pub volume_to_collider: [[f32; 4]; 4],
+    /// Half the extents of the shape's box.
+    pub half_extents: [f32; 3],
+    /// How far the box is rounded out.
+    pub radius: f32,
+    /// Velocity of its centre, in the volume's frame.
+    pub velocity: [f32; 3],
+    /// Uniform members are 16-byte aligned.
+    pub _padding_a: f32,
+    /// Angular velocity about its centre, in the volume's frame.
+    pub angular_velocity: [f32; 3],
+    /// Uniform members are 16-byte aligned.
+    pub _padding_b: f32,
+    /// Its centre, in the volume's frame.
+    pub centre: [f32; 3],
+    /// Uniform members are 16-byte aligned.
+    pub _padding_c: f32,
+}
+
+impl From<&SolidCollider> for GpuCollider {
+    fn from(solid: &SolidCollider) -> Self {
+        Self {
+            volume_to_collider: Mat4::from(solid.volume_to_collider).to_cols_array_2d(),
+            half_extents: solid.half_extents.to_array(),
+            radius: solid.radius,
+            velocity: solid.velocity.to_array(),
+            angular_velocity: solid.angular_velocity.to_array(),
+            centre: solid.centre().to_array(),
+            ..Self::default()
+        }
+    }
+}
+
+/// Every collider a volume holds (the uniform at binding 10), the first
+/// [`GpuSimParams::collider_count`] in use.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuColliders {
+    /// The colliders.
+    pub colliders: [GpuCollider; MAX_FIRE_COLLIDERS],
+}
+
+impl GpuColliders {
+    /// `colliders` (at most [`MAX_FIRE_COLLIDERS`] of them) and the rest zeroed.
+    pub fn new(colliders: &[SolidCollider]) -> Self {
+        let mut all = Self::default();
+        for (slot, solid) in all.colliders.iter_mut().zip(colliders) {
+            *slot = solid.into();
+        }
+        all
+    }
+}
+
+/// A boundary particle as the GPU stores it, in a [`GpuParticle`]: its solid's temperature,
+/// its velocity, and in `pressure` 1 where heat conducts between it and the air (0 where not).
+pub fn boundary_particles(boundary: &SolidBoundary) -> Vec<GpuParticle> {
+    (0..boundary.len())
+        .map(|b| GpuParticle {
+            temperature: boundary.temperatures[b],
+            velocity: boundary.velocities[b].to_array(),
+            pressure: if boundary.conducts[b] { 1.0 } else { 0.0 },
+            ..GpuParticle::at_rest(boundary.positions[b], 0.0)
+        })
+        .collect()
 }
 
 /// The element count of one level of the prefix sum.
@@ -480,6 +556,10 @@ mod tests {
             wgsl_constant("", "MAX_WIND_ZONES"),
             crate::wind::MAX_WIND_ZONES as f64
         );
+        assert_eq!(
+            wgsl_constant("", "MAX_FIRE_COLLIDERS"),
+            MAX_FIRE_COLLIDERS as f64
+        );
         let span = 2 * CELLS_PER_SUPPORT + 1;
         assert_eq!(wgsl_constant("", "NEIGHBOR_ROWS"), (span * span) as f64);
         assert_eq!(wgsl_constant(scan, "SCAN_BLOCK"), SCAN_BLOCK as f64);
@@ -549,6 +629,7 @@ mod tests {
                 vorticity_confinement,
                 wind_zone_count,
                 open_faces,
+                collider_count,
             ]
         );
         assert_layout!(
@@ -562,6 +643,19 @@ mod tests {
             [volume_to_zone, half_extents, radius, acceleration, falloff]
         );
         assert_layout!(common, GpuWindZones, [zones]);
+        assert_layout!(
+            common,
+            GpuCollider,
+            [
+                volume_to_collider,
+                half_extents,
+                radius,
+                velocity,
+                angular_velocity,
+                centre
+            ]
+        );
+        assert_layout!(common, GpuColliders, [colliders]);
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
         // The billboard shader imports Bevy's view, which naga cannot see here: check its
         // struct on its own.

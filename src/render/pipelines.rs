@@ -137,6 +137,7 @@ pub fn init_fire_pipelines(
                 storage(),
                 storage(),
                 uniform_buffer_sized(false, None),
+                uniform_buffer_sized(false, None),
             ),
         ),
     );

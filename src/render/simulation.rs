@@ -10,6 +10,7 @@
 //! ([`ReadbackFireParticles`]).
 
 use super::gpu_types::{
+    GpuColliders, boundary_particles,
     GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone, GpuWindZones,
 };
 use super::pipelines::{
@@ -20,11 +21,12 @@ use super::{
     ReadbackFireParticles,
 };
 use crate::clock::FireClock;
-use crate::cpu::{CpuSimulation, heat_boxes};
+use crate::collider::VolumeSolids;
+use crate::cpu::{CpuSimulation, fill_around_solids, heat_boxes};
 use crate::heat::HeatSource;
 use crate::settings::{ActiveFireSettings, ConfigError, FireSettings, VolumeSettings};
 use crate::sim::grid::{Domain, UniformGrid};
-use crate::sim::lattice_fill;
+use crate::sim::boundary::SolidBoundary;
 use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
 use crate::wind::{Wind, WindZone, draught_zones};
 use bevy::platform::collections::{HashMap, HashSet};
@@ -72,6 +74,8 @@ pub struct ExtractedFireVolume {
     pub heat: Vec<GpuHeatBox>,
     /// The enabled wind zones in the volume's frame.
     pub draughts: Vec<GpuWindZone>,
+    /// Its solids, sampled into boundary particles ([`VolumeSolids`]).
+    pub solids: Option<Arc<SolidBoundary>>,
     /// Particles the game uploaded, if any.
     pub upload: Option<Arc<Vec<GpuParticle>>>,
     /// Whether the game asked for the particles this frame.
@@ -127,6 +131,7 @@ pub fn extract_fire_volumes(
             Option<Ref<CpuSimulation>>,
             &FireClock,
             VolumeSettings,
+            Ref<VolumeSolids>,
         )>,
     >,
 ) {
@@ -142,11 +147,11 @@ pub fn extract_fire_volumes(
     frame.zone_count = zone_count;
     let live: HashSet<Entity> = volumes
         .iter()
-        .filter(|(.., own)| own.get(&global).is_some())
+        .filter(|(.., own, _)| own.get(&global).is_some())
         .map(|(entity, ..)| entity)
         .collect();
     frame.volumes.retain(|entity, _| live.contains(entity));
-    for (entity, volume, transform, upload, readback, cpu, clock, own) in &volumes {
+    for (entity, volume, transform, upload, readback, cpu, clock, own, solids) in &volumes {
         let own_changed = own.changed();
         let Some(settings) = own.get(&global) else {
             continue;
@@ -163,6 +168,7 @@ pub fn extract_fire_volumes(
             || own_changed
             || volume.is_changed()
             || transform.is_changed()
+            || solids.is_changed()
             || upload.as_ref().is_some_and(|u| u.is_changed());
         if let Some(known) = frame.volumes.get_mut(&entity)
             && !changed
@@ -202,6 +208,7 @@ pub fn extract_fire_volumes(
                 volume,
                 heat,
                 draughts,
+                solids: solids.boundary().cloned(),
                 upload: upload.map(|u| u.particles.clone()),
                 readback,
                 world_from_volume: Mat4::from(world_from_sim),
@@ -350,7 +357,8 @@ impl GpuGrid {
         }
         Self {
             cells,
-            cell_start: alloc.storage("fire_cell_start", entries as u64 * 4),
+            // The particles' cell starts, then the boundary particles' (`write_boundary`).
+            cell_start: alloc.storage("fire_cell_start", 2 * entries as u64 * 4),
             levels,
             top_total: alloc.storage("fire_scan_total", 16),
         }
@@ -387,6 +395,9 @@ pub struct GpuFireVolume {
     params: TrackedBuffer,
     heat: InputBuffer,
     draughts: TrackedBuffer,
+    colliders: TrackedBuffer,
+    /// Boundary particles the sorted buffer has room for after the volume's own.
+    boundary_capacity: usize,
     grid: GpuGrid,
     stats_staging: Arc<TrackedBuffer>,
     stats_busy: Arc<AtomicBool>,
@@ -475,10 +486,11 @@ fn initial_particles(settings: &FireSettings, extracted: &ExtractedFireVolume) -
         }
         return particles;
     }
-    let (positions, _) = lattice_fill(
+    let (positions, _) = fill_around_solids(
         &domain,
         settings.rest_spacing(),
-        extracted.volume.particle_budget as usize,
+        extracted.volume.particle_budget,
+        extracted.solids.as_deref(),
     );
     positions
         .into_iter()
@@ -507,6 +519,7 @@ fn create_volume(
             storage_usage | BufferUsages::VERTEX,
         ),
         sorted: alloc.storage("fire_sorted_particles", particle_bytes),
+        boundary_capacity: 0,
         particle_cell: alloc.storage("fire_particle_cell", n * 8),
         neighbor_counts: alloc.storage("fire_neighbor_counts", n * 4),
         partials: alloc.storage("fire_stats_partials", partial_bytes),
@@ -516,6 +529,10 @@ fn create_volume(
         draughts: alloc.uniform(
             "fire_wind_zones",
             bytemuck::bytes_of(&GpuWindZones::new(&extracted.draughts)),
+        ),
+        colliders: alloc.uniform(
+            "fire_colliders",
+            bytemuck::bytes_of(&GpuColliders::default()),
         ),
         grid: GpuGrid::new(alloc, cells),
         stats_staging: Arc::new(
@@ -668,6 +685,7 @@ pub fn prepare_fire_buffers(
                 volume.partials.as_entire_binding(),
                 volume.stats.as_entire_binding(),
                 volume.draughts.as_entire_binding(),
+                volume.colliders.as_entire_binding(),
             )),
         ));
         let scan_layout = pipeline_cache.get_bind_group_layout(&pipelines.scan_layout);
@@ -695,13 +713,26 @@ fn write_inputs(
     extracted: &ExtractedFireVolume,
     cells: UVec3,
 ) {
+    // Sampled on the grid the volume's settings give, so on this one unless the settings
+    // changed in between; then the next frame brings solids for the new grid.
+    let solids = extracted
+        .solids
+        .as_deref()
+        .filter(|b| !b.is_empty() && b.grid().cells() == cells);
+    let collider_count = solids.map_or(0, |b| b.colliders.len() as u32);
     let params = extracted.params.for_buffers(
         volume.particle_count,
         cells,
-        extracted.heat.len() as u32,
-        extracted.draughts.len() as u32,
+        [
+            extracted.heat.len() as u32,
+            extracted.draughts.len() as u32,
+            collider_count,
+        ],
     );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
+    if let Some(solids) = solids {
+        write_boundary(alloc, queue, volume, solids, cells);
+    }
     volume.written_step_length = params.time_step;
     if volume.heat.write(alloc, queue, &extracted.heat) {
         volume.simulation_bind_group = None;
@@ -712,6 +743,49 @@ fn write_inputs(
         bytemuck::bytes_of(&GpuWindZones::new(&extracted.draughts)),
     );
     volume.written_revision = Some(extracted.revision);
+}
+
+/// Writes a volume's solids: the colliders' uniform, the boundary particles after the
+/// volume's own in the sorted buffer (regrown, to the next power of two, when they outgrow
+/// it) and their cells' starts after the volume's own in the cell-start buffer.
+fn write_boundary(
+    alloc: &Allocator,
+    queue: &RenderQueue,
+    volume: &mut GpuFireVolume,
+    solids: &SolidBoundary,
+    cells: UVec3,
+) {
+    queue.write_buffer(
+        &volume.colliders,
+        0,
+        bytemuck::bytes_of(&GpuColliders::new(&solids.colliders)),
+    );
+    let own = volume.particle_count as usize;
+    let particle_size = size_of::<GpuParticle>();
+    if solids.len() > volume.boundary_capacity {
+        volume.boundary_capacity = solids.len().next_power_of_two();
+        volume.sorted = alloc.storage(
+            "fire_sorted_particles",
+            ((own + volume.boundary_capacity) * particle_size) as u64,
+        );
+        volume.simulation_bind_group = None;
+    }
+    queue.write_buffer(
+        &volume.sorted,
+        (own * particle_size) as u64,
+        bytemuck::cast_slice(&boundary_particles(solids)),
+    );
+    let starts: Vec<u32> = solids
+        .grid()
+        .cell_starts()
+        .iter()
+        .map(|&s| s + own as u32)
+        .collect();
+    queue.write_buffer(
+        &volume.grid.cell_start,
+        (4 * (cells.element_product() + 1)) as u64,
+        bytemuck::cast_slice(&starts),
+    );
 }
 
 /// A storage buffer of inputs the volume rewrites when they change (its heat boxes), replaced
@@ -879,7 +953,13 @@ pub fn simulate_fire(
             let staging = Arc::new(TrackedBuffer::new(&volume.particles.counter, staging));
             let encoder = render_context.command_encoder();
             encoder.copy_buffer_to_buffer(&volume.particles, 0, &staging, 0, None);
-            encoder.copy_buffer_to_buffer(&volume.sorted, 0, &staging, particle_bytes, None);
+            encoder.copy_buffer_to_buffer(
+                &volume.sorted,
+                0,
+                &staging,
+                particle_bytes,
+                Some(particle_bytes),
+            );
             encoder.copy_buffer_to_buffer(
                 &volume.grid.cell_start,
                 0,

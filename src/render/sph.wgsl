@@ -2,11 +2,16 @@
 // neighbours found in the cells around it (see CELLS_PER_SUPPORT), read as rows of x-adjacent
 // cells, with periodic wrap-around. The same equations as `src/sim/equations.rs`, which is
 // what the parity tests compare against.
+//
+// A volume's solids are boundary particles (`src/sim/boundary.rs`) written by the CPU when the
+// solids change, after the particles in `sorted` and sorted into the same cells: their cells'
+// starts follow the particles' in `cell_start`, so the same candidate rows find them. A boundary
+// particle holds its solid's temperature and velocity, and in `pressure` 1 where heat conducts.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, GpuWindZones, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
+    GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient, gradient_from_derivative, draught_acceleration
+    kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider
 }
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -15,13 +20,21 @@
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
 @group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
+@group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
 // The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours around cell `base`, as a range of
-// `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`).
-fn candidate_run(base: vec3<i32>, k: u32) -> vec2<u32> {
+// `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`). `section` is 0
+// for the volume's particles, cell_count + 1 for its boundary particles.
+fn candidate_run(base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
     let cells = neighbor_row(params, base, k / 2u);
-    let run = select(cells.xy, cells.zw, (k & 1u) == 1u);
+    let run = select(cells.xy, cells.zw, (k & 1u) == 1u) + vec2<u32>(section);
     return vec2<u32>(cell_start[run.x], cell_start[run.y]);
+}
+
+// How many sections of `cell_start` a pass reads: the particles', and the boundary
+// particles' where the volume has solids.
+fn sections() -> u32 {
+    return select(1u, 2u, params.collider_count > 0u);
 }
 
 // Eqs. (8)-(9): density and pressure of every particle, and how many neighbours it has.
@@ -36,14 +49,19 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = cell_coord(params, x);
     var weight = 0.0;
     var count = 0u;
-    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-        let run = candidate_run(base, k);
-        for (var j = run.x; j < run.y; j++) {
-            let d = periodic_offset(params, x, sorted[j].position);
-            let r2 = dot(d, d);
-            if r2 < support2 {
-                weight += kernel_value(params, sqrt(r2));
-                count += 1u;
+    // Boundary particles weigh what the air does (Akinci et al. 2012 on a lattice of the
+    // air's own spacing), so they add to the same sum; only the air's are counted.
+    for (var section = 0u; section < sections(); section++) {
+        let offset = section * (params.cell_count + 1u);
+        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+            let run = candidate_run(base, k, offset);
+            for (var j = run.x; j < run.y; j++) {
+                let d = periodic_offset(params, x, sorted[j].position);
+                let r2 = dot(d, d);
+                if r2 < support2 {
+                    weight += kernel_value(params, sqrt(r2));
+                    count += select(0u, 1u, section == 0u);
+                }
             }
         }
     }
@@ -71,7 +89,7 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = cell_coord(params, me.position);
     var curl = vec3<f32>(0.0);
     for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-        let run = candidate_run(base, k);
+        let run = candidate_run(base, k, 0u);
         for (var j = run.x; j < run.y; j++) {
             // Field by field: other invocations are writing their `acceleration`.
             let d = periodic_offset(params, me.position, sorted[j].position);
@@ -109,7 +127,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
     var vorticity_gradient = vec3<f32>(0.0);
     for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-        let run = candidate_run(base, k);
+        let run = candidate_run(base, k, 0u);
         for (var j = run.x; j < run.y; j++) {
             // Only the position before the distance test: most candidates are not neighbours.
             let raw = me.position - sorted[j].position;
@@ -135,6 +153,30 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             if confined {
                 vorticity_gradient +=
                     volume * (length(other.acceleration) - length(own_vorticity)) * gradient;
+            }
+        }
+    }
+    // The solids' boundary particles: the air's own mass, density and pressure mirrored onto
+    // them, their solid's velocity, and heat only where it conducts (`boundary_*` in
+    // `equations.rs`).
+    if params.collider_count > 0u {
+        let section = params.cell_count + 1u;
+        let volume = params.mass / me.density;
+        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+            let run = candidate_run(base, k, section);
+            for (var j = run.x; j < run.y; j++) {
+                let d = periodic_offset(params, me.position, sorted[j].position);
+                let r2 = dot(d, d);
+                if r2 >= support2 {
+                    continue;
+                }
+                let solid = sorted[j];
+                let r = sqrt(r2);
+                let dw = kernel_derivative(params, r);
+                let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
+                velocity_laplacian += c * (solid.velocity - me.velocity);
+                temperature_laplacian += solid.pressure * c * (solid.temperature - me.temperature);
+                pressure_sum += 2.0 * own_pressure * gradient_from_derivative(params, d, r, dw);
             }
         }
     }
@@ -168,7 +210,13 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     // Air that leaves through an open face comes back in at the opposite one as fresh ambient
     // air, keeping its velocity (the flow is continuous across the faces).
-    let unwrapped = me.position + u * dt;
+    var unwrapped = me.position + u * dt;
+    // No air ends a step inside a solid.
+    for (var c = 0u; c < params.collider_count; c++) {
+        let resolved = resolve_collider(colliders.colliders[c], unwrapped, u);
+        unwrapped = resolved.position;
+        u = resolved.velocity;
+    }
     let half = params.domain_size * 0.5;
     let outside = (unwrapped < -half) | (unwrapped >= half);
     let recycled = any(outside & open);

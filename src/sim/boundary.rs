@@ -247,6 +247,11 @@ impl SolidBoundary {
         &self.grid
     }
 
+    /// Whether `p` lies inside any of the solids.
+    pub fn covers(&self, p: Vec3) -> bool {
+        self.colliders.iter().any(|c| c.signed_distance(p) < 0.0)
+    }
+
     /// Moves air at `x` moving at `u` out of every solid (see [`SolidCollider::resolve`]).
     pub fn resolve(&self, x: Vec3, u: Vec3) -> (Vec3, Vec3) {
         self.colliders

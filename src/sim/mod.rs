@@ -14,6 +14,7 @@ pub mod kernel;
 
 use boundary::SolidBoundary;
 use glam::{Affine3A, Vec3};
+use std::sync::Arc;
 use grid::{Domain, NeighborList, UniformGrid};
 use kernel::SmoothingKernel;
 
@@ -251,7 +252,7 @@ pub struct FireSolver {
     /// Each particle's vorticity, where confinement is on.
     vorticities: Vec<Vec3>,
     /// The solids in the volume, if any, and each particle's boundary neighbours among them.
-    boundary: Option<SolidBoundary>,
+    boundary: Option<Arc<SolidBoundary>>,
     boundary_neighbors: NeighborList,
 }
 
@@ -274,15 +275,15 @@ impl FireSolver {
     }
 
     /// Sets the solids the air flows around (see [`boundary`]), sampled for the kernel
-    /// support the solver steps with; an empty boundary removes them. The particles are left
-    /// where they are: air that is now inside a solid is moved out by the next step.
-    pub fn set_boundary(&mut self, boundary: SolidBoundary) {
-        self.boundary = (!boundary.colliders.is_empty()).then_some(boundary);
+    /// support the solver steps with; `None` removes them. The particles are left where they
+    /// are: air that is now inside a solid is moved out by the next step.
+    pub fn set_boundary(&mut self, boundary: Option<Arc<SolidBoundary>>) {
+        self.boundary = boundary.filter(|b| !b.colliders.is_empty());
     }
 
     /// The solids in the volume, if any.
     pub fn boundary(&self) -> Option<&SolidBoundary> {
-        self.boundary.as_ref()
+        self.boundary.as_deref()
     }
 
     /// Sets how many threads a step uses (every core by default). The result is the same bit

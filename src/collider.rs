@@ -1,0 +1,306 @@
+//! [`FireCollider`]: a solid the fire's air flows around (a table, a candle's body, a window
+//! pane), and the systems that follow colliders as they move and turn every one into each
+//! volume's [`VolumeSolids`].
+//!
+//! How a solid acts on the air is the CPU solver's [`boundary`](crate::sim::boundary): its
+//! skin is sampled with boundary particles that add to the density of the air beside it and
+//! push it away, and air never ends a step inside it.
+
+use crate::settings::{ActiveFireSettings, ConfigError, Rule, VolumeSettings, check, check_vec};
+use crate::sim::boundary::{SolidBoundary, SolidCollider};
+use crate::volume::{FireVolume, simulation_frame};
+use bevy::math::Affine3A;
+use bevy::prelude::*;
+use std::sync::Arc;
+
+/// Most [`FireCollider`]s one volume feels (the GPU keeps them in one small uniform buffer).
+/// Only colliders that reach into a volume count towards it; past this many the rest are
+/// ignored there, and a warning says so.
+pub const MAX_FIRE_COLLIDERS: usize = 16;
+
+/// The shape of a [`FireCollider`], in its entity's frame, centred on the entity.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub enum ColliderShape {
+    /// A box of these full extents: walls, a ceiling, a table top, a window pane.
+    Box(Vec3),
+    /// A sphere of this radius: a ball, a lamp's globe, a fist.
+    Sphere(f32),
+    /// A cylinder with hemispherical caps along the entity's local y axis: a candle's body, a
+    /// log, an arm. `length` is the distance between the caps' centres.
+    Capsule {
+        /// Radius of the cylinder and its caps.
+        radius: f32,
+        /// Length of the cylinder between the caps' centres (0 is a sphere).
+        length: f32,
+    },
+}
+
+/// A solid the fire's air flows around and cannot enter.
+///
+/// It follows its entity's `GlobalTransform`: move, turn or swing the entity and the solid
+/// pushes the air (its velocity is measured from the transform's change each frame, see
+/// [`ColliderMotion`]); the transform's scale multiplies the shape's sizes. Colliders can be
+/// added, changed and removed while a fire burns; air that a new collider covers is pushed
+/// out of it. A collider with a [`temperature`](Self::temperature) holds the air beside it to
+/// that temperature by conduction (a cold window cools the air, a hot stove heats it); one
+/// without neither takes nor gives heat.
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Debug, PartialEq)]
+#[require(Transform, ColliderMotion)]
+pub struct FireCollider {
+    /// The solid's shape, in its entity's frame.
+    pub shape: ColliderShape,
+    /// The temperature of its surface, °C, where heat conducts between it and the air.
+    pub temperature: Option<f32>,
+    /// Whether the air sees it.
+    pub enabled: bool,
+}
+
+impl FireCollider {
+    /// An enabled, insulating collider of `shape`.
+    pub fn new(shape: ColliderShape) -> Self {
+        Self {
+            shape,
+            temperature: None,
+            enabled: true,
+        }
+    }
+
+    /// A box of these full extents.
+    pub fn cuboid(size: Vec3) -> Self {
+        Self::new(ColliderShape::Box(size))
+    }
+
+    /// A sphere of this radius.
+    pub fn sphere(radius: f32) -> Self {
+        Self::new(ColliderShape::Sphere(radius))
+    }
+
+    /// A capsule along local y: `length` between its caps' centres, of `radius`.
+    pub fn capsule(radius: f32, length: f32) -> Self {
+        Self::new(ColliderShape::Capsule { radius, length })
+    }
+
+    /// Makes heat conduct between it and the air, its surface at `temperature` °C.
+    pub fn with_temperature(mut self, temperature: f32) -> Self {
+        self.temperature = Some(temperature);
+        self
+    }
+
+    /// Checks that sizes are finite and positive (a capsule's length may be 0) and any
+    /// temperature is above absolute zero.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        const OWNER: &str = "FireCollider";
+        match self.shape {
+            ColliderShape::Box(size) => check_vec(
+                OWNER,
+                ["shape.x", "shape.y", "shape.z"],
+                size,
+                Rule::Positive,
+            )?,
+            ColliderShape::Sphere(radius) => check(OWNER, "shape", radius, Rule::Positive)?,
+            ColliderShape::Capsule { radius, length } => {
+                check(OWNER, "shape.radius", radius, Rule::Positive)?;
+                check(OWNER, "shape.length", length, Rule::NonNegative)?;
+            }
+        }
+        if let Some(t) = self.temperature {
+            check(OWNER, "temperature", t, Rule::AboveAbsoluteZero)?;
+        }
+        Ok(())
+    }
+
+    /// Half the extents of its shape's box and the rounding radius, scaled by `scale`.
+    fn rounded_box(&self, scale: Vec3) -> (Vec3, f32) {
+        let scale = scale.abs();
+        match self.shape {
+            ColliderShape::Box(size) => (size * scale * 0.5, 0.0),
+            ColliderShape::Sphere(radius) => (Vec3::ZERO, radius * scale.max_element()),
+            ColliderShape::Capsule { radius, length } => (
+                Vec3::new(0.0, 0.5 * length * scale.y, 0.0),
+                radius * scale.x.max(scale.z),
+            ),
+        }
+    }
+}
+
+/// How a [`FireCollider`] moved over the last frame, in world space, measured from its
+/// `GlobalTransform` by [`track_collider_motion`]. A moving solid drags and pushes the air with
+/// this velocity.
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
+#[reflect(Component, Debug, PartialEq, Default)]
+pub struct ColliderMotion {
+    /// Velocity of the entity's origin, m/s.
+    pub linear: Vec3,
+    /// Angular velocity about its origin, rad/s.
+    pub angular: Vec3,
+    #[reflect(ignore)]
+    previous: Option<(Quat, Vec3)>,
+}
+
+/// Measures each collider's [`ColliderMotion`] from how its transform changed since the last
+/// frame. A collider that does not move is not marked changed.
+pub fn track_collider_motion(
+    time: Res<Time>,
+    mut colliders: Query<(&GlobalTransform, &mut ColliderMotion)>,
+) {
+    let dt = time.delta_secs();
+    for (transform, mut motion) in &mut colliders {
+        let (_, rotation, translation) = transform.to_scale_rotation_translation();
+        let (linear, angular) = match motion.previous {
+            Some((previous_rotation, previous_translation)) if dt > 0.0 => {
+                let (axis, angle) = (rotation * previous_rotation.inverse()).to_axis_angle();
+                // The shorter way round: q and −q are the same turn.
+                let angle = if angle > std::f32::consts::PI {
+                    angle - std::f32::consts::TAU
+                } else {
+                    angle
+                };
+                (
+                    (translation - previous_translation) / dt,
+                    axis * angle / dt,
+                )
+            }
+            _ => (Vec3::ZERO, Vec3::ZERO),
+        };
+        if motion.linear != linear || motion.angular != angular {
+            motion.linear = linear;
+            motion.angular = angular;
+        }
+        motion.bypass_change_detection().previous = Some((rotation, translation));
+    }
+}
+
+/// The solids a [`FireVolume`] holds: its [`FireCollider`]s, sampled into boundary particles
+/// in the volume's frame. Added with every volume and rewritten by [`update_volume_solids`]
+/// whenever a collider, the volume or its settings change; both backends read it.
+#[derive(Component, Clone, Debug, Default)]
+pub struct VolumeSolids {
+    boundary: Option<Arc<SolidBoundary>>,
+}
+
+impl VolumeSolids {
+    /// The sampled solids, if any collider reaches into the volume.
+    pub fn boundary(&self) -> Option<&Arc<SolidBoundary>> {
+        self.boundary.as_ref()
+    }
+
+    /// Number of colliders reaching into the volume.
+    pub fn collider_count(&self) -> usize {
+        self.boundary.as_ref().map_or(0, |b| b.colliders.len())
+    }
+}
+
+/// The enabled, valid colliders reaching within `margin` of a volume of `size` at
+/// `world_from_sim`, as [`SolidCollider`]s in its frame: the first [`MAX_FIRE_COLLIDERS`].
+/// Also returns how many reached it in all.
+pub(crate) fn solid_colliders<'a>(
+    colliders: impl Iterator<Item = (&'a FireCollider, &'a GlobalTransform, &'a ColliderMotion)>,
+    world_from_sim: &Affine3A,
+    size: Vec3,
+    margin: f32,
+) -> (Vec<SolidCollider>, usize) {
+    let sim_from_world = world_from_sim.matrix3.transpose();
+    let mut solids: Vec<SolidCollider> = colliders
+        .filter(|(collider, transform, _)| {
+            collider.enabled && collider.validate().is_ok() && transform.affine().is_finite()
+        })
+        .filter_map(|(collider, transform, motion)| {
+            let (half_extents, radius) = collider.rounded_box(transform.scale());
+            let volume_to_collider = simulation_frame(transform).inverse() * *world_from_sim;
+            let centre = Vec3::from(volume_to_collider.inverse().translation);
+            // A sphere round the solid against the box round the volume.
+            let reach = half_extents.length() + radius + margin;
+            let outside = (centre.abs() - size * 0.5).max(Vec3::ZERO).length();
+            (outside < reach).then(|| SolidCollider {
+                volume_to_collider,
+                half_extents,
+                radius,
+                velocity: sim_from_world * motion.linear,
+                angular_velocity: sim_from_world * motion.angular,
+                temperature: collider.temperature,
+            })
+        })
+        .collect();
+    let reaching = solids.len();
+    solids.truncate(MAX_FIRE_COLLIDERS);
+    (solids, reaching)
+}
+
+/// Resamples the [`VolumeSolids`] of every volume whose colliders, transform or settings
+/// changed (`FireSystems::Configure`).
+#[allow(clippy::type_complexity)]
+pub fn update_volume_solids(
+    global: Res<ActiveFireSettings>,
+    colliders: Query<(&FireCollider, &GlobalTransform, &ColliderMotion)>,
+    changed: Query<
+        (),
+        (
+            With<FireCollider>,
+            Or<(
+                Changed<FireCollider>,
+                Changed<GlobalTransform>,
+                Changed<ColliderMotion>,
+            )>,
+        ),
+    >,
+    mut removed: RemovedComponents<FireCollider>,
+    mut known_count: Local<usize>,
+    mut volumes: Query<(
+        Entity,
+        Ref<FireVolume>,
+        Ref<GlobalTransform>,
+        VolumeSettings,
+        &mut VolumeSolids,
+    )>,
+) {
+    let count = colliders.iter().len();
+    let everything = global.is_changed()
+        || !changed.is_empty()
+        || removed.read().count() > 0
+        || count != *known_count;
+    *known_count = count;
+    for (entity, volume, transform, own, mut solids) in &mut volumes {
+        if !(everything || own.changed() || volume.is_changed() || transform.is_changed()) {
+            continue;
+        }
+        let Some(settings) = own.get(&global) else {
+            continue;
+        };
+        let world_from_sim = simulation_frame(&transform);
+        let simulated = volume.in_world(&transform);
+        let support = settings.kernel_support();
+        let (found, reaching) =
+            solid_colliders(colliders.iter(), &world_from_sim, simulated.size, support);
+        if reaching > MAX_FIRE_COLLIDERS {
+            warn_once!(
+                "{reaching} FireColliders reach into {entity}; only the first \
+                 {MAX_FIRE_COLLIDERS} are simulated"
+            );
+        }
+        let boundary = (!found.is_empty()).then(|| {
+            Arc::new(SolidBoundary::sample(
+                simulated.boundary.domain(simulated.size),
+                support,
+                settings.rest_spacing(),
+                &found,
+                settings.ambient_temperature,
+            ))
+        });
+        if boundary.is_some() || solids.boundary.is_some() {
+            solids.boundary = boundary;
+        }
+    }
+}
+
+/// Logs, once per change, any [`FireCollider`] whose values are invalid; the air ignores such
+/// a collider until it is fixed.
+pub fn warn_invalid_fire_colliders(
+    colliders: Query<(Entity, &FireCollider), Changed<FireCollider>>,
+) {
+    for (entity, collider) in &colliders {
+        if let Err(error) = collider.validate() {
+            warn!("{error} on {entity}; the collider is ignored");
+        }
+    }
+}
