@@ -354,4 +354,48 @@ mod tests {
         assert!(one.conducts.iter().all(|c| !c));
         assert!(one.temperatures.iter().all(|&t| t == 25.0));
     }
+
+    #[test]
+    fn boundary_particles_give_the_air_beside_a_solid_the_density_it_lacks() {
+        use crate::sim::kernel::SmoothingKernel;
+        use crate::sim::{FireSolver, Particles, lattice_fill};
+        let settings = crate::TestBench::Bench2.settings();
+        let kernel = settings.kernel();
+        let params = settings.sph_params(Vec3::ZERO, Vec3::ZERO);
+        let domain = Domain::periodic(Vec3::splat(6.0));
+        let spacing = settings.rest_spacing();
+        for (half_extents, radius) in [
+            (Vec3::new(3.0, 0.6, 3.0), 0.0),
+            (Vec3::ZERO, 1.0),
+            (Vec3::new(0.0, 0.8, 0.0), 0.6),
+        ] {
+            let solid = SolidCollider::at_rest(Affine3A::IDENTITY, half_extents, radius);
+            let boundary = SolidBoundary::sample(domain, kernel.support(), spacing, &[solid], 25.0);
+            let (mut positions, _) = lattice_fill(&domain, spacing, 4000);
+            positions.retain(|&p| !boundary.covers(p));
+            let densities = |with_boundary: bool| {
+                let mut solver = FireSolver::new(domain, Particles::at_rest(positions.clone(), 25.0));
+                if with_boundary {
+                    solver.set_boundary(Some(std::sync::Arc::new(boundary.clone())));
+                }
+                solver.find_neighbors(kernel.support());
+                solver.compute_density_pressure(&params, &kernel);
+                let p = solver.particles();
+                let layer = |lo: f32, hi: f32| {
+                    let d: Vec<f32> = (0..p.len())
+                        .filter(|&i| (lo..hi).contains(&solid.signed_distance(p.positions[i])))
+                        .map(|i| p.densities[i])
+                        .collect();
+                    (d.iter().sum::<f32>() / d.len() as f32, d.len())
+                };
+                (layer(0.0, spacing), layer(3.0 * spacing, f32::INFINITY))
+            };
+            let ((bare, n), (away, _)) = densities(false);
+            let ((walled, _), _) = densities(true);
+            println!("{half_extents} {radius}: {n} beside, {bare:.3} bare, {walled:.3} with its boundary, {away:.3} away");
+            assert!(n > 20);
+            assert!(bare < 0.9 * away, "without its boundary the air thins: {bare} {away}");
+            assert!((walled / away - 1.0).abs() < 0.05, "{walled} against {away}");
+        }
+    }
 }

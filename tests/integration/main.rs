@@ -4,6 +4,7 @@
 mod benches;
 mod boundaries;
 mod candle;
+mod colliders;
 mod common;
 mod convergence;
 mod draughts;
