@@ -156,10 +156,7 @@ pub fn track_collider_motion(
                 } else {
                     angle
                 };
-                (
-                    (translation - previous_translation) / dt,
-                    axis * angle / dt,
-                )
+                ((translation - previous_translation) / dt, axis * angle / dt)
             }
             _ => (Vec3::ZERO, Vec3::ZERO),
         };

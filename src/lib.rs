@@ -116,9 +116,8 @@ use bevy::transform::TransformSystems;
 pub mod prelude {
     pub use crate::{
         ColliderShape, FireAppearance, FireBackend, FireClock, FireCollider, FireDescription,
-        FirePlugin, FirePreset,
-        FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
-        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        FirePlugin, FirePreset, FireSettings, FireStats, FireSystems, FireVolume, HeatSource,
+        TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -228,7 +227,10 @@ impl Plugin for FirePlugin {
                 )
                     .chain(),
                 wind::update_wind,
-                (collider::track_collider_motion, collider::update_volume_solids)
+                (
+                    collider::track_collider_motion,
+                    collider::update_volume_solids,
+                )
                     .chain()
                     .after(settings::apply_volume_fire_settings),
                 collider::warn_invalid_fire_colliders,

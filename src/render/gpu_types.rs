@@ -2,11 +2,11 @@
 //! [`Pod`], field for field the WGSL declarations in `common.wgsl`, `scan.wgsl` and
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
+use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::settings::FireSettings;
+use crate::sim::boundary::{SolidBoundary, SolidCollider};
 use crate::sim::grid::Domain;
 use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
-use crate::collider::MAX_FIRE_COLLIDERS;
-use crate::sim::boundary::{SolidBoundary, SolidCollider};
 use crate::wind::MAX_WIND_ZONES;
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};

@@ -10,8 +10,8 @@
 //! ([`ReadbackFireParticles`]).
 
 use super::gpu_types::{
-    GpuColliders, boundary_particles,
-    GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone, GpuWindZones,
+    GpuColliders, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone,
+    GpuWindZones, boundary_particles,
 };
 use super::pipelines::{
     CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
@@ -25,8 +25,8 @@ use crate::collider::VolumeSolids;
 use crate::cpu::{CpuSimulation, fill_around_solids, heat_boxes};
 use crate::heat::HeatSource;
 use crate::settings::{ActiveFireSettings, ConfigError, FireSettings, VolumeSettings};
-use crate::sim::grid::{Domain, UniformGrid};
 use crate::sim::boundary::SolidBoundary;
+use crate::sim::grid::{Domain, UniformGrid};
 use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
 use crate::wind::{Wind, WindZone, draught_zones};
 use bevy::platform::collections::{HashMap, HashSet};

@@ -178,8 +178,12 @@ impl SolidBoundary {
                 lo = lo.min(local);
                 hi = hi.max(local);
             }
-            let first = ((lo - support + bounds) / step - 0.5).floor().max(Vec3::ZERO);
-            let last = ((hi + support + bounds) / step - 0.5).ceil().min(counts - 1.0);
+            let first = ((lo - support + bounds) / step - 0.5)
+                .floor()
+                .max(Vec3::ZERO);
+            let last = ((hi + support + bounds) / step - 0.5)
+                .ceil()
+                .min(counts - 1.0);
             if first.cmpgt(last).any() {
                 continue;
             }
@@ -374,7 +378,8 @@ mod tests {
             let (mut positions, _) = lattice_fill(&domain, spacing, 4000);
             positions.retain(|&p| !boundary.covers(p));
             let densities = |with_boundary: bool| {
-                let mut solver = FireSolver::new(domain, Particles::at_rest(positions.clone(), 25.0));
+                let mut solver =
+                    FireSolver::new(domain, Particles::at_rest(positions.clone(), 25.0));
                 if with_boundary {
                     solver.set_boundary(Some(std::sync::Arc::new(boundary.clone())));
                 }
@@ -392,10 +397,18 @@ mod tests {
             };
             let ((bare, n), (away, _)) = densities(false);
             let ((walled, _), _) = densities(true);
-            println!("{half_extents} {radius}: {n} beside, {bare:.3} bare, {walled:.3} with its boundary, {away:.3} away");
+            println!(
+                "{half_extents} {radius}: {n} beside, {bare:.3} bare, {walled:.3} with its boundary, {away:.3} away"
+            );
             assert!(n > 20);
-            assert!(bare < 0.9 * away, "without its boundary the air thins: {bare} {away}");
-            assert!((walled / away - 1.0).abs() < 0.05, "{walled} against {away}");
+            assert!(
+                bare < 0.9 * away,
+                "without its boundary the air thins: {bare} {away}"
+            );
+            assert!(
+                (walled / away - 1.0).abs() < 0.05,
+                "{walled} against {away}"
+            );
         }
     }
 }

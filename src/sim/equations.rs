@@ -119,7 +119,12 @@ pub fn boundary_pressure_acceleration(
     boundary: &[Neighbor],
 ) -> Vec3 {
     let own = pressure_i / (density_i * density_i);
-    -2.0 * mass * own * boundary.iter().map(|n| kernel.gradient(n.offset)).sum::<Vec3>()
+    -2.0 * mass
+        * own
+        * boundary
+            .iter()
+            .map(|n| kernel.gradient(n.offset))
+            .sum::<Vec3>()
 }
 
 /// The boundary particles' terms of [`velocity_and_temperature_laplacians`]: each weighs `m`
@@ -470,7 +475,10 @@ mod tests {
         let wall_push = boundary_pressure_acceleration(M, &kernel, rho, 50.0, &wall);
         assert!(air_push.y < -1.0, "{air_push}");
         let net = air_push + wall_push;
-        assert!(net.length() < 1e-4 * air_push.length(), "{air_push} + {wall_push}");
+        assert!(
+            net.length() < 1e-4 * air_push.length(),
+            "{air_push} + {wall_push}"
+        );
         // A wall sliding along x drags the air as sliding air would.
         let sliding: Vec<Vec3> = (0..positions.len())
             .map(|j| if j == centre { Vec3::ZERO } else { Vec3::X })
@@ -478,18 +486,40 @@ mod tests {
         let ambient = vec![25.0; positions.len()];
         let conducts = vec![true; positions.len()];
         let (drag, no_heat) = boundary_laplacians(
-            M, &kernel, rho, Vec3::ZERO, 25.0, &wall, &sliding, &ambient, &conducts,
+            M,
+            &kernel,
+            rho,
+            Vec3::ZERO,
+            25.0,
+            &wall,
+            &sliding,
+            &ambient,
+            &conducts,
         );
         let (as_air, _) = velocity_and_temperature_laplacians(
             M, &kernel, centre, &wall, &densities, &sliding, &ambient, 25.0,
         );
-        assert!(drag.x > 0.0 && (drag - as_air).length() < 1e-5 * drag.x, "{drag} {as_air}");
+        assert!(
+            drag.x > 0.0 && (drag - as_air).length() < 1e-5 * drag.x,
+            "{drag} {as_air}"
+        );
         assert_eq!(no_heat, 0.0);
         // A hot wall that conducts heats the air; an insulating one does not.
         let hot = vec![100.0; positions.len()];
         let insulating = vec![false; positions.len()];
         let heat = |conducts: &[bool]| {
-            boundary_laplacians(M, &kernel, rho, Vec3::ZERO, 25.0, &wall, &sliding, &hot, conducts).1
+            boundary_laplacians(
+                M,
+                &kernel,
+                rho,
+                Vec3::ZERO,
+                25.0,
+                &wall,
+                &sliding,
+                &hot,
+                conducts,
+            )
+            .1
         };
         assert!(heat(&conducts) > 0.0);
         assert_eq!(heat(&insulating), 0.0);

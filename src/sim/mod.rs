@@ -14,9 +14,9 @@ pub mod kernel;
 
 use boundary::SolidBoundary;
 use glam::{Affine3A, Vec3};
-use std::sync::Arc;
 use grid::{Domain, NeighborList, UniformGrid};
 use kernel::SmoothingKernel;
+use std::sync::Arc;
 
 /// The constants one step of the solver reads, in the volume's local frame.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,9 +5,7 @@
 //! `cargo test --test integration colliders -- --nocapture` prints the densities and flame
 //! sizes.
 
-use crate::common::{
-    create_app, create_gpu_app, mean, read_particles, set_frame_time, settle,
-};
+use crate::common::{create_app, create_gpu_app, mean, read_particles, set_frame_time, settle};
 use bevy::prelude::*;
 use bevy_sph_fire::VolumeSolids;
 use bevy_sph_fire::cpu::CpuSimulation;
@@ -32,7 +30,11 @@ fn shapes() -> [(&'static str, FireCollider, Transform); 3] {
     };
     [
         // A wall across the whole box, but for its tilt.
-        ("box", FireCollider::cuboid(Vec3::new(12.0, 1.2, 12.0)), placed(0.3)),
+        (
+            "box",
+            FireCollider::cuboid(Vec3::new(12.0, 1.2, 12.0)),
+            placed(0.3),
+        ),
         ("sphere", FireCollider::sphere(1.0), placed(0.0)),
         ("capsule", FireCollider::capsule(0.6, 1.6), placed(0.7)),
     ]
@@ -136,4 +138,240 @@ fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_gpu
             .collect();
         check_profile("GPU", name, density_profile(&solids(&app, volume), &air));
     }
+}
+
+/// Where a sphere swept back and forth along x at `speed` is after `t` seconds: from −1.5 m
+/// to 1.5 m and back.
+fn swept(t: f32, speed: f32) -> f32 {
+    let period = 2.0 * 3.0 / speed;
+    let phase = (t / period).fract();
+    -1.5 + 3.0 * (1.0 - (2.0 * phase - 1.0).abs())
+}
+
+/// The sweep's direction along x at `t`.
+fn sweep_direction(t: f32, speed: f32) -> f32 {
+    if (t * speed / 6.0).fract() < 0.5 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// How deep the deepest particle is inside the sphere of `radius` at `centre` (negative: none
+/// is), and the mean x velocity, along the sweep's `direction`, of the air within a spacing of
+/// its leading half and of the air more than two radii from it.
+fn sweep_check(air: &[(Vec3, Vec3)], centre: Vec3, radius: f32, direction: f32) -> (f32, f32, f32) {
+    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let deepest = air
+        .iter()
+        .map(|(p, _)| radius - (*p - centre).length())
+        .fold(f32::NEG_INFINITY, f32::max);
+    let ahead = mean(
+        air.iter()
+            .filter(|(p, _)| {
+                let d = *p - centre;
+                d.length() < radius + spacing && d.x * direction > 0.5 * radius
+            })
+            .map(|(_, u)| u.x * direction),
+    );
+    let far = mean(
+        air.iter()
+            .filter(|(p, _)| (*p - centre).length() > 2.0 * radius)
+            .map(|(_, u)| u.x * direction),
+    );
+    (deepest, ahead, far)
+}
+
+/// The sweep's outcome: no air inside, and the air ahead carried along far more than the air
+/// away from it. Bench 2's sound speed, `√k` ≈ 3.2 m/s, is below the speed limit, so the
+/// sphere outruns the pressure waves that would push the air ahead of it to its own speed:
+/// the air piles up in front and is carried at a fraction of it.
+fn check_sweep(backend: &str, steps: u32, speed: f32, deepest: f32, samples: &[(f32, f32)]) {
+    let ahead = mean(samples.iter().map(|s| s.0));
+    let far = mean(samples.iter().map(|s| s.1));
+    println!(
+        "{backend}: sphere swept at {speed:.2} m/s for {steps} steps; deepest air inside \
+         {deepest:.2e} m; air ahead of it moves with it at {ahead:.2} m/s, air two radii away \
+         at {far:.2} m/s"
+    );
+    assert!(
+        deepest <= 1e-4,
+        "{backend}: air {deepest} m inside the sphere"
+    );
+    assert!(
+        ahead > 0.2 * speed,
+        "{backend}: the air ahead moves with the sphere: {ahead} m/s"
+    );
+    assert!(
+        far.abs() < 0.1 * ahead,
+        "{backend}: the air away from it stays: {far} m/s"
+    );
+}
+
+const SWEEP_RADIUS: f32 = 0.8;
+
+/// A sphere swept at the speed limit through still air: none of the air gets inside it, and
+/// the air ahead of it is pushed along.
+#[test]
+fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on_the_cpu() {
+    let settings = TestBench::Bench2.settings();
+    let (dt, speed) = (settings.time_step, settings.max_speed());
+    let mut app = create_app(settings);
+    let sphere = app
+        .world_mut()
+        .spawn((
+            FireCollider::sphere(SWEEP_RADIUS),
+            Transform::from_xyz(swept(0.0, speed), 0.0, 0.0),
+        ))
+        .id();
+    let volume = app.world_mut().spawn(still_box()).id();
+    let (mut deepest, mut pushed) = (f32::NEG_INFINITY, Vec::new());
+    for step in 1..=2000 {
+        let t = step as f32 * dt;
+        app.world_mut()
+            .get_mut::<Transform>(sphere)
+            .unwrap()
+            .translation
+            .x = swept(t, speed);
+        app.update();
+        let p = app
+            .world()
+            .get::<CpuSimulation>(volume)
+            .unwrap()
+            .solver()
+            .particles();
+        let air: Vec<(Vec3, Vec3)> = p
+            .positions
+            .iter()
+            .copied()
+            .zip(p.velocities.iter().copied())
+            .collect();
+        let centre = Vec3::new(swept(t, speed), 0.0, 0.0);
+        let (depth, ahead, far) =
+            sweep_check(&air, centre, SWEEP_RADIUS, sweep_direction(t, speed));
+        deepest = deepest.max(depth);
+        pushed.push((ahead, far));
+    }
+    check_sweep("CPU", 2000, speed, deepest, &pushed);
+}
+
+#[test]
+fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on_the_gpu() {
+    let settings = TestBench::Bench2.settings();
+    let (dt, speed) = (settings.time_step, settings.max_speed());
+    let Some(mut app) = create_gpu_app(settings) else {
+        return;
+    };
+    let sphere = app
+        .world_mut()
+        .spawn((
+            FireCollider::sphere(SWEEP_RADIUS),
+            Transform::from_xyz(swept(0.0, speed), 0.0, 0.0),
+        ))
+        .id();
+    let volume = app.world_mut().spawn(still_box()).id();
+    settle(&mut app, 3);
+    set_frame_time(&mut app, dt);
+    let (mut deepest, mut pushed) = (f32::NEG_INFINITY, Vec::new());
+    for step in 1..=400u64 {
+        let t = step as f32 * dt;
+        app.world_mut()
+            .get_mut::<Transform>(sphere)
+            .unwrap()
+            .translation
+            .x = swept(t, speed);
+        if step % 40 != 0 {
+            app.update();
+            continue;
+        }
+        // It may take a frame or two to come back, with the sphere held where it is.
+        let readback = read_particles(&mut app, volume, step);
+        let air: Vec<(Vec3, Vec3)> = readback
+            .particles
+            .iter()
+            .map(|p| (p.position(), p.velocity()))
+            .collect();
+        let centre = Vec3::new(swept(t, speed), 0.0, 0.0);
+        let (depth, ahead, far) =
+            sweep_check(&air, centre, SWEEP_RADIUS, sweep_direction(t, speed));
+        deepest = deepest.max(depth);
+        pushed.push((ahead, far));
+    }
+    check_sweep("GPU", 400, speed, deepest, &pushed);
+}
+
+/// Bench 2's flame in an open box, with a ceiling across the whole box `ceiling` m above
+/// its wick if any. Returns, over 2 s after 8 s: the mean height of the flame's top above the
+/// wick, and the mean number of hot air particles (over 100 °C) more than 2.5 spacings from
+/// the wick's axis in the two spacings below `band` m above the wick, where the ceiling's
+/// underside is or would be.
+fn flame_under(ceiling: Option<f32>, band: f32) -> (f32, f32) {
+    let bench = TestBench::Bench2;
+    let settings = bench.settings();
+    let spacing = settings.rest_spacing();
+    let mut scene = crate::common::bench_scene_in(create_app(settings.clone()), bench);
+    scene
+        .app
+        .world_mut()
+        .entity_mut(scene.volume)
+        .insert(FireVolume::for_bench(bench).with_boundary(VolumeBoundary::Open));
+    if let Some(height) = ceiling {
+        let thickness = 1.0;
+        scene.app.world_mut().spawn((
+            FireCollider::cuboid(Vec3::new(20.0, thickness, 20.0)),
+            Transform::from_translation(scene.wick + Vec3::Y * (height + 0.5 * thickness)),
+        ));
+    }
+    scene.run_seconds(8.0);
+    let (mut tops, mut spreads, mut highest_hot) = (Vec::new(), Vec::new(), f32::MIN);
+    for _ in 0..10 {
+        scene.run_seconds(0.2);
+        let stats = scene.stats();
+        assert!(stats.is_lit(), "the flame burns");
+        tops.push(stats.max.y - scene.wick.y);
+        let p = scene.simulation().solver().particles();
+        let hot = || {
+            p.positions
+                .iter()
+                .zip(&p.temperatures)
+                .filter(|(_, t)| **t > settings.ambient_temperature + 100.0)
+                .map(|(x, _)| *x - scene.wick)
+        };
+        highest_hot = hot().map(|d| d.y).fold(highest_hot, f32::max);
+        // Hot air in the band more than 2.5 spacings (a wick's width and a little) out.
+        spreads.push(
+            hot()
+                .filter(|d| (band - 2.0 * spacing..band).contains(&d.y))
+                .filter(|d| d.xz().length() > 2.5 * spacing)
+                .count() as f32,
+        );
+    }
+    if let Some(height) = ceiling {
+        assert!(
+            highest_hot <= height + 1e-4,
+            "no hot air passes the ceiling {height} m above the wick: some reached {highest_hot} m"
+        );
+    }
+    (mean(tops), mean(spreads))
+}
+
+#[test]
+fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through() {
+    let wick_top = 0.5 * TestBench::Bench2.heat_source().1.y;
+    let (free_top, _) = flame_under(None, 0.0);
+    // A ceiling at 40 % of the free flame's height above the wick's top.
+    let height = wick_top + 0.4 * (free_top - wick_top);
+    let (_, free_spread) = flame_under(None, height);
+    let (top, spread) = flame_under(Some(height), height);
+    println!(
+        "free flame: top {free_top:.2} m above the wick, {free_spread:.1} hot particles off its \
+         axis {height:.2} m up; under a ceiling there: top {top:.2} m, {spread:.1} hot \
+         particles off the axis under it"
+    );
+    assert!(top < height, "the flame stays under the ceiling: {top} m");
+    assert!(
+        spread > 4.0 * free_spread + 10.0,
+        "the hot air spreads along the ceiling: {spread} hot particles off the axis under it \
+         against {free_spread} without it"
+    );
 }
