@@ -224,6 +224,28 @@ pub(crate) fn solid_colliders<'a>(
     (solids, reaching)
 }
 
+/// The walls of a volume of `size` whose `walls` axes are walled
+/// ([`FaceKind::Wall`](crate::FaceKind::Wall)): on each, a slab `support` thick just inside
+/// either face, reaching past the box on the other axes. Also returns how many.
+fn wall_slabs(walls: BVec3, size: Vec3, support: f32) -> (Vec<SolidCollider>, usize) {
+    let mut slabs = Vec::new();
+    for axis in (0..3).filter(|&a| walls.test(a)) {
+        let mut half_extents = size * 1.5;
+        half_extents[axis] = 0.5 * support;
+        for side in [-1.0, 1.0] {
+            let mut centre = Vec3::ZERO;
+            centre[axis] = side * (0.5 * size[axis] - 0.5 * support);
+            slabs.push(SolidCollider::at_rest(
+                Affine3A::from_translation(-centre),
+                half_extents,
+                0.0,
+            ));
+        }
+    }
+    let count = slabs.len();
+    (slabs, count)
+}
+
 /// Resamples the [`VolumeSolids`] of every volume whose colliders, transform or settings
 /// changed (`FireSystems::Configure`).
 #[allow(clippy::type_complexity)]
@@ -267,8 +289,13 @@ pub fn update_volume_solids(
         let world_from_sim = simulation_frame(&transform);
         let simulated = volume.in_world(&transform);
         let support = settings.kernel_support();
-        let (found, reaching) =
+        let (mut found, mut reaching) =
+            wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
+        let (others, reaching_others) =
             solid_colliders(colliders.iter(), &world_from_sim, simulated.size, support);
+        found.extend(others);
+        found.truncate(MAX_FIRE_COLLIDERS);
+        reaching += reaching_others;
         if reaching > MAX_FIRE_COLLIDERS {
             warn_once!(
                 "{reaching} FireColliders reach into {entity}; only the first \

@@ -104,7 +104,7 @@ pub use settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,
     FireSettings, TestBench, VolumeFireSettings,
 };
-pub use volume::{FireStats, FireVolume, VolumeBoundary};
+pub use volume::{FaceKind, FireStats, FireVolume, VolumeBoundary};
 pub use wind::{MAX_WIND_ZONES, Wind, WindGust, WindZone, ZoneShape};
 
 use bevy::app::PostUpdate;
@@ -115,9 +115,10 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        ColliderShape, FireAppearance, FireBackend, FireClock, FireCollider, FireDescription,
-        FirePlugin, FirePreset, FireSettings, FireStats, FireSystems, FireVolume, HeatSource,
-        TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock, FireCollider,
+        FireDescription, FirePlugin, FirePreset, FireSettings, FireStats, FireSystems, FireVolume,
+        HeatSource, TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone,
+        ZoneShape,
     };
 }
 
@@ -195,6 +196,7 @@ impl Plugin for FirePlugin {
             .register_type::<Wind>()
             .register_type::<WindZone>()
             .register_type::<FireCollider>()
+            .register_type::<FaceKind>()
             .register_type::<ColliderMotion>()
             .register_type::<FireBackend>()
             .init_resource::<FireBackend>()

@@ -63,16 +63,65 @@ pub enum VolumeBoundary {
     /// Open on the axes that are `true`, periodic on the others: for instance open at the top
     /// and bottom and periodic around the sides, for a fire in a long row of them.
     OpenAlong(BVec3),
+    /// Each axis's pair of faces chosen on its own (see [`FaceKind`]): for instance walls at
+    /// the sides and open at the top and bottom, for a fire in a chimney or a lantern.
+    PerAxis {
+        /// The faces across x.
+        x: FaceKind,
+        /// The faces across y.
+        y: FaceKind,
+        /// The faces across z.
+        z: FaceKind,
+    },
+}
+
+/// What one pair of opposite faces of a [`FireVolume`] does, in [`VolumeBoundary::PerAxis`].
+/// Faces come in pairs because air that leaves through an open face is recycled through the
+/// opposite one.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Debug, PartialEq, Default)]
+pub enum FaceKind {
+    /// Air wraps round to the opposite face, as in [`VolumeBoundary::Periodic`].
+    #[default]
+    Periodic,
+    /// Open air, as in [`VolumeBoundary::Open`].
+    Open,
+    /// A solid wall on both faces: a [`FireCollider`](crate::FireCollider) slab one kernel
+    /// support thick just inside each face (so the air fills the box less that), with the
+    /// same density, push and no-entry as any collider. For a fire in a fireplace, a lantern
+    /// or a sealed box. The two slabs count towards
+    /// [`MAX_FIRE_COLLIDERS`](crate::MAX_FIRE_COLLIDERS).
+    Wall,
 }
 
 impl VolumeBoundary {
+    /// Each axis's pair of faces.
+    pub fn face_kinds(&self) -> [FaceKind; 3] {
+        let from_open = |open: BVec3| {
+            <[bool; 3]>::from(open).map(|o| {
+                if o {
+                    FaceKind::Open
+                } else {
+                    FaceKind::Periodic
+                }
+            })
+        };
+        match *self {
+            VolumeBoundary::Periodic => from_open(BVec3::FALSE),
+            VolumeBoundary::Open => from_open(BVec3::TRUE),
+            VolumeBoundary::OpenAlong(axes) => from_open(axes),
+            VolumeBoundary::PerAxis { x, y, z } => [x, y, z],
+        }
+    }
+
     /// The axes whose faces are open.
     pub fn open_axes(&self) -> BVec3 {
-        match *self {
-            VolumeBoundary::Periodic => BVec3::FALSE,
-            VolumeBoundary::Open => BVec3::TRUE,
-            VolumeBoundary::OpenAlong(axes) => axes,
-        }
+        BVec3::from(self.face_kinds().map(|k| k == FaceKind::Open))
+    }
+
+    /// The axes whose faces are walls.
+    pub fn wall_axes(&self) -> BVec3 {
+        BVec3::from(self.face_kinds().map(|k| k == FaceKind::Wall))
     }
 
     /// The simulation domain of a box of `size` with these faces.

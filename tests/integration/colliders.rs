@@ -375,3 +375,52 @@ fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through() {
          against {free_spread} without it"
     );
 }
+
+/// Bench 2's flame in a box walled across x and y (periodic across z): no air gets into the
+/// walls, and the hot air that rises against the top wall does not come round through the
+/// floor, as it would in a periodic box.
+#[test]
+fn a_flame_in_a_walled_box_keeps_out_of_the_walls_and_its_hot_air_under_the_top() {
+    let bench = TestBench::Bench2;
+    let settings = bench.settings();
+    let mut scene = crate::common::bench_scene_in(create_app(settings.clone()), bench);
+    let walled = VolumeBoundary::PerAxis {
+        x: FaceKind::Wall,
+        y: FaceKind::Wall,
+        z: FaceKind::Periodic,
+    };
+    scene
+        .app
+        .world_mut()
+        .entity_mut(scene.volume)
+        .insert(FireVolume::for_bench(bench).with_boundary(walled));
+    scene.run_seconds(6.0);
+    assert!(scene.stats().is_lit(), "the flame burns");
+    let inner = 0.5 * bench.volume_size() - settings.kernel_support();
+    let p = scene.simulation().solver().particles();
+    let outermost = p
+        .positions
+        .iter()
+        .map(|x| (x.abs() - inner).xy().max_element())
+        .fold(f32::MIN, f32::max);
+    let floor: Vec<f32> = p
+        .positions
+        .iter()
+        .zip(&p.temperatures)
+        .filter(|(x, _)| x.y < -inner.y + settings.rest_spacing())
+        .map(|(_, t)| *t)
+        .collect();
+    let hottest_at_floor = floor.iter().copied().fold(f32::MIN, f32::max);
+    println!(
+        "walled box: {} particles, the outermost {outermost:.2e} m past the walls' inner faces; \
+         {} by the floor, the hottest at {hottest_at_floor:.1} °C",
+        p.len(),
+        floor.len()
+    );
+    assert!(outermost <= 1e-4, "air inside a wall: {outermost} m");
+    assert!(!floor.is_empty());
+    assert!(
+        hottest_at_floor < settings.ambient_temperature + 10.0,
+        "no hot air comes round through the floor: {hottest_at_floor} °C"
+    );
+}
