@@ -424,3 +424,177 @@ fn a_flame_in_a_walled_box_keeps_out_of_the_walls_and_its_hot_air_under_the_top(
         "no hot air comes round through the floor: {hottest_at_floor} °C"
     );
 }
+
+/// The deepest any of a CPU volume's particles is inside its solids (negative: none is).
+fn deepest_inside(app: &App, volume: Entity) -> f32 {
+    let solver = app.world().get::<CpuSimulation>(volume).unwrap().solver();
+    let Some(boundary) = solver.boundary() else {
+        return f32::NEG_INFINITY;
+    };
+    solver
+        .particles()
+        .positions
+        .iter()
+        .flat_map(|&p| {
+            boundary
+                .colliders
+                .iter()
+                .map(move |c| -c.signed_distance(p))
+        })
+        .fold(f32::NEG_INFINITY, f32::max)
+}
+
+/// A collider added to a burning volume, grown, moved and removed: the volume is never
+/// refilled (its particle count never changes), the air is pushed out of the collider
+/// wherever it is, and once it is gone the volume holds no solid.
+#[test]
+fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volume() {
+    let bench = TestBench::Bench2;
+    let mut scene = crate::common::bench_scene(bench);
+    scene.run_seconds(1.0);
+    let count = scene.stats().particles;
+    let generation = |scene: &crate::common::Scene| scene.simulation().solver().particles().len();
+    let ball = scene
+        .app
+        .world_mut()
+        .spawn((
+            FireCollider::sphere(0.8),
+            Transform::from_xyz(0.0, 1.5, 0.0),
+        ))
+        .id();
+    let mut check = |scene: &mut crate::common::Scene, what: &str| {
+        scene.run_seconds(0.5);
+        let deepest = deepest_inside(&scene.app, scene.volume);
+        println!("{what}: deepest air inside {deepest:.2e} m");
+        assert!(deepest <= 1e-4, "{what}: air {deepest} m inside");
+        assert_eq!(
+            scene.stats().particles,
+            count,
+            "{what}: the volume was not refilled"
+        );
+        assert_eq!(generation(scene), count as usize);
+    };
+    check(&mut scene, "added");
+    scene
+        .app
+        .world_mut()
+        .get_mut::<FireCollider>(ball)
+        .unwrap()
+        .shape = ColliderShape::Sphere(1.2);
+    check(&mut scene, "grown");
+    scene
+        .app
+        .world_mut()
+        .get_mut::<Transform>(ball)
+        .unwrap()
+        .translation
+        .x = 0.8;
+    check(&mut scene, "moved");
+    scene.app.world_mut().despawn(ball);
+    scene.run_seconds(0.1);
+    let solids = scene.app.world().get::<VolumeSolids>(scene.volume).unwrap();
+    assert_eq!(solids.collider_count(), 0, "removed");
+    assert!(scene.simulation().solver().boundary().is_none());
+    assert_eq!(scene.stats().particles, count);
+}
+
+/// 2 s of 25 °C air beside a 0 °C slab that conducts or insulates, on `app`: the particles'
+/// positions and temperatures at the end.
+fn beside_cold_wall(mut app: App, conducts: bool) -> Vec<(Vec3, f32)> {
+    let wall = FireCollider::cuboid(Vec3::new(12.0, 1.2, 12.0));
+    app.world_mut().spawn(if conducts {
+        wall.with_temperature(0.0)
+    } else {
+        wall
+    });
+    let volume = app.world_mut().spawn(still_box()).id();
+    let steps = (2.0 / TestBench::Bench2.settings().time_step) as u64;
+    if app
+        .world()
+        .contains_resource::<bevy::render::renderer::RenderDevice>()
+    {
+        // On the GPU: ready the pipelines without stepping, then read the particles back.
+        settle(&mut app, 3);
+        set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
+        for _ in 1..steps {
+            app.update();
+        }
+        let readback = read_particles(&mut app, volume, steps);
+        assert_eq!(readback.steps, steps);
+        return readback
+            .particles
+            .iter()
+            .map(|p| (p.position(), p.temperature))
+            .collect();
+    }
+    for _ in 0..steps {
+        app.update();
+    }
+    let p = app
+        .world()
+        .get::<CpuSimulation>(volume)
+        .unwrap()
+        .solver()
+        .particles();
+    p.positions
+        .iter()
+        .copied()
+        .zip(p.temperatures.iter().copied())
+        .collect()
+}
+
+/// Mean temperature of the air within `reach` of the slab's faces.
+fn mean_within(air: &[(Vec3, f32)], reach: f32) -> f32 {
+    mean(
+        air.iter()
+            .filter(|(x, _)| (0.6..0.6 + reach).contains(&x.y.abs()))
+            .map(|(_, t)| *t),
+    )
+}
+
+#[test]
+fn a_cold_wall_that_conducts_cools_the_air_beside_it_and_an_insulating_one_does_not() {
+    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let conducting = beside_cold_wall(create_app(TestBench::Bench2.settings()), true);
+    let insulating = beside_cold_wall(create_app(TestBench::Bench2.settings()), false);
+    let (cooled, farther) = (
+        mean_within(&conducting, spacing),
+        mean_within(&conducting, 4.0 * spacing),
+    );
+    let insulated = mean_within(&insulating, spacing);
+    println!(
+        "air by a 0 °C wall in 25 °C air: {cooled:.2} °C when it conducts ({farther:.2} °C \
+         averaged over four spacings), {insulated:.2} °C when it insulates"
+    );
+    assert!(
+        cooled < 24.0,
+        "the conducting wall cools the air beside it: {cooled} °C"
+    );
+    assert!(
+        farther > cooled,
+        "the air nearest the wall is coldest: {farther} °C"
+    );
+    assert!(
+        (insulated - 25.0).abs() < 1e-3,
+        "an insulating wall exchanges no heat: {insulated} °C"
+    );
+}
+
+#[test]
+fn a_cold_wall_cools_the_air_beside_it_on_the_gpu_as_on_the_cpu() {
+    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let cpu = mean_within(
+        &beside_cold_wall(create_app(TestBench::Bench2.settings()), true),
+        spacing,
+    );
+    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    let gpu = mean_within(&beside_cold_wall(app, true), spacing);
+    println!("air by a 0 °C wall after 2 s: {gpu:.3} °C on the GPU, {cpu:.3} °C on the CPU");
+    assert!(gpu < 24.0, "the wall cools the air on the GPU: {gpu} °C");
+    assert!(
+        (gpu - cpu).abs() < 0.05 * (25.0 - cpu),
+        "GPU {gpu} °C against CPU {cpu} °C"
+    );
+}
