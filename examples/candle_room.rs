@@ -23,7 +23,11 @@ use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
-use candle_fire::{WICK, WindowDraught, candle_settings, spawn_candle_fire, window_draught};
+use candle_fire::{
+    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE,
+    ROOM_BLOCKS, Surface, WICK, WindowDraught, block_collider, candle_collider, candle_settings,
+    spawn_candle_fire, window_draught,
+};
 use std::path::PathBuf;
 
 #[path = "../tests/support/candle_fire.rs"]
@@ -176,76 +180,37 @@ fn setup_room(
         alpha_mode: AlphaMode::Blend,
         ..default()
     });
-    let mut block = |size: Vec3, at: Vec3, material: &Handle<StandardMaterial>| {
+    // Every solid is drawn and is a collider the fire's air flows around.
+    for (surface, size, centre) in ROOM_BLOCKS {
+        let material = match surface {
+            Surface::Floorboards => &floor,
+            Surface::Plaster => &plaster,
+            Surface::Wood => &wood,
+        };
         commands.spawn((
             Mesh3d(meshes.add(Cuboid::from_size(size))),
             MeshMaterial3d(material.clone()),
-            Transform::from_translation(at),
+            block_collider(size, centre),
         ));
-    };
-    // A 4 m × 2.6 m × 4 m room centred on the table.
-    block(
-        Vec3::new(4.0, 0.05, 4.0),
-        Vec3::new(0.0, -0.025, 0.0),
-        &floor,
-    );
-    block(
-        Vec3::new(4.0, 0.05, 4.0),
-        Vec3::new(0.0, 2.625, 0.0),
-        &plaster,
-    );
-    block(
-        Vec3::new(4.0, 2.6, 0.05),
-        Vec3::new(0.0, 1.3, -2.0),
-        &plaster,
-    );
-    block(
-        Vec3::new(0.05, 2.6, 4.0),
-        Vec3::new(-2.0, 1.3, 0.0),
-        &plaster,
-    );
-    // The +x wall, built around a 1 m × 1 m window opening centred at y = 1.2, z = 0.
-    block(
-        Vec3::new(0.05, 0.7, 4.0),
-        Vec3::new(2.0, 0.35, 0.0),
-        &plaster,
-    );
-    block(
-        Vec3::new(0.05, 0.9, 4.0),
-        Vec3::new(2.0, 2.15, 0.0),
-        &plaster,
-    );
-    block(
-        Vec3::new(0.05, 1.0, 1.5),
-        Vec3::new(2.0, 1.2, -1.25),
-        &plaster,
-    );
-    block(
-        Vec3::new(0.05, 1.0, 1.5),
-        Vec3::new(2.0, 1.2, 1.25),
-        &plaster,
-    );
-    // Table and candle.
-    block(Vec3::new(1.2, 0.05, 0.8), Vec3::new(0.0, 0.75, 0.0), &wood);
-    for (x, z) in [(-0.55, -0.35), (0.55, -0.35), (-0.55, 0.35), (0.55, 0.35)] {
-        block(Vec3::new(0.05, 0.75, 0.05), Vec3::new(x, 0.375, z), &wood);
     }
     commands.spawn((
-        Mesh3d(meshes.add(Cylinder::new(0.035, 0.155))),
+        Mesh3d(meshes.add(Cylinder::new(CANDLE_RADIUS, CANDLE_HEIGHT))),
         MeshMaterial3d(wax),
-        Transform::from_translation(Vec3::new(0.0, 0.775 + 0.0775, 0.0)),
+        candle_collider(),
+        Transform::from_translation(CANDLE_CENTRE),
     ));
-    // The window pane, hinged on its -z edge.
+    // The window pane swings on its hinge (`swing_window_pane`), a moving collider.
     commands
         .spawn((
-            Transform::from_xyz(2.0, 1.2, -0.5),
+            Transform::from_translation(PANE_HINGE),
             Visibility::default(),
             WindowPane,
         ))
         .with_child((
-            Mesh3d(meshes.add(Cuboid::new(0.02, 1.0, 1.0))),
+            Mesh3d(meshes.add(Cuboid::from_size(PANE_SIZE))),
             MeshMaterial3d(glass),
-            Transform::from_xyz(0.0, 0.0, 0.5),
+            FireCollider::cuboid(PANE_SIZE),
+            Transform::from_translation(PANE_FROM_HINGE),
         ));
 }
 

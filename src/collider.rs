@@ -205,18 +205,15 @@ pub(crate) fn solid_colliders<'a>(
         .filter_map(|(collider, transform, motion)| {
             let (half_extents, radius) = collider.rounded_box(transform.scale());
             let volume_to_collider = simulation_frame(transform).inverse() * *world_from_sim;
-            let centre = Vec3::from(volume_to_collider.inverse().translation);
-            // A sphere round the solid against the box round the volume.
-            let reach = half_extents.length() + radius + margin;
-            let outside = (centre.abs() - size * 0.5).max(Vec3::ZERO).length();
-            (outside < reach).then(|| SolidCollider {
+            let solid = SolidCollider {
                 volume_to_collider,
                 half_extents,
                 radius,
                 velocity: sim_from_world * motion.linear,
                 angular_velocity: sim_from_world * motion.angular,
                 temperature: collider.temperature,
-            })
+            };
+            solid.reaches(size, margin).then_some(solid)
         })
         .collect();
     let reaching = solids.len();

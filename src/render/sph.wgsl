@@ -211,7 +211,8 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     // Air that leaves through an open face comes back in at the opposite one as fresh ambient
     // air, keeping its velocity (the flow is continuous across the faces).
     var unwrapped = me.position + u * dt;
-    // No air ends a step inside a solid.
+    // No air ends a step inside a solid: where it moved to, nor where it comes back in if it
+    // wrapped round.
     for (var c = 0u; c < params.collider_count; c++) {
         let resolved = resolve_collider(colliders.colliders[c], unwrapped, u);
         unwrapped = resolved.position;
@@ -220,8 +221,14 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let half = params.domain_size * 0.5;
     let outside = (unwrapped < -half) | (unwrapped >= half);
     let recycled = any(outside & open);
+    var wrapped = wrap_position(params, unwrapped);
+    for (var c = 0u; c < params.collider_count; c++) {
+        let resolved = resolve_collider(colliders.colliders[c], wrapped, u);
+        wrapped = resolved.position;
+        u = resolved.velocity;
+    }
     particles[i] = GpuParticle(
-        wrap_position(params, unwrapped),
+        wrap_position(params, wrapped),
         select(temperature, params.ambient_temperature, recycled),
         u,
         me.density,

@@ -112,6 +112,32 @@ impl SolidCollider {
     fn local_bounds(&self) -> Vec3 {
         self.half_extents + Vec3::splat(self.radius)
     }
+
+    /// The corners, in the solid's frame, of the axis-aligned box that holds a volume's box
+    /// of `size` (centred on the volume's origin).
+    fn box_in_own_frame(&self, size: Vec3) -> (Vec3, Vec3) {
+        let half = size * 0.5;
+        (0..8).fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), corner| {
+                let c = Vec3::select(
+                    glam::BVec3::new(corner & 1 != 0, corner & 2 != 0, corner & 4 != 0),
+                    half,
+                    -half,
+                );
+                let local = self.volume_to_collider.transform_point3(c);
+                (lo.min(local), hi.max(local))
+            },
+        )
+    }
+
+    /// Whether any of the solid lies within `margin` of a volume's box of `size`: exact for a
+    /// solid turned with the volume, and never false where it does reach.
+    pub fn reaches(&self, size: Vec3, margin: f32) -> bool {
+        let (lo, hi) = self.box_in_own_frame(size);
+        let bounds = self.local_bounds() + margin;
+        (lo.cmplt(bounds) & hi.cmpgt(-bounds)).all()
+    }
 }
 
 /// Signed distance from `p` to a box of `half_extents` centred on the origin, rounded out by
@@ -167,17 +193,7 @@ impl SolidBoundary {
             let step = 2.0 * bounds / counts;
             // Only the part of the lattice near the domain: a wall may be far larger.
             let to_volume = collider.volume_to_collider.inverse();
-            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-            for corner in 0..8 {
-                let c = Vec3::new(
-                    if corner & 1 == 0 { -half.x } else { half.x },
-                    if corner & 2 == 0 { -half.y } else { half.y },
-                    if corner & 4 == 0 { -half.z } else { half.z },
-                );
-                let local = collider.volume_to_collider.transform_point3(c);
-                lo = lo.min(local);
-                hi = hi.max(local);
-            }
+            let (lo, hi) = collider.box_in_own_frame(domain.size);
             let first = ((lo - support + bounds) / step - 0.5)
                 .floor()
                 .max(Vec3::ZERO);

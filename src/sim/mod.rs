@@ -552,7 +552,8 @@ impl FireSolver {
             .zip(&mut p.temperatures)
         {
             let mut unwrapped = *x + *u * dt;
-            // No air ends a step inside a solid.
+            // No air ends a step inside a solid: where it moved to, nor where it comes back
+            // in if it wrapped round.
             if let Some(boundary) = &self.boundary {
                 (unwrapped, *u) = boundary.resolve(unwrapped, *u);
             }
@@ -562,6 +563,10 @@ impl FireSolver {
                 *t = ambient;
             }
             *x = self.domain.wrap_position(unwrapped);
+            if let Some(boundary) = &self.boundary {
+                let (moved, v) = boundary.resolve(*x, *u);
+                (*x, *u) = (self.domain.wrap_position(moved), v);
+            }
         }
     }
 }

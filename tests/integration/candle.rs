@@ -11,7 +11,10 @@ mod candle_fire;
 use crate::common::{create_app, mean, set_frame_time};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
-use candle_fire::{WICK, candle_settings, candle_wick_size, spawn_candle_fire, window_draught};
+use candle_fire::{
+    WICK, candle_settings, candle_wick_size, spawn_candle_fire, spawn_room_colliders,
+    window_draught,
+};
 
 /// What the flame does with the window shut and then open, with the fire's box on `boundary`.
 struct Outcome {
@@ -27,6 +30,7 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     let mut app = create_app(candle_settings());
     set_frame_time(&mut app, 1.0 / 60.0);
     let (volume, draught) = spawn_candle_fire(app.world_mut());
+    spawn_room_colliders(app.world_mut());
     let mut fire = app.world().get::<FireVolume>(volume).unwrap().clone();
     fire.boundary = boundary;
     app.world_mut().entity_mut(volume).insert(fire);
@@ -49,6 +53,24 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     sample(&mut app, 60);
     let open = sample(&mut app, 120);
     assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
+    // Of the room's solids only the candle's body reaches into the fire's box, which ends
+    // 7 cm below the wick; the air flows round it and none is inside it.
+    let solver = app
+        .world()
+        .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+        .unwrap()
+        .solver();
+    let solids = solver
+        .boundary()
+        .expect("the candle's body is a solid of the fire");
+    assert_eq!(solids.colliders.len(), 1);
+    let deepest = solver
+        .particles()
+        .positions
+        .iter()
+        .map(|&p| -solids.colliders[0].signed_distance(p))
+        .fold(f32::MIN, f32::max);
+    assert!(deepest <= 1e-5, "air {deepest} m inside the candle");
     let centroid = |s: &[FireStats]| mean(s.iter().map(|s| s.centroid.x));
     Outcome {
         upright_width: mean(upright.iter().map(|s| s.size().x)),

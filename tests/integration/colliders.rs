@@ -462,7 +462,7 @@ fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volu
             Transform::from_xyz(0.0, 1.5, 0.0),
         ))
         .id();
-    let mut check = |scene: &mut crate::common::Scene, what: &str| {
+    let check = |scene: &mut crate::common::Scene, what: &str| {
         scene.run_seconds(0.5);
         let deepest = deepest_inside(&scene.app, scene.volume);
         println!("{what}: deepest air inside {deepest:.2e} m");

@@ -29,6 +29,111 @@ pub const DRAUGHT_STRENGTH: f32 = 10.0;
 #[derive(Component)]
 pub struct WindowDraught;
 
+/// What a block of the room is made of (the example gives each its own material).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Surface {
+    Floorboards,
+    Plaster,
+    Wood,
+}
+
+/// The room's solid blocks, each a box of `(surface, full extents, centre)`: a 4 m × 2.6 m ×
+/// 4 m room centred on the table, open towards the camera at +z, its +x wall built around a 1 m × 1 m window opening centred
+/// at y = 1.2, z = 0, and the table's top and legs.
+pub const ROOM_BLOCKS: [(Surface, Vec3, Vec3); 13] = [
+    (
+        Surface::Floorboards,
+        Vec3::new(4.0, 0.05, 4.0),
+        Vec3::new(0.0, -0.025, 0.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(4.0, 0.05, 4.0),
+        Vec3::new(0.0, 2.625, 0.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(4.0, 2.6, 0.05),
+        Vec3::new(0.0, 1.3, -2.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(0.05, 2.6, 4.0),
+        Vec3::new(-2.0, 1.3, 0.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(0.05, 0.7, 4.0),
+        Vec3::new(2.0, 0.35, 0.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(0.05, 0.9, 4.0),
+        Vec3::new(2.0, 2.15, 0.0),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(0.05, 1.0, 1.5),
+        Vec3::new(2.0, 1.2, -1.25),
+    ),
+    (
+        Surface::Plaster,
+        Vec3::new(0.05, 1.0, 1.5),
+        Vec3::new(2.0, 1.2, 1.25),
+    ),
+    (
+        Surface::Wood,
+        Vec3::new(1.2, 0.05, 0.8),
+        Vec3::new(0.0, 0.75, 0.0),
+    ),
+    (
+        Surface::Wood,
+        Vec3::new(0.05, 0.75, 0.05),
+        Vec3::new(-0.55, 0.375, -0.35),
+    ),
+    (
+        Surface::Wood,
+        Vec3::new(0.05, 0.75, 0.05),
+        Vec3::new(0.55, 0.375, -0.35),
+    ),
+    (
+        Surface::Wood,
+        Vec3::new(0.05, 0.75, 0.05),
+        Vec3::new(-0.55, 0.375, 0.35),
+    ),
+    (
+        Surface::Wood,
+        Vec3::new(0.05, 0.75, 0.05),
+        Vec3::new(0.55, 0.375, 0.35),
+    ),
+];
+
+/// The candle: a wax cylinder standing on the table, its top just under the wick.
+pub const CANDLE_RADIUS: f32 = 0.035;
+pub const CANDLE_HEIGHT: f32 = 0.155;
+pub const CANDLE_CENTRE: Vec3 = Vec3::new(0.0, 0.775 + 0.5 * CANDLE_HEIGHT, 0.0);
+
+/// The window pane: 2 cm of glass filling the opening, hinged on its −z edge.
+pub const PANE_SIZE: Vec3 = Vec3::new(0.02, 1.0, 1.0);
+pub const PANE_HINGE: Vec3 = Vec3::new(2.0, 1.2, -0.5);
+/// The pane's centre from its hinge.
+pub const PANE_FROM_HINGE: Vec3 = Vec3::new(0.0, 0.0, 0.5);
+
+/// The candle's body as the fire's air sees it: a capsule as tall as the cylinder, so its
+/// sides are the cylinder's and its top a dome (as a burning candle's is) a little lower at
+/// the rim.
+pub fn candle_collider() -> FireCollider {
+    FireCollider::capsule(CANDLE_RADIUS, CANDLE_HEIGHT - 2.0 * CANDLE_RADIUS)
+}
+
+/// The collider of one of the [`ROOM_BLOCKS`].
+pub fn block_collider(size: Vec3, centre: Vec3) -> (FireCollider, Transform) {
+    (
+        FireCollider::cuboid(size),
+        Transform::from_translation(centre),
+    )
+}
+
 /// The fire's settings.
 pub fn candle_settings() -> FireSettings {
     TestBench::Bench2.settings().at_length_scale(FIRE_SCALE)
@@ -70,6 +175,22 @@ pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
         ))
         .id();
     (volume, draught)
+}
+
+/// Spawns the room's solids as colliders alone, for a scene without meshes: its blocks, the
+/// candle's body and the shut window pane.
+pub fn spawn_room_colliders(world: &mut World) {
+    for (_, size, centre) in ROOM_BLOCKS {
+        world.spawn(block_collider(size, centre));
+    }
+    world.spawn((
+        candle_collider(),
+        Transform::from_translation(CANDLE_CENTRE),
+    ));
+    world.spawn((
+        FireCollider::cuboid(PANE_SIZE),
+        Transform::from_translation(PANE_HINGE + PANE_FROM_HINGE),
+    ));
 }
 
 /// Opens or shuts the window: the draught's steady strength, and the gust of air that moves
