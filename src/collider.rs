@@ -325,3 +325,95 @@ pub fn warn_invalid_fire_colliders(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy::ecs::system::RunSystemOnce;
+    use std::time::Duration;
+
+    #[test]
+    fn bad_colliders_name_the_field_and_are_left_out() {
+        let nan = FireCollider::sphere(f32::NAN).validate().unwrap_err();
+        assert!(nan.to_string().contains("FireCollider.shape"), "{nan}");
+        let flat = FireCollider::cuboid(Vec3::new(1.0, 0.0, 1.0))
+            .validate()
+            .unwrap_err();
+        assert!(flat.to_string().contains("shape.y"), "{flat}");
+        let long = FireCollider::capsule(0.1, -1.0).validate().unwrap_err();
+        assert!(long.to_string().contains("shape.length"), "{long}");
+        let cold = FireCollider::sphere(1.0)
+            .with_temperature(-300.0)
+            .validate()
+            .unwrap_err();
+        assert!(cold.to_string().contains("temperature"), "{cold}");
+        assert_eq!(FireCollider::capsule(0.1, 0.0).validate(), Ok(()));
+        let at = GlobalTransform::default();
+        let still = ColliderMotion::default();
+        let colliders = [
+            (FireCollider::sphere(f32::NAN), at, still),
+            (FireCollider::sphere(0.5), at, still),
+        ];
+        let (found, reaching) = solid_colliders(
+            colliders.iter().map(|(c, t, m)| (c, t, m)),
+            &Affine3A::IDENTITY,
+            Vec3::ONE,
+            0.1,
+        );
+        assert_eq!((found.len(), reaching), (1, 1));
+        assert_eq!(found[0].radius, 0.5);
+    }
+
+    #[test]
+    fn a_collider_far_from_a_volume_does_not_reach_it_and_a_turned_one_is_scaled() {
+        let still = ColliderMotion::default();
+        let far = GlobalTransform::from_translation(Vec3::new(3.0, 0.0, 0.0));
+        let near = GlobalTransform::from(
+            Transform::from_xyz(0.6, 0.0, 0.0)
+                .with_rotation(Quat::from_rotation_z(0.5))
+                .with_scale(Vec3::new(2.0, 1.0, 1.0)),
+        );
+        let cube = FireCollider::cuboid(Vec3::splat(0.2));
+        let colliders = [(cube.clone(), far, still), (cube, near, still)];
+        let (found, _) = solid_colliders(
+            colliders.iter().map(|(c, t, m)| (c, t, m)),
+            &Affine3A::IDENTITY,
+            Vec3::ONE,
+            0.1,
+        );
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].half_extents, Vec3::new(0.2, 0.1, 0.1));
+        // Its centre is where the entity is, in the volume's frame.
+        assert!((found[0].centre() - Vec3::new(0.6, 0.0, 0.0)).length() < 1e-5);
+    }
+
+    #[test]
+    fn motion_is_measured_from_how_the_transform_changed_over_the_frame() {
+        let mut world = World::new();
+        world.insert_resource(Time::<()>::default());
+        let entity = world
+            .spawn((FireCollider::sphere(0.1), GlobalTransform::default()))
+            .id();
+        let frame = |world: &mut World, transform: Transform| {
+            *world.get_mut::<GlobalTransform>(entity).unwrap() = transform.into();
+            world
+                .resource_mut::<Time>()
+                .advance_by(Duration::from_millis(100));
+            world.run_system_once(track_collider_motion).unwrap();
+            *world.get::<ColliderMotion>(entity).unwrap()
+        };
+        // The first frame has nothing to compare with.
+        assert_eq!(frame(&mut world, Transform::default()).linear, Vec3::ZERO);
+        // 0.1 m along x and 0.05 rad about y in 0.1 s.
+        let moved = frame(
+            &mut world,
+            Transform::from_xyz(0.1, 0.0, 0.0).with_rotation(Quat::from_rotation_y(0.05)),
+        );
+        assert!((moved.linear - Vec3::X).length() < 1e-4, "{moved:?}");
+        assert!((moved.angular - Vec3::Y * 0.5).length() < 1e-4, "{moved:?}");
+        // Turning back the short way round is a negative rate, not nearly a whole turn.
+        let back = frame(&mut world, Transform::from_xyz(0.1, 0.0, 0.0));
+        assert!((back.angular - Vec3::Y * -0.5).length() < 1e-4, "{back:?}");
+        assert_eq!(back.linear, Vec3::ZERO);
+    }
+}
