@@ -64,6 +64,34 @@
 //! where it is, a box or sphere that pushes the air inside it and less beyond, such as the air
 //! that comes in at an open window.
 //!
+//! # The world around the fire
+//!
+//! A volume's faces are periodic, open or walls ([`VolumeBoundary`], [`FaceKind`]). A
+//! [`FireCollider`] (a box, a sphere or a capsule, following its entity) is a solid the air
+//! flows around and never enters: its skin is sampled with boundary particles
+//! ([`sim::boundary`]) that add to the density of the air beside it and push it away, it
+//! pushes the air as it moves, and it may conduct heat. Colliders come and go while the fire
+//! burns; each volume's are sampled into its [`VolumeSolids`].
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_sph_fire::prelude::*;
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, TransformPlugin, FirePlugin::default()));
+//! let bench = TestBench::Bench2;
+//! let (wick, wick_size) = bench.heat_source();
+//! app.world_mut()
+//!     .spawn(FireVolume::for_bench(bench).with_boundary(VolumeBoundary::Open));
+//! app.world_mut().spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
+//! // A cold slab hanging over the flame: the hot air spreads along it.
+//! app.world_mut().spawn((
+//!     FireCollider::cuboid(Vec3::new(3.0, 0.5, 3.0)).with_temperature(10.0),
+//!     Transform::from_translation(wick + Vec3::Y * 2.0),
+//! ));
+//! app.update();
+//! ```
+//!
 //! # What runs where
 //!
 //! The simulation runs in the systems of [`FireSystems`], in `PostUpdate` after transform
@@ -71,8 +99,8 @@
 //!
 //! - **GPU** ([`render`]): with a render sub-app (`DefaultPlugins`) whose device can run the
 //!   shaders, every volume is stepped in compute shaders on storage buffers owned by the
-//!   render world; only settings, heat sources, wind and wind zones cross to it when they
-//!   change, and [`FireStats`] come back asynchronously. Add `FirePlugin` after
+//!   render world; only settings, heat sources, wind, wind zones and colliders' boundary
+//!   particles cross to it when they change, and [`FireStats`] come back asynchronously. Add `FirePlugin` after
 //!   `DefaultPlugins`, so that the device exists when it looks for it.
 //! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
 //!   need) the reference solver of [`sim`] runs in the main world.

@@ -300,7 +300,7 @@ mod tests {
         assert!((capsule.signed_distance(Vec3::new(0.3, 0.1, 0.0)) - 0.2).abs() < 1e-6);
         // A box turned 30° about z.
         let cube = SolidCollider::at_rest(
-            turned(Vec3::new(0.0, 1.0, 0.0), 0.5236),
+            turned(Vec3::new(0.0, 1.0, 0.0), std::f32::consts::FRAC_PI_6),
             Vec3::new(0.5, 0.25, 0.3),
             0.0,
         );
