@@ -7,6 +7,7 @@ use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
 use crate::sim::grid::Domain;
+use bevy::camera::visibility::{VisibilityClass, add_visibility_class};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 
@@ -29,9 +30,21 @@ pub const MAX_GRID_CELLS: u32 = 1 << 24;
 /// [rest density](FireSettings::rest_density) and ambient temperature. Any number of volumes
 /// may exist; each is simulated on its own and they do not interact. Despawning the entity, or
 /// removing this component, frees its particles.
+///
+/// It is drawn like any other Bevy entity: [`Visibility`] hides it (it is still simulated),
+/// `RenderLayers` keeps it to the cameras of its layers, and a camera whose frustum misses
+/// its box (its `Aabb`, which the plugin keeps up to date) does not draw it at all.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq)]
-#[require(Transform, FireStats, FireClock, VolumeSolids)]
+#[require(
+    Transform,
+    Visibility,
+    VisibilityClass,
+    FireStats,
+    FireClock,
+    VolumeSolids
+)]
+#[component(on_add = add_visibility_class::<FireVolume>)]
 pub struct FireVolume {
     /// Full extents of the box, centred on the entity, in its local space.
     pub size: Vec3,

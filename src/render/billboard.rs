@@ -11,8 +11,10 @@
 use super::GpuMemoryCounter;
 use super::gpu_types::{GpuBillboardParams, GpuParticle};
 use super::simulation::{Allocator, ExtractedFireFrame, GpuFireVolumes, TrackedBuffer};
+use crate::FireVolume;
 use crate::settings::{ConfigError, Rule, check};
 use bevy::asset::{AssetServer, load_embedded_asset};
+use bevy::camera::primitives::Aabb;
 use bevy::core_pipeline::core_3d::{CORE_3D_DEPTH_FORMAT, Transparent3d, TransparentSortingInfo3d};
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
@@ -33,7 +35,9 @@ use bevy::render::render_resource::{
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
-use bevy::render::view::{ExtractedView, Msaa, ViewUniform, ViewUniformOffset, ViewUniforms};
+use bevy::render::view::{
+    ExtractedView, Msaa, RenderVisibleEntities, ViewUniform, ViewUniformOffset, ViewUniforms,
+};
 use std::borrow::Cow;
 
 /// How the fire looks: a reflected resource, read every frame. Colours are linear and may go
@@ -361,7 +365,56 @@ pub fn prepare_fire_billboards(
     }
 }
 
-/// Queues one billboard draw per volume in every 3D view's transparent phase (`Queue`).
+/// Keeps each volume's `Aabb` (in its local space) the box its billboards can cover: the
+/// volume's box grown by half a billboard, since hot air anywhere in it may be drawn, not
+/// only the flame. Bevy's visibility culls the volume by it, per view (`PostUpdate`, before
+/// the visibility check).
+#[allow(clippy::type_complexity)]
+pub fn update_fire_volume_bounds(
+    mut commands: Commands,
+    appearance: Res<FireAppearance>,
+    global: Res<crate::ActiveFireSettings>,
+    volumes: Query<(
+        Entity,
+        Ref<FireVolume>,
+        Ref<GlobalTransform>,
+        crate::settings::VolumeSettings,
+        Option<&Aabb>,
+    )>,
+) {
+    let everything = appearance.is_changed() || global.is_changed();
+    for (entity, volume, transform, own, known) in &volumes {
+        if !(everything || known.is_none() || own.changed())
+            && !volume.is_changed()
+            && !transform.is_changed()
+        {
+            continue;
+        }
+        let Some(settings) = own.get(&global) else {
+            continue;
+        };
+        let billboard = appearance.billboard_spacings.max(0.0) * settings.rest_spacing();
+        // The margin is in world units; the box is scaled by the transform.
+        let scale = transform.scale().abs().max(Vec3::splat(f32::EPSILON));
+        let half = 0.5 * volume.size.abs() + 0.5 * billboard / scale;
+        let bounds = Aabb::from_min_max(-half, half);
+        if half.is_finite() && known != Some(&bounds) {
+            commands.entity(entity).try_insert(bounds);
+        }
+    }
+}
+
+/// Fire draws queued last frame for each camera (its main-world entity): the volumes its
+/// view sees, after Bevy's visibility (`Visibility`, `RenderLayers`, frustum culling).
+/// A render-world resource, for tools and tests.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct QueuedFireDraws {
+    /// Draws per camera.
+    pub per_camera: HashMap<Entity, u32>,
+}
+
+/// Queues one billboard draw per volume that a 3D view sees in its transparent phase
+/// (`Queue`).
 #[allow(clippy::too_many_arguments)]
 pub fn queue_fire_billboards(
     draw_functions: Res<DrawFunctions<Transparent3d>>,
@@ -369,14 +422,23 @@ pub fn queue_fire_billboards(
     mut pipelines: ResMut<SpecializedRenderPipelines<FireBillboardPipeline>>,
     pipeline_cache: Res<PipelineCache>,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent3d>>,
-    views: Query<(&ExtractedView, &Msaa)>,
+    views: Query<(&ExtractedView, &Msaa, &RenderVisibleEntities)>,
     frame: Res<ExtractedFireFrame>,
+    mut queued: ResMut<QueuedFireDraws>,
 ) {
+    queued.per_camera.clear();
     let Some(draw) = draw_functions.read().get_id::<DrawFireBillboards>() else {
         return;
     };
-    for (view, msaa) in &views {
+    for (view, msaa, visible) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
+            continue;
+        };
+        let draws = queued
+            .per_camera
+            .entry(view.retained_view_entity.main_entity.id())
+            .or_default();
+        let Some(visible) = visible.get::<FireVolume>() else {
             continue;
         };
         let key = FireBillboardKey {
@@ -384,7 +446,12 @@ pub fn queue_fire_billboards(
             samples: msaa.samples(),
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        for (&entity, volume) in &frame.volumes {
+        for (_, main) in &visible.entities_cpu_culling {
+            let entity = main.id();
+            let Some(volume) = frame.volumes.get(&entity) else {
+                continue;
+            };
+            *draws += 1;
             phase.add_transient(Transparent3d {
                 sorting_info: TransparentSortingInfo3d::Sorted {
                     mesh_center: volume.world_from_volume.w_axis.truncate(),

@@ -34,6 +34,7 @@ pub use gpu_types::{
 
 use crate::volume::{FireStats, simulation_frame};
 use bevy::asset::embedded_asset;
+use bevy::camera::visibility::VisibilitySystems;
 use bevy::core_pipeline::core_3d::Transparent3d;
 use bevy::core_pipeline::schedule::camera_driver;
 use bevy::platform::collections::HashMap;
@@ -43,6 +44,7 @@ use bevy::render::render_resource::{DownlevelFlags, SpecializedRenderPipelines, 
 use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems};
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::load_shader_library;
+use bevy::transform::TransformSystems;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -373,6 +375,12 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
         .init_resource::<FireGpuMemory>()
         .init_resource::<billboard::FireAppearance>()
         .register_type::<billboard::FireAppearance>()
+        .add_systems(
+            PostUpdate,
+            billboard::update_fire_volume_bounds
+                .after(TransformSystems::Propagate)
+                .before(VisibilitySystems::CheckVisibility),
+        )
         .register_type::<GpuFireStatus>()
         .register_type::<ReadbackFireParticles>();
     let render_app = app.sub_app_mut(RenderApp);
@@ -391,6 +399,7 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
         render_app
             .init_resource::<billboard::ExtractedFireAppearance>()
             .init_resource::<billboard::FireBillboardBindGroups>()
+            .init_resource::<billboard::QueuedFireDraws>()
             .init_resource::<SpecializedRenderPipelines<billboard::FireBillboardPipeline>>()
             .add_render_command::<Transparent3d, billboard::DrawFireBillboards>()
             .add_systems(RenderStartup, billboard::init_fire_billboard_pipeline)

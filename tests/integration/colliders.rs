@@ -46,6 +46,37 @@ fn solids(app: &App, volume: Entity) -> SolidBoundary {
     (**solids.boundary().expect("the collider reaches the volume")).clone()
 }
 
+/// One particle's state, from either backend.
+struct Air {
+    position: Vec3,
+    velocity: Vec3,
+    temperature: f32,
+}
+
+/// A volume's particles as of the last step: the CPU solver's, or read back from the GPU
+/// (a frame or two later, as the readback takes).
+fn air_state(app: &mut App, volume: Entity) -> Vec<Air> {
+    if let Some(cpu) = app.world().get::<CpuSimulation>(volume) {
+        let p = cpu.solver().particles();
+        return (0..p.len())
+            .map(|i| Air {
+                position: p.positions[i],
+                velocity: p.velocities[i],
+                temperature: p.temperatures[i],
+            })
+            .collect();
+    }
+    read_particles(app, volume, 0)
+        .particles
+        .iter()
+        .map(|p| Air {
+            position: p.position(),
+            velocity: p.velocity(),
+            temperature: p.temperature,
+        })
+        .collect()
+}
+
 /// Mean density of the first layer of air beside the solids (within one spacing of their
 /// surface) and of the air more than three spacings from them, and the deepest any particle
 /// is inside one (negative: none is).
@@ -234,17 +265,9 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
             .translation
             .x = swept(t, speed);
         app.update();
-        let p = app
-            .world()
-            .get::<CpuSimulation>(volume)
-            .unwrap()
-            .solver()
-            .particles();
-        let air: Vec<(Vec3, Vec3)> = p
-            .positions
+        let air: Vec<(Vec3, Vec3)> = air_state(&mut app, volume)
             .iter()
-            .copied()
-            .zip(p.velocities.iter().copied())
+            .map(|a| (a.position, a.velocity))
             .collect();
         let centre = Vec3::new(swept(t, speed), 0.0, 0.0);
         let (depth, ahead, far) =
@@ -305,11 +328,11 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
 /// wick, and the mean number of hot air particles (over 100 °C) more than 2.5 spacings from
 /// the wick's axis in the two spacings below `band` m above the wick, where the ceiling's
 /// underside is or would be.
-fn flame_under(ceiling: Option<f32>, band: f32) -> (f32, f32) {
+fn flame_under(app: App, ceiling: Option<f32>, band: f32) -> (f32, f32) {
     let bench = TestBench::Bench2;
     let settings = bench.settings();
     let spacing = settings.rest_spacing();
-    let mut scene = crate::common::bench_scene_in(create_app(settings.clone()), bench);
+    let mut scene = crate::common::bench_scene_in(app, bench);
     scene
         .app
         .world_mut()
@@ -329,13 +352,11 @@ fn flame_under(ceiling: Option<f32>, band: f32) -> (f32, f32) {
         let stats = scene.stats();
         assert!(stats.is_lit(), "the flame burns");
         tops.push(stats.max.y - scene.wick.y);
-        let p = scene.simulation().solver().particles();
+        let air = air_state(&mut scene.app, scene.volume);
         let hot = || {
-            p.positions
-                .iter()
-                .zip(&p.temperatures)
-                .filter(|(_, t)| **t > settings.ambient_temperature + 100.0)
-                .map(|(x, _)| *x - scene.wick)
+            air.iter()
+                .filter(|a| a.temperature > settings.ambient_temperature + 100.0)
+                .map(|a| a.position - scene.wick)
         };
         highest_hot = hot().map(|d| d.y).fold(highest_hot, f32::max);
         // Hot air in the band more than 2.5 spacings (a wick's width and a little) out.
@@ -355,14 +376,42 @@ fn flame_under(ceiling: Option<f32>, band: f32) -> (f32, f32) {
     (mean(tops), mean(spreads))
 }
 
+fn cpu() -> App {
+    create_app(TestBench::Bench2.settings())
+}
+
+/// The free flame on the CPU: the height of a ceiling at 40 % of its height above the wick's
+/// top, its top, and its hot air off its axis at the ceiling's height.
+fn free_flame_on_the_cpu() -> (f32, f32, f32) {
+    let wick_top = 0.5 * TestBench::Bench2.heat_source().1.y;
+    let (free_top, _) = flame_under(cpu(), None, 0.0);
+    let height = wick_top + 0.4 * (free_top - wick_top);
+    let (_, free_spread) = flame_under(cpu(), None, height);
+    (height, free_top, free_spread)
+}
+
+#[test]
+fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through_on_the_gpu() {
+    let (height, _, free_spread) = free_flame_on_the_cpu();
+    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    let (top, spread) = flame_under(app, Some(height), height);
+    println!(
+        "GPU, under a ceiling {height:.2} m up: top {top:.2} m, {spread:.1} hot particles off \
+         the axis under it; the free flame on the CPU has {free_spread:.1}"
+    );
+    assert!(top < height, "the flame stays under the ceiling: {top} m");
+    assert!(
+        spread > 4.0 * free_spread + 10.0,
+        "the hot air spreads along the ceiling: {spread} against {free_spread} without it"
+    );
+}
+
 #[test]
 fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through() {
-    let wick_top = 0.5 * TestBench::Bench2.heat_source().1.y;
-    let (free_top, _) = flame_under(None, 0.0);
-    // A ceiling at 40 % of the free flame's height above the wick's top.
-    let height = wick_top + 0.4 * (free_top - wick_top);
-    let (_, free_spread) = flame_under(None, height);
-    let (top, spread) = flame_under(Some(height), height);
+    let (height, free_top, free_spread) = free_flame_on_the_cpu();
+    let (top, spread) = flame_under(cpu(), Some(height), height);
     println!(
         "free flame: top {free_top:.2} m above the wick, {free_spread:.1} hot particles off its \
          axis {height:.2} m up; under a ceiling there: top {top:.2} m, {spread:.1} hot \

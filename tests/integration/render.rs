@@ -33,6 +33,16 @@ fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
 
 /// A camera like [`rendered_scene`]'s, looking at the volume from `from`, into a new image.
 fn add_camera(world: &mut World, from: Vec3, extra: impl Bundle) -> Handle<Image> {
+    add_camera_looking(world, from, Vec3::ZERO, extra).0
+}
+
+/// A camera at `from` looking at `at`, into a new image: the image and the camera.
+fn add_camera_looking(
+    world: &mut World,
+    from: Vec3,
+    at: Vec3,
+    extra: impl Bundle,
+) -> (Handle<Image>, Entity) {
     let image = Image::new_target_texture(
         WIDTH,
         HEIGHT,
@@ -40,7 +50,7 @@ fn add_camera(world: &mut World, from: Vec3, extra: impl Bundle) -> Handle<Image
         None,
     );
     let target = world.resource_mut::<Assets<Image>>().add(image);
-    world.spawn((
+    let camera = world.spawn((
         Camera3d::default(),
         RenderTarget::from(target.clone()),
         Projection::Orthographic(OrthographicProjection {
@@ -50,10 +60,10 @@ fn add_camera(world: &mut World, from: Vec3, extra: impl Bundle) -> Handle<Image
             },
             ..OrthographicProjection::default_3d()
         }),
-        Transform::from_translation(from).looking_at(Vec3::ZERO, Vec3::Y),
+        Transform::from_translation(from).looking_at(at, Vec3::Y),
         extra,
     ));
-    target
+    (target, camera.id())
 }
 
 /// Captures the next frame of `target`.
@@ -266,4 +276,73 @@ fn two_cameras_one_hdr_with_msaa_each_draw_the_flame_where_they_look() {
     check_upright_flame(&scene, &front_image, "front camera, LDR");
     // The wick is on the axis both cameras look along, so the same region holds.
     check_upright_flame(&scene, &side_image, "side camera, HDR, 4× MSAA");
+}
+
+/// The fire draws queued for `camera` in the last rendered frame.
+fn queued_draws(app: &App, camera: Entity) -> u32 {
+    let draws = app
+        .sub_app(bevy::render::RenderApp)
+        .world()
+        .resource::<bevy_sph_fire::render::billboard::QueuedFireDraws>();
+    draws.per_camera.get(&camera).copied().unwrap_or(0)
+}
+
+/// A fire is drawn only by the cameras that see it: not by one looking away from it, not by
+/// one of another render layer, and by none while it is hidden; it is still simulated.
+#[test]
+fn a_fire_is_drawn_only_in_the_views_whose_frustum_and_layers_take_it_in() {
+    use bevy::camera::visibility::RenderLayers;
+    let Some((mut scene, front)) = rendered_scene(FireBackend::Gpu) else {
+        return;
+    };
+    let world = scene.app.world_mut();
+    // The scene's own camera, the only one so far.
+    let front_camera = world
+        .query_filtered::<Entity, With<Camera3d>>()
+        .single(world)
+        .unwrap();
+    // Beside the front camera, looking along +x: its view, 6 units across, is 7 to 13 units
+    // from the fire's axis.
+    let (_, away) = add_camera_looking(
+        world,
+        Vec3::new(0.0, 0.0, 10.0),
+        Vec3::new(10.0, 0.0, 10.0),
+        (),
+    );
+    let (_, layer_one) = add_camera_looking(
+        world,
+        Vec3::new(0.0, 0.0, 10.0),
+        Vec3::ZERO,
+        RenderLayers::layer(1),
+    );
+    scene.run_seconds(2.0);
+    let draws = |scene: &Scene| {
+        [front_camera, away, layer_one].map(|camera| queued_draws(&scene.app, camera))
+    };
+    assert_eq!(draws(&scene), [1, 0, 0], "front, looking away, layer 1");
+    let seen = capture(&mut scene.app, &front);
+    assert!(check_upright_flame(&scene, &seen, "seen").count > 0);
+    // Moved to layer 1, it is drawn by that camera alone.
+    scene
+        .app
+        .world_mut()
+        .entity_mut(scene.volume)
+        .insert(RenderLayers::layer(1));
+    scene.run_seconds(0.1);
+    assert_eq!(draws(&scene), [0, 0, 1], "on layer 1");
+    let unseen = capture(&mut scene.app, &front);
+    assert_eq!(
+        flame_pixels(&unseen, 0.0, 3.0, -5.0, 5.0).count,
+        0,
+        "not drawn by the front camera"
+    );
+    // Hidden, by none; the flame still burns.
+    scene
+        .app
+        .world_mut()
+        .entity_mut(scene.volume)
+        .insert(Visibility::Hidden);
+    scene.run_seconds(0.1);
+    assert_eq!(draws(&scene), [0, 0, 0], "hidden");
+    assert!(scene.stats().is_lit());
 }
