@@ -384,10 +384,12 @@ pub fn update_fire_volume_bounds(
 ) {
     let everything = appearance.is_changed() || global.is_changed();
     for (entity, volume, transform, own, known) in &volumes {
-        if !(everything || known.is_none() || own.changed())
-            && !volume.is_changed()
-            && !transform.is_changed()
-        {
+        let stale = everything
+            || known.is_none()
+            || own.changed()
+            || volume.is_changed()
+            || transform.is_changed();
+        if !stale {
             continue;
         }
         let Some(settings) = own.get(&global) else {
