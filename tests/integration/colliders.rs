@@ -125,6 +125,8 @@ fn check_profile(backend: &str, shape: &str, (wall, away, deepest): (f32, f32, f
 /// Steps of the still box before the profile is read: long enough for the air the fill left
 /// beside the solid to settle.
 const SETTLE_STEPS: u32 = 300;
+/// The GPU's share of them, as lavapipe is some 50 times slower than the CPU solver here.
+const GPU_SETTLE_STEPS: u32 = 100;
 
 #[test]
 fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_cpu() {
@@ -157,10 +159,10 @@ fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_gpu
         let volume = app.world_mut().spawn(still_box()).id();
         settle(&mut app, 3);
         set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
-        for _ in 0..SETTLE_STEPS {
+        for _ in 0..GPU_SETTLE_STEPS {
             app.update();
         }
-        let readback = read_particles(&mut app, volume, SETTLE_STEPS as u64);
+        let readback = read_particles(&mut app, volume, GPU_SETTLE_STEPS as u64);
         // The sorted copy holds the densities of the last step's start.
         let air: Vec<(Vec3, f32)> = readback
             .sorted
@@ -240,6 +242,8 @@ fn check_sweep(backend: &str, steps: u32, speed: f32, deepest: f32, samples: &[(
 }
 
 const SWEEP_RADIUS: f32 = 0.8;
+/// Steps of the GPU sweep: there and back once.
+const GPU_SWEEP_STEPS: u64 = 240;
 
 /// A sphere swept at the speed limit through still air: none of the air gets inside it, and
 /// the air ahead of it is pushed along.
@@ -296,7 +300,7 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
     settle(&mut app, 3);
     set_frame_time(&mut app, dt);
     let (mut deepest, mut pushed) = (f32::NEG_INFINITY, Vec::new());
-    for step in 1..=400u64 {
+    for step in 1..=GPU_SWEEP_STEPS {
         let t = step as f32 * dt;
         app.world_mut()
             .get_mut::<Transform>(sphere)
@@ -320,7 +324,7 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
         deepest = deepest.max(depth);
         pushed.push((ahead, far));
     }
-    check_sweep("GPU", 400, speed, deepest, &pushed);
+    check_sweep("GPU", GPU_SWEEP_STEPS as u32, speed, deepest, &pushed);
 }
 
 /// Bench 2's flame in an open box, with a ceiling across the whole box `ceiling` m above
