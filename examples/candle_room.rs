@@ -242,6 +242,8 @@ fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMu
         Camera3d::default(),
         Bloom::NATURAL,
         Tonemapping::TonyMcMapface,
+        // The fire's billboards read it to fade where they meet the candle and the table.
+        bevy::core_pipeline::prepass::DepthPrepass,
         orbit_transform(&orbit),
         orbit,
     ));

@@ -16,6 +16,7 @@ use crate::settings::{ConfigError, Rule, check};
 use bevy::asset::{AssetServer, load_embedded_asset};
 use bevy::camera::primitives::Aabb;
 use bevy::core_pipeline::core_3d::{CORE_3D_DEPTH_FORMAT, Transparent3d, TransparentSortingInfo3d};
+use bevy::core_pipeline::prepass::{DepthPrepass, ViewPrepassTextures};
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
 use bevy::ecs::system::lifetimeless::{Read, SRes};
@@ -31,7 +32,10 @@ use bevy::render::render_resource::{
     CompareFunction, DepthStencilState, FragmentState, MultisampleState, PipelineCache,
     RenderPipelineDescriptor, ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines,
     TextureFormat, VertexState,
-    binding_types::{storage_buffer_read_only_sized, uniform_buffer, uniform_buffer_sized},
+    binding_types::{
+        storage_buffer_read_only_sized, texture_depth_2d, texture_depth_2d_multisampled,
+        uniform_buffer, uniform_buffer_sized,
+    },
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
@@ -61,6 +65,12 @@ pub struct FireAppearance {
     pub billboard_spacings: f32,
     /// Exponent of the round falloff `(1 − r²)^softness`: higher is softer at the edge.
     pub softness: f32,
+    /// Soft particles: the depth, in rest spacings, over which a billboard fades out as it
+    /// nears the scene's geometry behind it, so a flat billboard meeting the candle or the
+    /// table leaves no hard line. Works in views with a depth prepass (add Bevy's
+    /// `DepthPrepass` to the camera); elsewhere billboards are drawn hard-edged against the
+    /// scene, as with 0 here.
+    pub soft_particle_spacings: f32,
 }
 
 impl Default for FireAppearance {
@@ -73,6 +83,7 @@ impl Default for FireAppearance {
             hot_air_opacity: 0.05,
             billboard_spacings: 4.0,
             softness: 2.5,
+            soft_particle_spacings: 2.0,
         }
     }
 }
@@ -110,7 +121,13 @@ impl FireAppearance {
             self.billboard_spacings,
             Rule::Positive,
         )?;
-        check(OWNER, "softness", self.softness, Rule::Positive)
+        check(OWNER, "softness", self.softness, Rule::Positive)?;
+        check(
+            OWNER,
+            "soft_particle_spacings",
+            self.soft_particle_spacings,
+            Rule::NonNegative,
+        )
     }
 }
 
@@ -141,14 +158,18 @@ pub fn extract_fire_appearance(
 pub struct FireBillboardPipeline {
     view_layout: BindGroupLayoutDescriptor,
     volume_layout: BindGroupLayoutDescriptor,
+    /// The depth prepass's texture, single-sampled and multisampled.
+    depth_layouts: [BindGroupLayoutDescriptor; 2],
     shader: Handle<Shader>,
 }
 
-/// What the billboard pipeline is specialised on: the view's target.
+/// What the billboard pipeline is specialised on: the view's target, and whether it reads
+/// the view's depth prepass (soft particles).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FireBillboardKey {
     format: TextureFormat,
     samples: u32,
+    soft: bool,
 }
 
 /// Adds a source's light to what is already there, so order does not matter.
@@ -169,9 +190,19 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
     type Key = FireBillboardKey;
 
     fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
+        let mut layout = vec![self.view_layout.clone(), self.volume_layout.clone()];
+        let mut shader_defs = Vec::new();
+        if key.soft {
+            let multisampled = key.samples > 1;
+            layout.push(self.depth_layouts[usize::from(multisampled)].clone());
+            shader_defs.push("SOFT_PARTICLES".into());
+            if multisampled {
+                shader_defs.push("MULTISAMPLED".into());
+            }
+        }
         RenderPipelineDescriptor {
             label: Some(Cow::Borrowed("fire_billboards")),
-            layout: vec![self.view_layout.clone(), self.volume_layout.clone()],
+            layout,
             vertex: VertexState {
                 shader: self.shader.clone(),
                 entry_point: Some(Cow::Borrowed("vertex")),
@@ -179,6 +210,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
             },
             fragment: Some(FragmentState {
                 shader: self.shader.clone(),
+                shader_defs,
                 entry_point: Some(Cow::Borrowed("fragment")),
                 targets: vec![Some(ColorTargetState {
                     format: key.format,
@@ -225,6 +257,19 @@ pub fn init_fire_billboard_pipeline(mut commands: Commands, asset_server: Res<As
                 ),
             ),
         ),
+        depth_layouts: [
+            BindGroupLayoutDescriptor::new(
+                "fire_billboard_depth_layout",
+                &BindGroupLayoutEntries::single(ShaderStages::FRAGMENT, texture_depth_2d()),
+            ),
+            BindGroupLayoutDescriptor::new(
+                "fire_billboard_depth_multisampled_layout",
+                &BindGroupLayoutEntries::single(
+                    ShaderStages::FRAGMENT,
+                    texture_depth_2d_multisampled(),
+                ),
+            ),
+        ],
         shader: load_embedded_asset!(asset_server.as_ref(), "billboard.wgsl"),
     });
 }
@@ -285,6 +330,37 @@ pub struct FireBillboardBindGroups {
     volumes: HashMap<Entity, VolumeBillboards>,
 }
 
+/// A view's depth prepass, bound for soft particles.
+#[derive(Component)]
+pub struct FireViewDepth(BindGroup);
+
+/// Binds the depth prepass of every view that has one, for soft particles, while they are
+/// on ([`FireAppearance::soft_particle_spacings`]) (`PrepareBindGroups`).
+pub fn prepare_fire_view_depth(
+    mut commands: Commands,
+    views: Query<(Entity, Option<&ViewPrepassTextures>, &Msaa)>,
+    appearance: Res<ExtractedFireAppearance>,
+    pipeline: Res<FireBillboardPipeline>,
+    pipeline_cache: Res<PipelineCache>,
+    device: Res<RenderDevice>,
+) {
+    for (view, textures, msaa) in &views {
+        let depth = textures.and_then(|t| t.depth_view());
+        let Some(depth) = depth.filter(|_| appearance.0.soft_particle_spacings > 0.0) else {
+            commands.entity(view).remove::<FireViewDepth>();
+            continue;
+        };
+        let layout = &pipeline.depth_layouts[usize::from(msaa.samples() > 1)];
+        commands
+            .entity(view)
+            .insert(FireViewDepth(device.create_bind_group(
+                "fire_billboard_depth_bind_group",
+                &pipeline_cache.get_bind_group_layout(layout),
+                &BindGroupEntries::single(depth),
+            )));
+    }
+}
+
 /// Builds the view bind group and each volume's billboard bind group (`PrepareBindGroups`).
 #[allow(clippy::too_many_arguments)]
 pub fn prepare_fire_billboards(
@@ -337,7 +413,7 @@ pub fn prepare_fire_billboards(
             flame_opacity: look.flame_opacity,
             hot_air_opacity: look.hot_air_opacity,
             softness: look.softness,
-            _padding: 0.0,
+            soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
         };
         let uniform = match previous.remove(&entity) {
             Some(kept) => {
@@ -424,15 +500,21 @@ pub fn queue_fire_billboards(
     mut pipelines: ResMut<SpecializedRenderPipelines<FireBillboardPipeline>>,
     pipeline_cache: Res<PipelineCache>,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent3d>>,
-    views: Query<(&ExtractedView, &Msaa, &RenderVisibleEntities)>,
+    views: Query<(
+        &ExtractedView,
+        &Msaa,
+        &RenderVisibleEntities,
+        Has<DepthPrepass>,
+    )>,
     frame: Res<ExtractedFireFrame>,
+    appearance: Res<ExtractedFireAppearance>,
     mut queued: ResMut<QueuedFireDraws>,
 ) {
     queued.per_camera.clear();
     let Some(draw) = draw_functions.read().get_id::<DrawFireBillboards>() else {
         return;
     };
-    for (view, msaa, visible) in &views {
+    for (view, msaa, visible, depth_prepass) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
             continue;
         };
@@ -446,6 +528,7 @@ pub fn queue_fire_billboards(
         let key = FireBillboardKey {
             format: view.target_format,
             samples: msaa.samples(),
+            soft: depth_prepass && appearance.0.soft_particle_spacings > 0.0,
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         for (_, main) in &visible.entities_cpu_culling {
@@ -477,8 +560,32 @@ pub fn queue_fire_billboards(
 pub type DrawFireBillboards = (
     SetItemPipeline,
     SetFireViewBindGroup<0>,
+    SetFireViewDepthBindGroup<2>,
     DrawFireParticles<1>,
 );
+
+/// Binds the view's depth prepass where soft particles read it (the views whose pipeline is
+/// the soft one).
+pub struct SetFireViewDepthBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetFireViewDepthBindGroup<I> {
+    type Param = ();
+    type ViewQuery = Option<Read<FireViewDepth>>;
+    type ItemQuery = ();
+
+    fn render<'w>(
+        _item: &P,
+        depth: ROQueryItem<'w, '_, Self::ViewQuery>,
+        _entity: Option<()>,
+        _param: SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        if let Some(depth) = depth {
+            pass.set_bind_group(I, &depth.0, &[]);
+        }
+        RenderCommandResult::Success
+    }
+}
 
 /// Binds the view uniform at its dynamic offset.
 pub struct SetFireViewBindGroup<const I: usize>;

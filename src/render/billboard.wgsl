@@ -3,6 +3,8 @@
 // (above the threshold) ramp from red at the threshold to the hot core at the source's
 // temperature, cooler particles show as faint hot air, ambient air is not drawn at all.
 // Blending is additive, so overlapping billboards give the same result in any draw order.
+// In a view with a depth prepass they are soft particles: they fade near the scene's
+// geometry.
 #import bevy_render::view::View
 #import bevy_sph_fire::common::GpuParticle
 
@@ -18,12 +20,21 @@ struct GpuBillboardParams {
     flame_opacity: f32,
     hot_air_opacity: f32,
     softness: f32,
-    _padding: f32,
+    // View-space distance over which a billboard fades as it nears the scene (soft particles).
+    soft_distance: f32,
 }
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(1) @binding(0) var<uniform> billboard: GpuBillboardParams;
 @group(1) @binding(1) var<storage, read> particles: array<GpuParticle>;
+#ifdef SOFT_PARTICLES
+// The view's depth prepass: the opaque scene's depth, which the main pass cannot sample.
+#ifdef MULTISAMPLED
+@group(2) @binding(0) var scene_depth: texture_depth_multisampled_2d;
+#else
+@group(2) @binding(0) var scene_depth: texture_depth_2d;
+#endif
+#endif
 
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
@@ -73,6 +84,13 @@ fn vertex(
     return out;
 }
 
+// Distance in front of the camera of a point at framebuffer depth `depth` (reverse-Z), for
+// perspective and orthographic views alike.
+fn view_distance(depth: f32) -> f32 {
+    let p = view.view_from_clip * vec4<f32>(0.0, 0.0, depth, 1.0);
+    return -p.z / p.w;
+}
+
 @fragment
 fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
     // A soft round falloff computed here, so no texture is needed.
@@ -80,6 +98,13 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
     if r2 >= 1.0 {
         discard;
     }
-    let falloff = pow(1.0 - r2, billboard.softness);
+    var falloff = pow(1.0 - r2, billboard.softness);
+#ifdef SOFT_PARTICLES
+    // Fade as the billboard nears the geometry behind it, so no hard line cuts across where a
+    // flat billboard meets a solid (the candle, the table).
+    let scene = textureLoad(scene_depth, vec2<i32>(in.clip_position.xy), 0);
+    let gap = view_distance(scene) - view_distance(in.clip_position.z);
+    falloff *= clamp(gap / billboard.soft_distance, 0.0, 1.0);
+#endif
     return vec4<f32>(in.color * falloff, 0.0);
 }

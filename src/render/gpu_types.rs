@@ -429,7 +429,9 @@ pub struct GpuBillboardParams {
     /// Exponent of the round falloff.
     pub softness: f32,
     /// Uniforms are padded to 16 bytes.
-    pub _padding: f32,
+    /// View-space distance over which a billboard fades as it nears the scene's geometry
+    /// (soft particles; 0 turns the fade off).
+    pub soft_distance: f32,
 }
 
 #[cfg(test)]
@@ -677,6 +679,7 @@ mod tests {
                 flame_opacity,
                 hot_air_opacity,
                 softness,
+                soft_distance,
             ]
         );
         assert_layout!(

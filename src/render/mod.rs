@@ -406,7 +406,11 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
             .add_systems(
                 Render,
                 (
-                    billboard::prepare_fire_billboards.in_set(RenderSystems::PrepareBindGroups),
+                    (
+                        billboard::prepare_fire_billboards,
+                        billboard::prepare_fire_view_depth,
+                    )
+                        .in_set(RenderSystems::PrepareBindGroups),
                     billboard::queue_fire_billboards.in_set(RenderSystems::Queue),
                 ),
             );

@@ -68,21 +68,32 @@ fn add_camera_looking(
 
 /// Captures the next frame of `target`.
 fn capture(app: &mut App, target: &Handle<Image>) -> Image {
-    let slot: Arc<Mutex<Option<Image>>> = Arc::default();
-    let sink = slot.clone();
-    app.world_mut()
-        .spawn(Screenshot::image(target.clone()))
-        .observe(move |captured: On<ScreenshotCaptured>| {
-            *sink.lock().unwrap() = Some(captured.image.clone());
-        });
+    let [image] = capture_all(app, [target]);
+    image
+}
+
+/// Captures one frame of every target, the same frame for all.
+fn capture_all<const N: usize>(app: &mut App, targets: [&Handle<Image>; N]) -> [Image; N] {
+    let slots: [Arc<Mutex<Option<Image>>>; N] = std::array::from_fn(|_| Arc::default());
+    for (target, slot) in targets.iter().zip(&slots) {
+        let sink = slot.clone();
+        app.world_mut()
+            .spawn(Screenshot::image((*target).clone()))
+            .observe(move |captured: On<ScreenshotCaptured>| {
+                *sink.lock().unwrap() = Some(captured.image.clone());
+            });
+    }
     for _ in 0..30 {
         app.update();
-        if let Some(image) = slot.lock().unwrap().take() {
-            save_for_inspection(&image);
-            return image;
+        if slots.iter().all(|slot| slot.lock().unwrap().is_some()) {
+            return slots.map(|slot| {
+                let image = slot.lock().unwrap().take().unwrap();
+                save_for_inspection(&image);
+                image
+            });
         }
     }
-    panic!("no screenshot after 30 frames");
+    panic!("no screenshots after 30 frames");
 }
 
 /// Writes each captured frame to `$FIRE_TEST_FRAMES/frame_N.png` when that is set, to look at.
@@ -345,4 +356,102 @@ fn a_fire_is_drawn_only_in_the_views_whose_frustum_and_layers_take_it_in() {
     scene.run_seconds(0.1);
     assert_eq!(draws(&scene), [0, 0, 0], "hidden");
     assert!(scene.stats().is_lit());
+}
+
+/// Sum of the red channel over the pixels whose world position (in [`rendered_scene`]'s
+/// view) lies in `x_range` × `y_range`.
+fn red_in(image: &Image, x_range: (f32, f32), y_range: (f32, f32)) -> f32 {
+    let mut sum = 0.0;
+    for py in 0..HEIGHT {
+        for px in 0..WIDTH {
+            let x = (px as f32 + 0.5) / WIDTH as f32 * VIEW.x - VIEW.x / 2.0;
+            let y = VIEW.y / 2.0 - (py as f32 + 0.5) / HEIGHT as f32 * VIEW.y;
+            if (x_range.0..x_range.1).contains(&x) && (y_range.0..y_range.1).contains(&y) {
+                sum += image.get_color_at(px, py).unwrap().to_srgba().red;
+            }
+        }
+    }
+    sum
+}
+
+/// Soft particles: a camera with a depth prepass draws the flame faded where it meets an
+/// opaque block standing in it, and exactly as a camera without one everywhere else.
+#[test]
+fn with_a_depth_prepass_the_flame_fades_where_it_meets_a_solid_and_nowhere_else() {
+    let Some((mut scene, hard)) = rendered_scene(FireBackend::Gpu) else {
+        return;
+    };
+    let wick = scene.wick;
+    // A black block 1.2 wide and 0.6 deep round the flame's axis, up to 1 unit above the
+    // wick: the air in front of it is drawn over it.
+    let block_top = wick.y + 1.0;
+    let world = scene.app.world_mut();
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::new(1.2, 4.0, 0.6));
+    let black = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::BLACK,
+            unlit: true,
+            ..default()
+        });
+    world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(black),
+        Transform::from_xyz(wick.x, block_top - 2.0, 0.0),
+    ));
+    let soft = add_camera(
+        world,
+        Vec3::new(0.0, 0.0, 10.0),
+        bevy::core_pipeline::prepass::DepthPrepass,
+    );
+    // The same with HDR and 4× MSAA, whose depth prepass is multisampled.
+    let soft_msaa = add_camera(
+        world,
+        Vec3::new(0.0, 0.0, 10.0),
+        (
+            bevy::core_pipeline::prepass::DepthPrepass,
+            bevy::camera::Hdr,
+            Msaa::Sample4,
+            bevy::core_pipeline::tonemapping::Tonemapping::None,
+        ),
+    );
+    scene.run_seconds(3.0);
+    let [hard_image, soft_image, msaa_image] =
+        capture_all(&mut scene.app, [&hard, &soft, &soft_msaa]);
+    let over_block = (
+        (wick.x - 0.5, wick.x + 0.5),
+        (wick.y - 0.5, block_top - 0.1),
+    );
+    let above = (
+        (wick.x - 1.5, wick.x + 1.5),
+        (block_top + 0.2, block_top + 2.5),
+    );
+    let [hard_over, soft_over] =
+        [&hard_image, &soft_image].map(|i| red_in(i, over_block.0, over_block.1));
+    let [hard_above, soft_above] = [&hard_image, &soft_image].map(|i| red_in(i, above.0, above.1));
+    println!(
+        "flame over the block: {soft_over:.1} with soft particles, {hard_over:.1} without; above \
+         it: {soft_above:.1} and {hard_above:.1}"
+    );
+    assert!(
+        hard_over > 5.0,
+        "the flame is drawn over the block: {hard_over}"
+    );
+    assert!(
+        soft_over < 0.8 * hard_over,
+        "soft particles fade where they meet the block: {soft_over} against {hard_over}"
+    );
+    assert!(
+        (soft_above / hard_above - 1.0).abs() < 0.02,
+        "and nowhere else: {soft_above} against {hard_above}"
+    );
+    let msaa_over = red_in(&msaa_image, over_block.0, over_block.1);
+    let msaa_above = red_in(&msaa_image, above.0, above.1);
+    println!("HDR with 4× MSAA: {msaa_over:.1} over the block, {msaa_above:.1} above it");
+    assert!(
+        msaa_over < 0.8 * hard_over && (msaa_above / hard_above - 1.0).abs() < 0.1,
+        "soft particles work the same on a multisampled HDR view: {msaa_over}, {msaa_above}"
+    );
 }
