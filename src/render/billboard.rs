@@ -217,7 +217,6 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
                     blend: Some(ADDITIVE),
                     write_mask: ColorWrites::ALL,
                 })],
-                ..default()
             }),
             // Tested against the scene's depth (reverse-Z), never written: light, not matter.
             depth_stencil: Some(DepthStencilState {
