@@ -8,12 +8,19 @@
 //! ```
 //!
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
-//! `--out` for every frame; the window opens at frame `--open-at` (and closes again at
-//! `--close-at`, if given). Without `--headless` the window also opens and closes by itself
-//! every few seconds when `--scripted` is passed.
+//! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default); the window
+//! opens at frame `--open-at` (and closes again at `--close-at`, if given). `--apng PATH`
+//! then writes an animation of every `--apng-every`th frame (4 by default) from `--apng-from`
+//! on, cropped to `--apng-crop WIDTHxHEIGHT` round the middle of the frame, where the flame
+//! is (half the frame each way by default), at 30 fps / every; with `--reuse-frames` it
+//! does only that, from the frames already in `--out`. Without
+//! `--headless` the window also opens and closes by itself every few seconds when
+//! `--scripted` is passed.
 
 #[path = "../tests/support/headless.rs"]
 mod headless;
+#[path = "support/apng.rs"]
+mod apng;
 
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
@@ -41,6 +48,12 @@ struct Options {
     open_at: Option<u32>,
     close_at: Option<u32>,
     out: PathBuf,
+    size: UVec2,
+    apng: Option<PathBuf>,
+    apng_every: u32,
+    apng_from: u32,
+    apng_crop: Option<UVec2>,
+    reuse_frames: bool,
 }
 
 impl Options {
@@ -63,8 +76,44 @@ impl Options {
             out: value("--out")
                 .map(PathBuf::from)
                 .unwrap_or_else(|| "frames".into()),
+            size: value("--size")
+                .and_then(|v| pixels(&v))
+                .unwrap_or(UVec2::new(640, 400)),
+            apng_crop: value("--apng-crop").and_then(|v| pixels(&v)),
+            reuse_frames: args.iter().any(|a| a == "--reuse-frames"),
+            apng: value("--apng").map(PathBuf::from),
+            apng_every: number("--apng-every").unwrap_or(4).max(1),
+            apng_from: number("--apng-from").unwrap_or(0),
         }
     }
+}
+
+/// Renders `--frames` frames into `--out`.
+fn render_frames(app: &mut App, options: &Options) {
+    std::fs::create_dir_all(&options.out).expect("the --out folder can be created");
+    app.add_systems(PostUpdate, capture_frame);
+    app.finish();
+    app.cleanup();
+    for _ in 0..options.frames {
+        app.update();
+    }
+    // Screenshots arrive a few frames after they are taken.
+    for _ in 0..10 {
+        app.update();
+    }
+    if let Some(backend) = app.world().get_resource::<FireBackend>() {
+        println!(
+            "wrote {} frames to {} (fire on the {backend:?} backend)",
+            options.frames,
+            options.out.display()
+        );
+    }
+}
+
+/// `WIDTHxHEIGHT`, each at least 16 pixels.
+fn pixels(value: &str) -> Option<UVec2> {
+    let (w, h) = value.split_once('x')?;
+    Some(UVec2::new(w.parse().ok()?, h.parse().ok()?)).filter(|s| s.min_element() >= 16)
 }
 
 /// The window's state, toggled by Space or the script.
@@ -129,23 +178,37 @@ fn main() -> AppExit {
     if !options.headless {
         return app.run();
     }
-    std::fs::create_dir_all(&options.out).expect("the --out folder can be created");
-    app.add_systems(PostUpdate, capture_frame);
-    app.finish();
-    app.cleanup();
-    for _ in 0..options.frames {
-        app.update();
+    if !options.reuse_frames {
+        render_frames(&mut app, &options);
     }
-    // Screenshots arrive a few frames after they are taken.
-    for _ in 0..10 {
-        app.update();
-    }
-    if let Some(backend) = app.world().get_resource::<FireBackend>() {
-        println!(
-            "wrote {} frames to {} (fire on the {backend:?} backend)",
-            options.frames,
-            options.out.display()
-        );
+    if let Some(path) = &options.apng {
+        let frames: Vec<PathBuf> = (options.apng_from..=options.frames)
+            .step_by(options.apng_every as usize)
+            .map(|f| options.out.join(format!("frame_{f:04}.png")))
+            .collect();
+        let size = options.size;
+        let wanted = options.apng_crop.unwrap_or(size / 2).min(size);
+        let crop = apng::Crop {
+            x: (size.x - wanted.x) / 2,
+            y: (size.y - wanted.y) / 2,
+            width: wanted.x,
+            height: wanted.y,
+        };
+        let fps = (30 / options.apng_every).max(1) as u16;
+        match apng::write_apng(&frames, crop, fps, path) {
+            Ok(bytes) => println!(
+                "wrote {} frames at {fps} fps, {}x{}, to {} ({:.2} MiB)",
+                frames.len(),
+                crop.width,
+                crop.height,
+                path.display(),
+                bytes as f64 / (1 << 20) as f64
+            ),
+            Err(error) => {
+                eprintln!("the animation could not be written: {error}");
+                return AppExit::error();
+            }
+        }
     }
     AppExit::Success
 }
@@ -249,8 +312,8 @@ fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMu
     ));
     if options.headless {
         let target = images.add(Image::new_target_texture(
-            640,
-            400,
+            options.size.x,
+            options.size.y,
             TextureFormat::Rgba8UnormSrgb,
             None,
         ));
