@@ -17,10 +17,10 @@
 //! `--headless` the window also opens and closes by itself every few seconds when
 //! `--scripted` is passed.
 
-#[path = "../tests/support/headless.rs"]
-mod headless;
 #[path = "support/apng.rs"]
 mod apng;
+#[path = "../tests/support/headless.rs"]
+mod headless;
 
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;

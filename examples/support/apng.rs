@@ -29,7 +29,10 @@ fn read_cropped(path: &Path, crop: Crop) -> Result<Vec<u8>, String> {
         return Err(format!("{}: not an 8-bit RGB image", path.display()));
     }
     if crop.x + crop.width > info.width || crop.y + crop.height > info.height {
-        return Err(format!("{}: the crop does not fit the frame", path.display()));
+        return Err(format!(
+            "{}: the crop does not fit the frame",
+            path.display()
+        ));
     }
     let mut out = Vec::with_capacity((crop.width * crop.height * 3) as usize);
     for y in crop.y..crop.y + crop.height {
@@ -55,9 +58,7 @@ pub fn write_apng(frames: &[PathBuf], crop: Crop, fps: u16, path: &Path) -> Resu
     encoder
         .set_animated(frames.len() as u32, 0)
         .map_err(|e| e.to_string())?;
-    encoder
-        .set_frame_delay(1, fps)
-        .map_err(|e| e.to_string())?;
+    encoder.set_frame_delay(1, fps).map_err(|e| e.to_string())?;
     let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
     for frame in frames {
         writer

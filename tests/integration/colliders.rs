@@ -190,26 +190,27 @@ fn sweep_direction(t: f32, speed: f32) -> f32 {
     }
 }
 
-/// How deep the deepest particle is inside the sphere of `radius` at `centre` (negative: none
-/// is), and the mean x velocity, along the sweep's `direction`, of the air within a spacing of
-/// its leading half and of the air more than two radii from it.
-fn sweep_check(air: &[(Vec3, Vec3)], centre: Vec3, radius: f32, direction: f32) -> (f32, f32, f32) {
+/// How deep the deepest particle is inside the swept `solid` (negative: none is), and the
+/// mean x velocity, along the sweep's `direction`, of the air within a spacing of its leading
+/// side and of the air more than 1.6 m from it.
+fn sweep_check(air: &[(Vec3, Vec3)], solids: &SolidBoundary, direction: f32) -> (f32, f32, f32) {
     let spacing = TestBench::Bench2.settings().rest_spacing();
+    let solid = solids.colliders[0];
+    let centre = solid.centre();
     let deepest = air
         .iter()
-        .map(|(p, _)| radius - (*p - centre).length())
+        .map(|(p, _)| -solid.signed_distance(*p))
         .fold(f32::NEG_INFINITY, f32::max);
     let ahead = mean(
         air.iter()
             .filter(|(p, _)| {
-                let d = *p - centre;
-                d.length() < radius + spacing && d.x * direction > 0.5 * radius
+                solid.signed_distance(*p) < spacing && (p.x - centre.x) * direction > 0.3
             })
             .map(|(_, u)| u.x * direction),
     );
     let far = mean(
         air.iter()
-            .filter(|(p, _)| (*p - centre).length() > 2.0 * radius)
+            .filter(|(p, _)| solid.signed_distance(*p) > 1.6)
             .map(|(_, u)| u.x * direction),
     );
     (deepest, ahead, far)
@@ -217,15 +218,15 @@ fn sweep_check(air: &[(Vec3, Vec3)], centre: Vec3, radius: f32, direction: f32) 
 
 /// The sweep's outcome: no air inside, and the air ahead carried along far more than the air
 /// away from it. Bench 2's sound speed, `√k` ≈ 3.2 m/s, is below the speed limit, so the
-/// sphere outruns the pressure waves that would push the air ahead of it to its own speed:
+/// solid outruns the pressure waves that would push the air ahead of it to its own speed:
 /// the air piles up in front and is carried at a fraction of it.
 fn check_sweep(backend: &str, steps: u32, speed: f32, deepest: f32, samples: &[(f32, f32)]) {
     let ahead = mean(samples.iter().map(|s| s.0));
     let far = mean(samples.iter().map(|s| s.1));
     println!(
-        "{backend}: sphere swept at {speed:.2} m/s for {steps} steps; deepest air inside \
-         {deepest:.2e} m; air ahead of it moves with it at {ahead:.2} m/s, air two radii away \
-         at {far:.2} m/s"
+        "{backend}: swept at {speed:.2} m/s for {steps} steps; deepest air inside \
+         {deepest:.2e} m; air ahead of it moves with it at {ahead:.2} m/s, air 1.6 m away at \
+         {far:.2} m/s"
     );
     assert!(
         deepest <= 1e-4,
@@ -245,26 +246,25 @@ const SWEEP_RADIUS: f32 = 0.8;
 /// Steps of the GPU sweep: there and back once.
 const GPU_SWEEP_STEPS: u64 = 240;
 
-/// A sphere swept at the speed limit through still air: none of the air gets inside it, and
-/// the air ahead of it is pushed along.
-#[test]
-fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on_the_cpu() {
+/// `collider`, turned, swept through the still box at the speed limit for `steps` steps on
+/// the CPU: the deepest any air got inside it and the sweep's samples.
+fn sweep_on_the_cpu(collider: FireCollider, turn: Quat, steps: u32) -> (f32, Vec<(f32, f32)>) {
     let settings = TestBench::Bench2.settings();
     let (dt, speed) = (settings.time_step, settings.max_speed());
     let mut app = create_app(settings);
-    let sphere = app
+    let solid = app
         .world_mut()
         .spawn((
-            FireCollider::sphere(SWEEP_RADIUS),
-            Transform::from_xyz(swept(0.0, speed), 0.0, 0.0),
+            collider,
+            Transform::from_xyz(swept(0.0, speed), 0.0, 0.0).with_rotation(turn),
         ))
         .id();
     let volume = app.world_mut().spawn(still_box()).id();
     let (mut deepest, mut pushed) = (f32::NEG_INFINITY, Vec::new());
-    for step in 1..=2000 {
+    for step in 1..=steps {
         let t = step as f32 * dt;
         app.world_mut()
-            .get_mut::<Transform>(sphere)
+            .get_mut::<Transform>(solid)
             .unwrap()
             .translation
             .x = swept(t, speed);
@@ -273,13 +273,29 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
             .iter()
             .map(|a| (a.position, a.velocity))
             .collect();
-        let centre = Vec3::new(swept(t, speed), 0.0, 0.0);
         let (depth, ahead, far) =
-            sweep_check(&air, centre, SWEEP_RADIUS, sweep_direction(t, speed));
+            sweep_check(&air, &solids(&app, volume), sweep_direction(t, speed));
         deepest = deepest.max(depth);
         pushed.push((ahead, far));
     }
-    check_sweep("CPU", 2000, speed, deepest, &pushed);
+    (deepest, pushed)
+}
+
+/// Each shape swept at the speed limit through still air, turned so that its edges lead: none
+/// of the air gets inside it, and the air ahead of it is pushed along.
+#[test]
+fn no_air_gets_inside_any_shape_swept_at_the_speed_limit_and_each_pushes_the_air_on_the_cpu() {
+    let speed = TestBench::Bench2.settings().max_speed();
+    let turn = Quat::from_euler(EulerRot::XYZ, 0.3, 0.4, 0.7);
+    for (name, collider) in [
+        ("sphere", FireCollider::sphere(SWEEP_RADIUS)),
+        ("box", FireCollider::cuboid(Vec3::splat(1.2))),
+        ("capsule", FireCollider::capsule(0.5, 1.0)),
+    ] {
+        let steps = 1000;
+        let (deepest, pushed) = sweep_on_the_cpu(collider, turn, steps);
+        check_sweep(&format!("CPU, {name}"), steps, speed, deepest, &pushed);
+    }
 }
 
 #[test]
@@ -318,13 +334,18 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
             .iter()
             .map(|p| (p.position(), p.velocity()))
             .collect();
-        let centre = Vec3::new(swept(t, speed), 0.0, 0.0);
         let (depth, ahead, far) =
-            sweep_check(&air, centre, SWEEP_RADIUS, sweep_direction(t, speed));
+            sweep_check(&air, &solids(&app, volume), sweep_direction(t, speed));
         deepest = deepest.max(depth);
         pushed.push((ahead, far));
     }
-    check_sweep("GPU", GPU_SWEEP_STEPS as u32, speed, deepest, &pushed);
+    check_sweep(
+        "GPU, sphere",
+        GPU_SWEEP_STEPS as u32,
+        speed,
+        deepest,
+        &pushed,
+    );
 }
 
 /// Bench 2's flame in an open box, with a ceiling across the whole box `ceiling` m above
