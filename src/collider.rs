@@ -8,7 +8,7 @@
 
 use crate::settings::{ActiveFireSettings, ConfigError, Rule, VolumeSettings, check, check_vec};
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
-use crate::volume::{FireVolume, simulation_frame};
+use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 use std::sync::Arc;
@@ -17,6 +17,11 @@ use std::sync::Arc;
 /// Only colliders that reach into a volume count towards it; past this many the rest are
 /// ignored there, and a warning says so.
 pub const MAX_FIRE_COLLIDERS: usize = 16;
+
+/// Most boundary particles a volume's colliders may take, per particle of the volume's
+/// [`particle_budget`](FireVolume::particle_budget): a collider whose skin needs more is
+/// ignored with a warning, so that no collider can ask for unbounded memory.
+pub const MAX_BOUNDARY_PER_BUDGET: usize = 4;
 
 /// The shape of a [`FireCollider`], in its entity's frame, centred on the entity.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
@@ -285,6 +290,16 @@ pub fn update_volume_solids(
         };
         let world_from_sim = simulation_frame(&transform);
         let simulated = volume.in_world(&transform);
+        // A volume that cannot be simulated holds no solids (and its grid could not be built).
+        if check_volume_transform(&transform)
+            .and_then(|()| simulated.validate(settings))
+            .is_err()
+        {
+            if solids.boundary.is_some() {
+                solids.boundary = None;
+            }
+            continue;
+        }
         let support = settings.kernel_support();
         let (mut found, mut reaching) =
             wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
@@ -300,13 +315,23 @@ pub fn update_volume_solids(
             );
         }
         let boundary = (!found.is_empty()).then(|| {
-            Arc::new(SolidBoundary::sample(
+            let sampled = SolidBoundary::sample(
                 simulated.boundary.domain(simulated.size),
                 support,
                 settings.rest_spacing(),
                 &found,
                 settings.ambient_temperature,
-            ))
+                MAX_BOUNDARY_PER_BUDGET * simulated.particle_budget.max(1) as usize,
+            );
+            if sampled.skipped > 0 {
+                warn_once!(
+                    "{} FireColliders reaching into {entity} would need more than \
+                     {MAX_BOUNDARY_PER_BUDGET} boundary particles per particle of its budget; \
+                     they are ignored",
+                    sampled.skipped
+                );
+            }
+            Arc::new(sampled)
         });
         if boundary.is_some() || solids.boundary.is_some() {
             solids.boundary = boundary;

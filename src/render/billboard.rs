@@ -71,7 +71,17 @@ pub struct FireAppearance {
     /// `DepthPrepass` to the camera); elsewhere billboards are drawn hard-edged against the
     /// scene, as with 0 here.
     pub soft_particle_spacings: f32,
+    /// Motion stretch, seconds: a billboard lengthens along its particle's velocity on screen
+    /// by the distance the particle covers in this time (at most to
+    /// [`MAX_STRETCH`] times its size), so rising air draws as streaks and tongues rather
+    /// than round puffs; 0 draws every billboard round. On by default (0.1 s): the candle
+    /// room's flame then narrows to a tip instead of drawing as a round glow.
+    pub velocity_stretch: f32,
 }
+
+/// The most a billboard is lengthened by [`FireAppearance::velocity_stretch`], as a multiple of
+/// its size.
+pub const MAX_STRETCH: f32 = 3.0;
 
 impl Default for FireAppearance {
     fn default() -> Self {
@@ -84,6 +94,7 @@ impl Default for FireAppearance {
             billboard_spacings: 4.0,
             softness: 2.5,
             soft_particle_spacings: 2.0,
+            velocity_stretch: 0.1,
         }
     }
 }
@@ -126,6 +137,12 @@ impl FireAppearance {
             OWNER,
             "soft_particle_spacings",
             self.soft_particle_spacings,
+            Rule::NonNegative,
+        )?;
+        check(
+            OWNER,
+            "velocity_stretch",
+            self.velocity_stretch,
             Rule::NonNegative,
         )
     }
@@ -413,6 +430,9 @@ pub fn prepare_fire_billboards(
             hot_air_opacity: look.hot_air_opacity,
             softness: look.softness,
             soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
+            velocity_stretch: look.velocity_stretch,
+            max_stretch: MAX_STRETCH,
+            _padding: [0.0; 2],
         };
         let uniform = match previous.remove(&entity) {
             Some(kept) => {

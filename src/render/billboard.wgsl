@@ -22,6 +22,10 @@ struct GpuBillboardParams {
     softness: f32,
     // View-space distance over which a billboard fades as it nears the scene (soft particles).
     soft_distance: f32,
+    // Motion stretch, seconds, and the most a billboard is lengthened (times its size).
+    velocity_stretch: f32,
+    max_stretch: f32,
+    _padding: vec2<f32>,
 }
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -79,7 +83,20 @@ fn vertex(
     let up = view.world_from_view[1].xyz;
     // The size is in the volume's units, so it scales with the volume.
     let half_size = 0.5 * billboard.size * length(billboard.world_from_volume[0].xyz);
-    let world = center + (right * out.corner.x + up * out.corner.y) * half_size;
+    // Motion stretch: the quad's x axis along the velocity as the camera sees it, lengthened
+    // by the distance covered in `velocity_stretch` seconds.
+    let velocity = (billboard.world_from_volume * vec4<f32>(particle.velocity, 0.0)).xyz;
+    let on_screen = vec2<f32>(dot(velocity, right), dot(velocity, up));
+    let speed = length(on_screen);
+    var along = vec2<f32>(1.0, 0.0);
+    var stretch = 1.0;
+    if speed * billboard.velocity_stretch > 1e-6 * half_size {
+        along = on_screen / speed;
+        stretch = min(1.0 + speed * billboard.velocity_stretch / (2.0 * half_size), billboard.max_stretch);
+    }
+    let across = vec2<f32>(-along.y, along.x);
+    let offset = (along * out.corner.x * stretch + across * out.corner.y) * half_size;
+    let world = center + right * offset.x + up * offset.y;
     out.clip_position = view.clip_from_world * vec4<f32>(world, 1.0);
     return out;
 }

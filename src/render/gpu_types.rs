@@ -432,6 +432,12 @@ pub struct GpuBillboardParams {
     /// View-space distance over which a billboard fades as it nears the scene's geometry
     /// (soft particles; 0 turns the fade off).
     pub soft_distance: f32,
+    /// Motion stretch, seconds ([`FireAppearance::velocity_stretch`](crate::FireAppearance)).
+    pub velocity_stretch: f32,
+    /// The most a billboard is lengthened, times its size.
+    pub max_stretch: f32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding: [f32; 2],
 }
 
 #[cfg(test)]
@@ -680,6 +686,8 @@ mod tests {
                 hot_air_opacity,
                 softness,
                 soft_distance,
+                velocity_stretch,
+                max_stretch,
             ]
         );
         assert_layout!(

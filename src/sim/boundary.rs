@@ -161,27 +161,34 @@ pub struct SolidBoundary {
     pub temperatures: Vec<f32>,
     /// Whether heat conducts between each and the air.
     pub conducts: Vec<bool>,
+    /// How many colliders were left unsampled because their skin would have taken the
+    /// boundary past its particle limit (see [`sample`](Self::sample)).
+    pub skipped: usize,
     grid: UniformGrid,
 }
 
 impl SolidBoundary {
     /// No solids.
     pub fn empty(domain: Domain, support: f32) -> Self {
-        Self::sample(domain, support, support, &[], 0.0)
+        Self::sample(domain, support, support, &[], 0.0, 0)
     }
 
     /// Samples the skin of each solid (the points inside it within `support` of its surface)
     /// on a lattice of `spacing` in its own frame, keeping the points inside `domain` and not
     /// inside an earlier solid; a solid that does not conduct gives its particles
     /// `ambient_temperature`. The particles are sorted into the cells of the grid the fluid
-    /// uses, a grid of cells at least `support` wide.
+    /// uses, a grid of cells at least `support` wide. A collider whose lattice near the domain
+    /// would take the boundary past `max_particles` is left out (and counted in
+    /// [`skipped`](Self::skipped)), so no collider can ask for unbounded memory.
     pub fn sample(
         domain: Domain,
         support: f32,
         spacing: f32,
         colliders: &[SolidCollider],
         ambient_temperature: f32,
+        max_particles: usize,
     ) -> Self {
+        let mut skipped = 0;
         let half = domain.size * 0.5;
         let mut positions = Vec::new();
         let mut owners = Vec::new();
@@ -201,6 +208,13 @@ impl SolidBoundary {
                 .ceil()
                 .min(counts - 1.0);
             if first.cmpgt(last).any() {
+                continue;
+            }
+            // Counted in f64 before a single point is made: a huge collider at a fine spacing
+            // has more lattice points than memory holds.
+            let points = (last - first + 1.0).as_dvec3().element_product();
+            if !points.is_finite() || positions.len() as f64 + points > max_particles as f64 {
+                skipped += 1;
                 continue;
             }
             let (first, last) = (first.as_uvec3(), last.as_uvec3());
@@ -247,6 +261,7 @@ impl SolidBoundary {
                 .collect(),
             conducts: owners.iter().map(|c| c.temperature.is_some()).collect(),
             positions,
+            skipped,
             grid,
         }
     }
@@ -353,7 +368,7 @@ mod tests {
             Vec3::new(2.0, 0.4, 2.0),
             0.0,
         );
-        let one = SolidBoundary::sample(domain, support, spacing, &[floor], 25.0);
+        let one = SolidBoundary::sample(domain, support, spacing, &[floor], 25.0, 1 << 20);
         // 20 × 20 particles a layer, in four layers 0.1 and 0.3 from the slab's faces, all
         // inside the skin.
         assert_eq!(one.len(), 20 * 20 * 2 * 2);
@@ -362,7 +377,7 @@ mod tests {
             (from_centre - 0.3).abs() < 1e-4 || (from_centre - 0.1).abs() < 1e-4
         }));
         // The same slab twice is sampled once.
-        let twice = SolidBoundary::sample(domain, support, spacing, &[floor, floor], 25.0);
+        let twice = SolidBoundary::sample(domain, support, spacing, &[floor, floor], 25.0, 1 << 20);
         assert_eq!(twice.len(), one.len());
         // Sorted by cell, and each cell's range holds exactly its particles.
         let grid = one.grid();
@@ -372,6 +387,9 @@ mod tests {
             }
         }
         assert!(one.conducts.iter().all(|c| !c));
+        // Past the particle limit the collider is left out, and counted.
+        let capped = SolidBoundary::sample(domain, support, spacing, &[floor], 25.0, 1000);
+        assert_eq!((capped.len(), capped.skipped), (0, 1));
         assert!(one.temperatures.iter().all(|&t| t == 25.0));
     }
 
@@ -390,7 +408,8 @@ mod tests {
             (Vec3::new(0.0, 0.8, 0.0), 0.6),
         ] {
             let solid = SolidCollider::at_rest(Affine3A::IDENTITY, half_extents, radius);
-            let boundary = SolidBoundary::sample(domain, kernel.support(), spacing, &[solid], 25.0);
+            let boundary =
+                SolidBoundary::sample(domain, kernel.support(), spacing, &[solid], 25.0, 1 << 20);
             let (mut positions, _) = lattice_fill(&domain, spacing, 4000);
             positions.retain(|&p| !boundary.covers(p));
             let densities = |with_boundary: bool| {

@@ -13,14 +13,16 @@ struct Rng {
     state: u64,
     volume: Entity,
     source: Entity,
+    collider: Entity,
 }
 
 impl Rng {
-    fn new(seed: u64, volume: Entity, source: Entity) -> Self {
+    fn new(seed: u64, fire: &SmallFire) -> Self {
         Self {
             state: seed,
-            volume,
-            source,
+            volume: fire.volume,
+            source: fire.source,
+            collider: fire.collider,
         }
     }
 
@@ -175,20 +177,78 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         },
         "FireAppearance" => |w, r| {
             if let Some(mut look) = w.get_resource_mut::<FireAppearance>() {
-                match r.below(5) {
+                match r.below(7) {
                     0 => float!(look.flame_opacity, r),
                     1 => float!(look.hot_air_opacity, r),
                     2 => float!(look.billboard_spacings, r),
                     3 => float!(look.softness, r),
+                    4 => float!(look.soft_particle_spacings, r),
+                    5 => float!(look.velocity_stretch, r),
                     _ => float!(look.core_color.red, r),
                 }
+            }
+        },
+        "FireVolume.boundary" => |w, r| {
+            let kind = |r: &mut Rng| [FaceKind::Periodic, FaceKind::Open, FaceKind::Wall][r.below(3)];
+            let boundary = match r.below(3) {
+                0 => VolumeBoundary::Periodic,
+                1 => VolumeBoundary::Open,
+                _ => VolumeBoundary::PerAxis { x: kind(r), y: kind(r), z: kind(r) },
+            };
+            w.get_mut::<FireVolume>(r.volume).unwrap().boundary = boundary;
+        },
+        "FireCollider.shape" => |w, r| {
+            let shape = match r.below(3) {
+                0 => ColliderShape::Sphere(r.value(0.5)),
+                1 => {
+                    let mut size = Vec3::splat(0.5);
+                    size[r.below(3)] = r.value(0.5);
+                    ColliderShape::Box(size)
+                }
+                _ => ColliderShape::Capsule { radius: r.value(0.3), length: r.value(0.5) },
+            };
+            w.get_mut::<FireCollider>(r.collider).unwrap().shape = shape;
+        },
+        "FireCollider.temperature" => |w, r| {
+            let t = if r.below(3) == 0 { None } else { Some(r.value(300.0)) };
+            w.get_mut::<FireCollider>(r.collider).unwrap().temperature = t;
+        },
+        "FireCollider.enabled" => |w, r| {
+            w.get_mut::<FireCollider>(r.collider).unwrap().enabled = r.below(2) == 0;
+        },
+        "collider Transform" => |w, r| {
+            let mut t = w.get_mut::<Transform>(r.collider).unwrap();
+            let axis = r.below(3);
+            match r.below(3) {
+                0 => float!(t.translation[axis], r),
+                1 => float!(t.scale[axis], r),
+                _ => t.rotation = Quat::from_axis_angle(Vec3::Y, r.value(1.0)),
             }
         },
     }
 }
 
+/// Where the collider stands while values are valid: a ball beside the flame.
+fn collider_at(wick: Vec3) -> (FireCollider, Transform) {
+    let spacing = TestBench::Bench2.settings().rest_spacing();
+    (
+        FireCollider::sphere(spacing),
+        Transform::from_translation(wick + Vec3::new(2.5, 3.0, 0.0) * spacing),
+    )
+}
+
 /// Puts every value back to a bench 2 scene's.
-fn restore(world: &mut World, volume: Entity, source: Entity, volume_size: Vec3, wick: Vec3) {
+fn restore(world: &mut World, fire: &SmallFire) {
+    let SmallFire {
+        volume,
+        source,
+        collider,
+        size: volume_size,
+        wick,
+    } = *fire;
+    let (ball, at) = collider_at(wick);
+    *world.get_mut::<FireCollider>(collider).unwrap() = ball;
+    *world.get_mut::<Transform>(collider).unwrap() = at;
     let bench = TestBench::Bench2;
     *world.resource_mut::<FireSettings>() = bench.settings();
     *world.resource_mut::<Wind>() = Wind::default();
@@ -202,9 +262,19 @@ fn restore(world: &mut World, volume: Entity, source: Entity, volume_size: Vec3,
     *world.get_mut::<Transform>(source).unwrap() = Transform::from_translation(wick);
 }
 
+/// A small fire's entities, size and wick.
+#[derive(Clone, Copy)]
+struct SmallFire {
+    volume: Entity,
+    source: Entity,
+    collider: Entity,
+    size: Vec3,
+    wick: Vec3,
+}
+
 /// A bench 2 fire in a box a little over the smallest the kernel allows (so that even 256
-/// steps a frame stay quick), its volume and source entities, size and wick.
-fn small_fire(mut app: App) -> (App, Entity, Entity, Vec3, Vec3) {
+/// steps a frame stay quick), with a collider beside the flame.
+fn small_fire(mut app: App) -> (App, SmallFire) {
     let bench = TestBench::Bench2;
     let spacing = bench.settings().rest_spacing();
     let size = Vec3::new(7.0, 14.0, 7.0) * spacing;
@@ -220,14 +290,22 @@ fn small_fire(mut app: App) -> (App, Entity, Entity, Vec3, Vec3) {
             Transform::from_translation(wick),
         ))
         .id();
-    (app, volume, source, size, wick)
+    let collider = app.world_mut().spawn(collider_at(wick)).id();
+    let fire = SmallFire {
+        volume,
+        source,
+        collider,
+        size,
+        wick,
+    };
+    (app, fire)
 }
 
 #[test]
 fn random_values_in_every_public_field_never_break_the_cpu_fire() {
-    let (mut app, volume, source, size, wick) =
-        small_fire(create_app(TestBench::Bench2.settings()));
-    let mut rng = Rng::new(0x5eed_f1e5, volume, source);
+    let (mut app, fire) = small_fire(create_app(TestBench::Bench2.settings()));
+    let (volume, wick) = (fire.volume, fire.wick);
+    let mut rng = Rng::new(0x5eed_f1e5, &fire);
     let mut cases = 0;
     let mut fields = std::collections::BTreeSet::new();
     for frame in 0..600 {
@@ -242,7 +320,7 @@ fn random_values_in_every_public_field_never_break_the_cpu_fire() {
         }
         // Back to valid values now and then, so that what follows starts from a live fire.
         if frame % 100 == 99 {
-            restore(app.world_mut(), volume, source, size, wick);
+            restore(app.world_mut(), &fire);
             app.update();
         }
     }
@@ -250,7 +328,7 @@ fn random_values_in_every_public_field_never_break_the_cpu_fire() {
         "{cases} random writes over 600 frames into {} fields",
         fields.len()
     );
-    restore(app.world_mut(), volume, source, size, wick);
+    restore(app.world_mut(), &fire);
     for _ in 0..100 {
         app.update();
     }
@@ -273,10 +351,11 @@ fn random_values_in_every_public_field_never_break_the_gpu_fire() {
     let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
         return;
     };
-    let (mut app, volume, source, size, wick) = small_fire(app);
+    let (mut app, fire) = small_fire(app);
+    let (volume, wick) = (fire.volume, fire.wick);
     settle(&mut app, 3);
     crate::common::set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
-    let mut rng = Rng::new(0x0dd_ba11, volume, source);
+    let mut rng = Rng::new(0x0dd_ba11, &fire);
     let mut cases = 0;
     for _ in 0..120 {
         for _ in 0..1 + rng.below(3) {
@@ -285,7 +364,7 @@ fn random_values_in_every_public_field_never_break_the_gpu_fire() {
         }
         app.update();
     }
-    restore(app.world_mut(), volume, source, size, wick);
+    restore(app.world_mut(), &fire);
     for _ in 0..100 {
         app.update();
     }

@@ -455,3 +455,64 @@ fn with_a_depth_prepass_the_flame_fades_where_it_meets_a_solid_and_nowhere_else(
         "soft particles work the same on a multisampled HDR view: {msaa_over}, {msaa_above}"
     );
 }
+
+/// The middle 90 % of the flame-coloured pixels' world positions in [`rendered_scene`]'s view,
+/// across and up: the drawn flame's width and height.
+fn flame_extent(image: &Image) -> Vec2 {
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for py in 0..HEIGHT {
+        for px in 0..WIDTH {
+            let c = image.get_color_at(px, py).unwrap().to_srgba();
+            if c.red > 0.35 && c.red > 1.5 * c.blue + 0.1 {
+                xs.push((px as f32 + 0.5) / WIDTH as f32 * VIEW.x);
+                ys.push(VIEW.y - (py as f32 + 0.5) / HEIGHT as f32 * VIEW.y);
+            }
+        }
+    }
+    let spread = |v: &mut Vec<f32>| {
+        v.sort_by(f32::total_cmp);
+        let at = |q: f32| v[((v.len() - 1) as f32 * q) as usize];
+        at(0.95) - at(0.05)
+    };
+    assert!(xs.len() > 20, "a flame is drawn");
+    Vec2::new(spread(&mut xs), spread(&mut ys))
+}
+
+/// Motion stretch lengthens billboards along their velocity: the rising flame draws taller
+/// for its width than with round billboards.
+#[test]
+fn with_motion_stretch_the_rising_flame_draws_taller_for_its_width() {
+    let Some((mut scene, target)) = rendered_scene(FireBackend::Gpu) else {
+        return;
+    };
+    scene
+        .app
+        .world_mut()
+        .resource_mut::<FireAppearance>()
+        .velocity_stretch = 0.0;
+    scene.run_seconds(3.0);
+    let round = flame_extent(&capture(&mut scene.app, &target));
+    scene
+        .app
+        .world_mut()
+        .resource_mut::<FireAppearance>()
+        .velocity_stretch = 0.5;
+    let stretched = flame_extent(&capture(&mut scene.app, &target));
+    let ratio = |e: Vec2| e.y / e.x;
+    println!(
+        "flame drawn {:.2} wide and {:.2} tall with round billboards ({:.2} : 1), {:.2} by {:.2} \
+         stretched along the velocity ({:.2} : 1)",
+        round.x,
+        round.y,
+        ratio(round),
+        stretched.x,
+        stretched.y,
+        ratio(stretched)
+    );
+    assert!(
+        ratio(stretched) > 1.15 * ratio(round),
+        "stretched billboards draw a taller flame for its width: {} against {}",
+        ratio(stretched),
+        ratio(round)
+    );
+}
