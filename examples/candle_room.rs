@@ -1,5 +1,6 @@
 //! A candle on a table in a small room with a window. Open the window and the draught bends
-//! the flame away from it; close it and the flame steadies. A point light at the flame follows
+//! the flame away from it; close it and the flame steadies. Pass a hand over it (H) and the
+//! flame is dragged along. A point light at the flame follows
 //! its `FireStats`, so the room flickers with it.
 //!
 //! ```text
@@ -31,9 +32,10 @@ use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE,
-    ROOM_BLOCKS, Surface, WICK, WindowDraught, block_collider, candle_collider, candle_settings,
-    spawn_candle_fire, window_draught,
+    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP,
+    PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, ROOM_BLOCKS, Surface, WICK, WindowDraught,
+    block_collider, candle_collider, candle_settings, hand_at, hand_collider, spawn_candle_fire,
+    window_draught,
 };
 use std::path::PathBuf;
 
@@ -129,6 +131,10 @@ struct WindowPane;
 #[derive(Component)]
 struct CandleLight;
 
+/// A hand passing over the candle (H), a moving collider: how long it has been passing.
+#[derive(Component)]
+struct Hand(f32);
+
 #[derive(Component)]
 struct Orbit {
     target: Vec3,
@@ -173,6 +179,7 @@ fn main() -> AppExit {
                 swing_window_pane,
                 follow_flame_with_light,
                 orbit_camera,
+                pass_hand,
             ),
         );
     if !options.headless {
@@ -321,7 +328,10 @@ fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMu
         commands.insert_resource(Offscreen(target));
     } else {
         commands.spawn((
-            Text::new("Space: open / close the window  |  drag: orbit  |  scroll: zoom"),
+            Text::new(
+                "Space: open / close the window  |  H: pass a hand over the candle  |  drag: \
+                 orbit  |  scroll: zoom",
+            ),
             Node {
                 position_type: PositionType::Absolute,
                 top: Val::Px(12.0),
@@ -388,6 +398,38 @@ fn toggle_window(
     gusts.write(gust);
 }
 
+/// H passes a hand over the candle: it pushes the flame the way it moves and holds its tip
+/// down, and it is gone once it has passed.
+fn pass_hand(
+    mut commands: Commands,
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    time: Res<Time>,
+    mut hands: Query<(Entity, &mut Hand, &mut Transform)>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    for (entity, mut hand, mut transform) in &mut hands {
+        hand.0 += time.delta_secs();
+        *transform = hand_at(hand.0);
+        if hand.0 > HAND_SWEEP {
+            commands.entity(entity).despawn();
+        }
+    }
+    if keys.is_some_and(|k| k.just_pressed(KeyCode::KeyH)) && hands.is_empty() {
+        commands.spawn((
+            Mesh3d(meshes.add(Capsule3d::new(HAND_RADIUS, HAND_LENGTH))),
+            MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: Color::srgb(0.8, 0.6, 0.5),
+                perceptual_roughness: 0.8,
+                ..default()
+            })),
+            hand_collider(),
+            hand_at(0.0),
+            Hand(0.0),
+        ));
+    }
+}
+
 fn swing_window_pane(
     state: Res<WindowState>,
     time: Res<Time>,
@@ -411,10 +453,12 @@ fn follow_flame_with_light(
     };
     for (mut light, mut transform) in &mut lights {
         if stats.is_lit() {
-            transform.translation = stats.centroid;
+            // A flame's height above its centre: the light of a whole flame, not of a point a
+            // centimetre over the wax (which would light the candle's top white).
+            transform.translation = stats.centroid + Vec3::Y * stats.size().y;
         }
         // About 40 flame particles is a calm candle.
-        light.intensity = 6_000.0 * stats.flame_particles as f32 / 40.0;
+        light.intensity = 9_000.0 * stats.flame_particles as f32 / 40.0;
     }
 }
 

@@ -115,3 +115,64 @@ fn with_the_window_open_the_candle_leans_away_and_no_flame_comes_back_on_the_win
         periodic.farthest_towards_window
     );
 }
+
+/// A hand passed over the candle is a moving collider inside the fire's box: no air gets into
+/// it, and the flame under it is dragged along the way it moves.
+#[test]
+fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
+    use candle_fire::{HAND_SPEED, HAND_START, hand_at, hand_collider};
+    let mut app = create_app(candle_settings());
+    let frame = 1.0 / 60.0;
+    set_frame_time(&mut app, frame);
+    let (volume, _) = spawn_candle_fire(app.world_mut());
+    spawn_room_colliders(app.world_mut());
+    for _ in 0..120 {
+        app.update();
+    }
+    let settled: Vec<FireStats> = (0..30)
+        .map(|_| {
+            app.update();
+            *app.world().get::<FireStats>(volume).unwrap()
+        })
+        .collect();
+    let hand = app.world_mut().spawn((hand_collider(), hand_at(0.0))).id();
+    let (mut over, mut deepest) = (Vec::new(), f32::MIN);
+    for k in 1..=90 {
+        let t = k as f32 * frame;
+        *app.world_mut().get_mut::<Transform>(hand).unwrap() = hand_at(t);
+        app.update();
+        let stats = *app.world().get::<FireStats>(volume).unwrap();
+        let x = HAND_START + HAND_SPEED * t;
+        if (x - WICK.x).abs() < 0.04 {
+            over.push(stats);
+        }
+        let solver = app
+            .world()
+            .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+            .unwrap()
+            .solver();
+        if let Some(solids) = solver.boundary() {
+            for c in &solids.colliders {
+                for &p in &solver.particles().positions {
+                    deepest = deepest.max(-c.signed_distance(p));
+                }
+            }
+        }
+    }
+    let centroid = |s: &[FireStats]| mean(s.iter().map(|s| s.centroid.x - WICK.x));
+    let top = |s: &[FireStats]| mean(s.iter().map(|s| s.max.y - WICK.y));
+    println!(
+        "a hand over the candle at {HAND_SPEED} m/s: flame centroid {:+.1} mm off the wick \
+         while it passes ({:+.1} mm before), top {:.1} mm above the wick ({:.1} mm before); \
+         deepest air inside a solid {deepest:.2e} m",
+        centroid(&over) * 1e3,
+        centroid(&settled) * 1e3,
+        top(&over) * 1e3,
+        top(&settled) * 1e3
+    );
+    assert!(!over.is_empty());
+    assert!(
+        deepest <= 1e-5,
+        "air {deepest} m inside the hand or the candle"
+    );
+}

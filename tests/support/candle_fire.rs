@@ -212,3 +212,25 @@ pub fn window_draught(open: bool, draught: Entity) -> (f32, WindGust) {
         )
     }
 }
+
+/// A hand passed over the candle: a capsule (a fist and forearm, along z) 8.5 cm above the
+/// wick, through the flame's faint upper part, swept along +x at `HAND_SPEED` from
+/// `HAND_START` for `HAND_SWEEP` seconds.
+pub const HAND_RADIUS: f32 = 0.025;
+pub const HAND_LENGTH: f32 = 0.15;
+pub const HAND_HEIGHT: f32 = WICK.y + 0.085;
+pub const HAND_SPEED: f32 = 0.4;
+pub const HAND_START: f32 = -0.3;
+pub const HAND_SWEEP: f32 = 1.5;
+
+/// The hand's collider.
+pub fn hand_collider() -> FireCollider {
+    FireCollider::capsule(HAND_RADIUS, HAND_LENGTH)
+}
+
+/// Where the hand is `t` seconds into its pass (held at the end after it).
+pub fn hand_at(t: f32) -> Transform {
+    let x = HAND_START + HAND_SPEED * t.clamp(0.0, HAND_SWEEP);
+    Transform::from_xyz(x, HAND_HEIGHT, 0.0)
+        .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2))
+}
