@@ -8,6 +8,10 @@
 //! cargo run --example candle_room -- --headless --frames 150 --open-at 60 --out frames
 //! ```
 //!
+//! The fire's resolution is the quality the plugin picks for the device ([`FireQuality`]:
+//! low on a software renderer such as lavapipe, high on a discrete GPU), or `--quality
+//! low|medium|high`.
+//!
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
 //! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default); the window
 //! opens at frame `--open-at` (and closes again at `--close-at`, if given). `--apng PATH`
@@ -56,6 +60,7 @@ struct Options {
     apng_from: u32,
     apng_crop: Option<UVec2>,
     reuse_frames: bool,
+    quality: Option<FireQuality>,
 }
 
 impl Options {
@@ -83,6 +88,12 @@ impl Options {
                 .unwrap_or(UVec2::new(640, 400)),
             apng_crop: value("--apng-crop").and_then(|v| pixels(&v)),
             reuse_frames: args.iter().any(|a| a == "--reuse-frames"),
+            quality: value("--quality").and_then(|v| match v.as_str() {
+                "low" => Some(FireQuality::Low),
+                "medium" => Some(FireQuality::Medium),
+                "high" => Some(FireQuality::High),
+                _ => None,
+            }),
             apng: value("--apng").map(PathBuf::from),
             apng_every: number("--apng-every").unwrap_or(4).max(1),
             apng_from: number("--apng-from").unwrap_or(0),
@@ -284,7 +295,19 @@ fn setup_room(
         ));
 }
 
-fn setup_fire(mut commands: Commands, options: Res<Options>) {
+fn setup_fire(mut commands: Commands, options: Res<Options>, quality: Res<ActiveFireQuality>) {
+    // The quality the plugin chose for this device, unless --quality says otherwise.
+    let quality = options.quality.map_or(*quality, ActiveFireQuality);
+    let settings = quality
+        .apply(&candle_settings())
+        .expect("every quality level of the candle is valid");
+    println!(
+        "fire quality {:?}: particles {:.1} mm apart, up to {}",
+        quality.0,
+        settings.rest_spacing() * 1e3,
+        settings.particle_count
+    );
+    commands.insert_resource(settings);
     commands.queue(|world: &mut World| {
         spawn_candle_fire(world);
     });
@@ -446,8 +469,11 @@ fn swing_window_pane(
 /// The candle's light sits in the flame and burns as brightly as the flame is big.
 fn follow_flame_with_light(
     volumes: Query<&FireStats>,
+    settings: Res<FireSettings>,
     mut lights: Query<(&mut PointLight, &mut Transform), With<CandleLight>>,
 ) {
+    // A flame particle stands for less air at a finer quality: light by the flame's volume.
+    let particle_volume = (settings.rest_spacing() / candle_settings().rest_spacing()).powi(3);
     let Some(stats) = volumes.iter().next() else {
         return;
     };
@@ -457,8 +483,8 @@ fn follow_flame_with_light(
             // centimetre over the wax (which would light the candle's top white).
             transform.translation = stats.centroid + Vec3::Y * stats.size().y;
         }
-        // About 40 flame particles is a calm candle.
-        light.intensity = 9_000.0 * stats.flame_particles as f32 / 40.0;
+        // About 40 flame particles at low quality is a calm candle.
+        light.intensity = 9_000.0 * stats.flame_particles as f32 * particle_volume / 40.0;
     }
 }
 

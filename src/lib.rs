@@ -117,6 +117,7 @@ pub mod collider;
 pub mod cpu;
 pub mod description;
 pub mod heat;
+pub mod quality;
 pub mod render;
 pub mod settings;
 pub mod sim;
@@ -127,6 +128,7 @@ pub use clock::FireClock;
 pub use collider::{ColliderMotion, ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
+pub use quality::{ActiveFireQuality, FireQuality};
 pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
 pub use settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,
@@ -143,10 +145,10 @@ use bevy::transform::TransformSystems;
 /// The types a game needs, for `use bevy_sph_fire::prelude::*`.
 pub mod prelude {
     pub use crate::{
-        ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock, FireCollider,
-        FireDescription, FirePlugin, FirePreset, FireSettings, FireStats, FireSystems, FireVolume,
-        HeatSource, TestBench, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone,
-        ZoneShape,
+        ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
+        FireCollider, FireDescription, FirePlugin, FirePreset, FireQuality, FireSettings,
+        FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
+        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -223,6 +225,8 @@ impl Plugin for FirePlugin {
             .register_type::<HeatSource>()
             .register_type::<Wind>()
             .register_type::<WindZone>()
+            .register_type::<FireQuality>()
+            .register_type::<ActiveFireQuality>()
             .register_type::<FireCollider>()
             .register_type::<FaceKind>()
             .register_type::<ColliderMotion>()
@@ -237,6 +241,12 @@ impl Plugin for FirePlugin {
         if !app.world().contains_resource::<FireSettings>() {
             app.insert_resource(self.settings.clone());
         }
+        // Without a renderer there is nothing to look at the device: resolved as for a
+        // software one, until `finish` finds a render device.
+        let quality = *app.world_mut().get_resource_or_init::<FireQuality>();
+        app.insert_resource(ActiveFireQuality(
+            quality.resolve(quality::DeviceClass::Software),
+        ));
         app.configure_sets(
             self.schedule,
             (
@@ -292,6 +302,11 @@ impl Plugin for FirePlugin {
     }
 
     fn finish(&self, app: &mut App) {
+        let quality = app
+            .world()
+            .resource::<FireQuality>()
+            .resolve(render::device_class(app));
+        app.insert_resource(ActiveFireQuality(quality));
         let backend = render::setup_render(app, self.backend);
         app.insert_resource(backend)
             .insert_resource(render::ActiveFireBackend(backend));

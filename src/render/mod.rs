@@ -41,7 +41,9 @@ use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::render_phase::{AddRenderCommand, DrawFunctions};
 use bevy::render::render_resource::{DownlevelFlags, SpecializedRenderPipelines, WgpuLimits};
-use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems};
+use bevy::render::renderer::{
+    RenderAdapter, RenderAdapterInfo, RenderDevice, RenderGraph, RenderGraphSystems,
+};
 use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::load_shader_library;
 use bevy::transform::TransformSystems;
@@ -317,6 +319,23 @@ pub(crate) fn check_billboard_support(
         );
     }
     Ok(())
+}
+
+/// The class of the app's render device, for [`FireQuality::Auto`](crate::FireQuality::Auto):
+/// software without one. wgpu's device type is read by name, as Bevy does not re-export it.
+pub(crate) fn device_class(app: &App) -> crate::quality::DeviceClass {
+    use crate::quality::DeviceClass;
+    let Some(info) = app
+        .get_sub_app(RenderApp)
+        .and_then(|render| render.world().get_resource::<RenderAdapterInfo>())
+    else {
+        return DeviceClass::Software;
+    };
+    match format!("{:?}", info.device_type).as_str() {
+        "Cpu" => DeviceClass::Software,
+        "DiscreteGpu" => DeviceClass::Discrete,
+        _ => DeviceClass::Other,
+    }
 }
 
 /// Sets up the render-world side of the fire (called from [`FirePlugin`]'s `finish`, after

@@ -962,3 +962,31 @@ fn an_empty_volume_reports_the_same_stats_on_both_backends() {
     assert_eq!(gpu, cpu, "GPU {gpu:?} vs CPU {cpu:?}");
     assert_eq!(gpu.max_temperature, 0.0);
 }
+
+/// `FireQuality::Auto` comes to low quality on lavapipe (a software renderer) and without a
+/// renderer; a level the game sets is kept.
+#[test]
+fn auto_quality_is_low_on_a_software_renderer_and_a_chosen_level_is_kept() {
+    let cpu = crate::common::create_app(TestBench::Bench2.settings());
+    assert_eq!(
+        cpu.world().resource::<ActiveFireQuality>().0,
+        FireQuality::Low
+    );
+    let Some(gpu) = crate::common::create_gpu_app(TestBench::Bench2.settings()) else {
+        return;
+    };
+    assert_eq!(
+        gpu.world().resource::<ActiveFireQuality>().0,
+        FireQuality::Low
+    );
+    let mut chosen = App::new();
+    chosen.insert_resource(FireQuality::High).add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        FirePlugin::default(),
+    ));
+    assert_eq!(
+        chosen.world().resource::<ActiveFireQuality>().0,
+        FireQuality::High
+    );
+}

@@ -146,16 +146,21 @@ pub fn candle_wick_size() -> Vec3 {
 
 /// Spawns the fire's volume (open to the room on every face, so the air the draught blows
 /// out of it comes back in as room air), its heat source on the wick, and the window's
-/// draught, still until the window opens; returns the volume and the draught.
+/// draught, still until the window opens; returns the volume and the draught. The volume
+/// holds as many particles as the world's [`FireSettings`] ask for (more at a finer quality).
 pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
     let bench = TestBench::Bench2;
     let (wick_local, _) = bench.heat_source();
     // The volume is placed so that its heat source sits on the candle's wick.
     let bench_volume = FireVolume::for_bench(bench);
+    let particle_budget = world
+        .get_resource::<FireSettings>()
+        .map_or(bench_volume.particle_budget, |s| s.particle_count);
     let volume = world
         .spawn((
             FireVolume {
                 size: bench_volume.size * FIRE_SCALE,
+                particle_budget,
                 ..bench_volume
             }
             .with_boundary(VolumeBoundary::Open),
