@@ -228,8 +228,8 @@ pub(crate) fn solid_colliders<'a>(
 
 /// The walls of a volume of `size` whose `walls` axes are walled
 /// ([`FaceKind::Wall`](crate::FaceKind::Wall)): on each, a slab `support` thick just inside
-/// either face, reaching past the box on the other axes. Also returns how many.
-fn wall_slabs(walls: BVec3, size: Vec3, support: f32) -> (Vec<SolidCollider>, usize) {
+/// either face, reaching past the box on the other axes.
+fn wall_slabs(walls: BVec3, size: Vec3, support: f32) -> Vec<SolidCollider> {
     let mut slabs = Vec::new();
     for axis in (0..3).filter(|&a| walls.test(a)) {
         let mut half_extents = size * 1.5;
@@ -244,8 +244,7 @@ fn wall_slabs(walls: BVec3, size: Vec3, support: f32) -> (Vec<SolidCollider>, us
             ));
         }
     }
-    let count = slabs.len();
-    (slabs, count)
+    slabs
 }
 
 /// Resamples the [`VolumeSolids`] of every volume whose colliders, transform or settings
@@ -301,13 +300,12 @@ pub fn update_volume_solids(
             continue;
         }
         let support = settings.kernel_support();
-        let (mut found, mut reaching) =
-            wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
+        let mut found = wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
         let (others, reaching_others) =
             solid_colliders(colliders.iter(), &world_from_sim, simulated.size, support);
+        let reaching = found.len() + reaching_others;
         found.extend(others);
         found.truncate(MAX_FIRE_COLLIDERS);
-        reaching += reaching_others;
         if reaching > MAX_FIRE_COLLIDERS {
             warn_once!(
                 "{reaching} FireColliders reach into {entity}; only the first \

@@ -398,6 +398,9 @@ pub struct GpuFireVolume {
     colliders: TrackedBuffer,
     /// Boundary particles the sorted buffer has room for after the volume's own.
     boundary_capacity: usize,
+    /// The solids the buffers hold, so they are rewritten only when the solids change, not
+    /// with every other input.
+    written_solids: Option<Arc<SolidBoundary>>,
     grid: GpuGrid,
     stats_staging: Arc<TrackedBuffer>,
     stats_busy: Arc<AtomicBool>,
@@ -520,6 +523,7 @@ fn create_volume(
         ),
         sorted: alloc.storage("fire_sorted_particles", particle_bytes),
         boundary_capacity: 0,
+        written_solids: None,
         particle_cell: alloc.storage("fire_particle_cell", n * 8),
         neighbor_counts: alloc.storage("fire_neighbor_counts", n * 4),
         partials: alloc.storage("fire_stats_partials", partial_bytes),
@@ -652,6 +656,7 @@ pub fn prepare_fire_buffers(
         if volume.grid.cells != cells {
             volume.grid = GpuGrid::new(&alloc, cells);
             volume.written_revision = None;
+            volume.written_solids = None;
             volume.simulation_bind_group = None;
         }
         if volume.written_revision != Some(extracted.revision) {
@@ -730,8 +735,13 @@ fn write_inputs(
         ],
     );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
-    if let Some(solids) = solids {
+    let unchanged = match (&volume.written_solids, &extracted.solids) {
+        (Some(written), Some(now)) => Arc::ptr_eq(written, now),
+        _ => false,
+    };
+    if let (Some(solids), false) = (solids, unchanged) {
         write_boundary(alloc, queue, volume, solids, cells);
+        volume.written_solids = extracted.solids.clone();
     }
     volume.written_step_length = params.time_step;
     if volume.heat.write(alloc, queue, &extracted.heat) {

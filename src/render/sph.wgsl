@@ -11,7 +11,8 @@
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider
+    kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider,
+    ResolvedAir
 }
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -29,6 +30,15 @@ fn candidate_run(base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
     let cells = neighbor_row(params, base, k / 2u);
     let run = select(cells.xy, cells.zw, (k & 1u) == 1u) + vec2<u32>(section);
     return vec2<u32>(cell_start[run.x], cell_start[run.y]);
+}
+
+// Air at x moving at u after every solid of the volume (`SolidBoundary::resolve`).
+fn out_of_solids(x: vec3<f32>, u: vec3<f32>) -> ResolvedAir {
+    var air = ResolvedAir(x, u);
+    for (var c = 0u; c < params.collider_count; c++) {
+        air = resolve_collider(colliders.colliders[c], air.position, air.velocity);
+    }
+    return air;
 }
 
 // How many sections of `cell_start` a pass reads: the particles', and the boundary
@@ -210,27 +220,17 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     // Air that leaves through an open face comes back in at the opposite one as fresh ambient
     // air, keeping its velocity (the flow is continuous across the faces).
-    var unwrapped = me.position + u * dt;
     // No air ends a step inside a solid: where it moved to, nor where it comes back in if it
     // wrapped round.
-    for (var c = 0u; c < params.collider_count; c++) {
-        let resolved = resolve_collider(colliders.colliders[c], unwrapped, u);
-        unwrapped = resolved.position;
-        u = resolved.velocity;
-    }
+    let moved = out_of_solids(me.position + u * dt, u);
     let half = params.domain_size * 0.5;
-    let outside = (unwrapped < -half) | (unwrapped >= half);
+    let outside = (moved.position < -half) | (moved.position >= half);
     let recycled = any(outside & open);
-    var wrapped = wrap_position(params, unwrapped);
-    for (var c = 0u; c < params.collider_count; c++) {
-        let resolved = resolve_collider(colliders.colliders[c], wrapped, u);
-        wrapped = resolved.position;
-        u = resolved.velocity;
-    }
+    let back = out_of_solids(wrap_position(params, moved.position), moved.velocity);
     particles[i] = GpuParticle(
-        wrap_position(params, wrapped),
+        wrap_position(params, back.position),
         select(temperature, params.ambient_temperature, recycled),
-        u,
+        back.velocity,
         me.density,
         acceleration,
         me.pressure,

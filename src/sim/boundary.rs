@@ -168,11 +168,6 @@ pub struct SolidBoundary {
 }
 
 impl SolidBoundary {
-    /// No solids.
-    pub fn empty(domain: Domain, support: f32) -> Self {
-        Self::sample(domain, support, support, &[], 0.0, 0)
-    }
-
     /// Samples the skin of each solid (the points inside it within `support` of its surface)
     /// on a lattice of `spacing` in its own frame, keeping the points inside `domain` and not
     /// inside an earlier solid; a solid that does not conduct gives its particles

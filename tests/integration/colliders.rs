@@ -51,6 +51,7 @@ struct Air {
     position: Vec3,
     velocity: Vec3,
     temperature: f32,
+    density: f32,
 }
 
 /// A volume's particles as of the last step: the CPU solver's, or read back from the GPU
@@ -63,6 +64,7 @@ fn air_state(app: &mut App, volume: Entity) -> Vec<Air> {
                 position: p.positions[i],
                 velocity: p.velocities[i],
                 temperature: p.temperatures[i],
+                density: p.densities[i],
             })
             .collect();
     }
@@ -73,6 +75,7 @@ fn air_state(app: &mut App, volume: Entity) -> Vec<Air> {
             position: p.position(),
             velocity: p.velocity(),
             temperature: p.temperature,
+            density: p.density,
         })
         .collect()
 }
@@ -137,14 +140,10 @@ fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_cpu
         for _ in 0..SETTLE_STEPS {
             app.update();
         }
-        let p = app
-            .world()
-            .get::<CpuSimulation>(volume)
-            .unwrap()
-            .solver()
-            .particles()
-            .clone();
-        let air: Vec<(Vec3, f32)> = p.positions.iter().copied().zip(p.densities).collect();
+        let air: Vec<(Vec3, f32)> = air_state(&mut app, volume)
+            .iter()
+            .map(|a| (a.position, a.density))
+            .collect();
         check_profile("CPU", name, density_profile(&solids(&app, volume), &air));
     }
 }
@@ -604,16 +603,9 @@ fn beside_cold_wall(mut app: App, conducts: bool) -> Vec<(Vec3, f32)> {
     for _ in 0..steps {
         app.update();
     }
-    let p = app
-        .world()
-        .get::<CpuSimulation>(volume)
-        .unwrap()
-        .solver()
-        .particles();
-    p.positions
+    air_state(&mut app, volume)
         .iter()
-        .copied()
-        .zip(p.temperatures.iter().copied())
+        .map(|a| (a.position, a.temperature))
         .collect()
 }
 
