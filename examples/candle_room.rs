@@ -28,18 +28,16 @@ mod apng;
 mod headless;
 
 use bevy::camera::RenderTarget;
-use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
-use bevy::post_process::bloom::Bloom;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP,
+    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, Orbit,
     PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, ROOM_BLOCKS, Surface, WICK, WindowDraught,
-    block_collider, candle_collider, candle_settings, hand_at, hand_collider, spawn_candle_fire,
-    window_draught,
+    block_collider, candle_camera, candle_collider, candle_settings, hand_at, hand_collider,
+    spawn_candle_fire, window_draught,
 };
 use std::path::PathBuf;
 
@@ -145,14 +143,6 @@ struct CandleLight;
 /// A hand passing over the candle (H), a moving collider: how long it has been passing.
 #[derive(Component)]
 struct Hand(f32);
-
-#[derive(Component)]
-struct Orbit {
-    target: Vec3,
-    distance: f32,
-    yaw: f32,
-    pitch: f32,
-}
 
 #[derive(Resource)]
 struct Offscreen(Handle<Image>);
@@ -325,21 +315,7 @@ fn setup_fire(mut commands: Commands, options: Res<Options>, quality: Res<Active
 }
 
 fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMut<Assets<Image>>) {
-    let orbit = Orbit {
-        target: WICK + Vec3::Y * 0.05,
-        distance: 1.2,
-        yaw: -1.0,
-        pitch: -0.2,
-    };
-    let mut camera = commands.spawn((
-        Camera3d::default(),
-        Bloom::NATURAL,
-        Tonemapping::TonyMcMapface,
-        // The fire's billboards read it to fade where they meet the candle and the table.
-        bevy::core_pipeline::prepass::DepthPrepass,
-        orbit_transform(&orbit),
-        orbit,
-    ));
+    let mut camera = commands.spawn(candle_camera());
     if options.headless {
         let target = images.add(Image::new_target_texture(
             options.size.x,
@@ -365,12 +341,6 @@ fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMu
     }
 }
 
-fn orbit_transform(orbit: &Orbit) -> Transform {
-    let rotation = Quat::from_euler(EulerRot::YXZ, orbit.yaw, orbit.pitch, 0.0);
-    Transform::from_translation(orbit.target + rotation * Vec3::new(0.0, 0.0, orbit.distance))
-        .looking_at(orbit.target, Vec3::Y)
-}
-
 fn orbit_camera(
     buttons: Option<Res<ButtonInput<MouseButton>>>,
     motion: Option<Res<AccumulatedMouseMotion>>,
@@ -386,7 +356,7 @@ fn orbit_camera(
             orbit.pitch = (orbit.pitch - motion.delta.y * 0.005).clamp(-1.4, 1.4);
         }
         orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(0.3, 3.5);
-        *transform = orbit_transform(&orbit);
+        *transform = orbit.transform();
     }
 }
 

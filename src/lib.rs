@@ -129,7 +129,7 @@ pub use collider::{ColliderMotion, ColliderShape, FireCollider, MAX_FIRE_COLLIDE
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use quality::{ActiveFireQuality, FireQuality};
-pub use render::{FireAppearance, FireBackend, FireGpuMemory, GpuFireStatus};
+pub use render::{FireAppearance, FireBackend, FireGpuMemory, FirePalette, GpuFireStatus};
 pub use settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,
     FireSettings, TestBench, VolumeFireSettings,
@@ -146,8 +146,8 @@ use bevy::transform::TransformSystems;
 pub mod prelude {
     pub use crate::{
         ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
-        FireCollider, FireDescription, FirePlugin, FirePreset, FireQuality, FireSettings,
-        FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
+        FireCollider, FireDescription, FirePalette, FirePlugin, FirePreset, FireQuality,
+        FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
         VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }

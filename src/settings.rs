@@ -648,7 +648,8 @@ impl TestBench {
 pub enum FirePreset {
     /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100).
     Candle,
-    /// A torch: a flame about 14 cm tall (bench 2 at 1/20, the candle room's fire).
+    /// A torch: a flame about 14 cm tall (bench 2 at 1/20; the candle room burns it with a tenth
+    /// of the drag).
     Torch,
     /// A campfire 30 times the candle: a flame about 85 cm tall (bench 2 at 0.3).
     Campfire,

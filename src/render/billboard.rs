@@ -9,7 +9,8 @@
 //! uploaded each frame and drawn by the same pipeline.
 
 use super::GpuMemoryCounter;
-use super::gpu_types::{GpuBillboardParams, GpuParticle};
+use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
+use super::palette::{EmissionTable, FirePalette, PaletteTemperatures};
 use super::simulation::{Allocator, ExtractedFireFrame, GpuFireVolumes, TrackedBuffer};
 use crate::FireVolume;
 use crate::settings::{ConfigError, Rule, check};
@@ -49,16 +50,15 @@ use std::borrow::Cow;
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Debug, PartialEq, Default)]
 pub struct FireAppearance {
-    /// Colour of the hottest flame, reached at the heat source's temperature.
-    pub core_color: LinearRgba,
-    /// Colour of flame just above [`FireSettings::flame_threshold`](crate::FireSettings).
-    pub flame_color: LinearRgba,
-    /// Colour of hot air below the threshold; it fades out towards ambient temperature.
-    pub hot_air_color: LinearRgba,
-    /// Opacity of one flame billboard, `[0, 1]`.
+    /// How temperature becomes colour: blackbody emission (the default) or an artist's ramp.
+    pub palette: FirePalette,
+    /// The glow of the heat source, the flame's reaction zone where fuel burns in the fresh
+    /// air drawn into it: blue, as a candle's base is (CH and C₂ emission), strongest at the
+    /// zone's bottom and fading out towards its top, where the hot gas leaves it and glows by
+    /// the palette. Linear; black leaves the zone to the palette.
+    pub reaction_color: LinearRgba,
+    /// Opacity of one flame billboard, `[0, 1]`: every colour is scaled by it.
     pub flame_opacity: f32,
-    /// Opacity of hot air just below the threshold, `[0, 1]`; 0 hides hot air.
-    pub hot_air_opacity: f32,
     /// Edge length of a billboard, in rest spacings of the fire's particles
     /// ([`FireSettings::rest_spacing`](crate::FireSettings::rest_spacing)), so that a billboard
     /// covers the same share of the flame at any resolution and scale.
@@ -86,29 +86,46 @@ pub const MAX_STRETCH: f32 = 3.0;
 impl Default for FireAppearance {
     fn default() -> Self {
         Self {
-            core_color: LinearRgba::rgb(4.0, 2.6, 0.9),
-            flame_color: LinearRgba::rgb(1.6, 0.25, 0.02),
-            hot_air_color: LinearRgba::rgb(0.25, 0.08, 0.02),
+            palette: FirePalette::default(),
+            reaction_color: LinearRgba::rgb(0.1, 0.25, 1.6),
             flame_opacity: 0.12,
-            hot_air_opacity: 0.05,
-            billboard_spacings: 4.0,
+            billboard_spacings: 2.5,
             softness: 2.5,
-            soft_particle_spacings: 2.0,
-            velocity_stretch: 0.1,
+            soft_particle_spacings: 1.0,
+            velocity_stretch: 0.3,
         }
     }
 }
 
 impl FireAppearance {
-    /// Checks every field: finite, non-negative colours, opacities in `[0, 1]`, a positive
-    /// size and softness.
+    /// Checks every field: finite, non-negative colours and brightness, opacities in `[0, 1]`,
+    /// a positive size and softness.
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "FireAppearance";
-        let colors = [
-            ("core_color", self.core_color),
-            ("flame_color", self.flame_color),
-            ("hot_air_color", self.hot_air_color),
-        ];
+        let mut colors = vec![("reaction_color", self.reaction_color)];
+        match &self.palette {
+            FirePalette::Blackbody { brightness } => {
+                check(OWNER, "palette.brightness", *brightness, Rule::NonNegative)?;
+            }
+            FirePalette::Ramp {
+                core_color,
+                flame_color,
+                hot_air_color,
+                hot_air_opacity,
+            } => {
+                colors.extend([
+                    ("palette.core_color", *core_color),
+                    ("palette.flame_color", *flame_color),
+                    ("palette.hot_air_color", *hot_air_color),
+                ]);
+                check(
+                    OWNER,
+                    "palette.hot_air_opacity",
+                    *hot_air_opacity,
+                    Rule::Range(0.0, 1.0),
+                )?;
+            }
+        }
         for (field, color) in colors {
             for v in color.to_f32_array() {
                 check(OWNER, field, v, Rule::NonNegative)?;
@@ -118,12 +135,6 @@ impl FireAppearance {
             OWNER,
             "flame_opacity",
             self.flame_opacity,
-            Rule::Range(0.0, 1.0),
-        )?;
-        check(
-            OWNER,
-            "hot_air_opacity",
-            self.hot_air_opacity,
             Rule::Range(0.0, 1.0),
         )?;
         check(
@@ -337,6 +348,8 @@ struct VolumeBillboards {
     bind_group: BindGroup,
     count: u32,
     uniform: TrackedBuffer,
+    /// The palette sampled at the volume's temperatures, kept until either changes.
+    emission: EmissionTable,
 }
 
 /// The bind groups of this frame's draw.
@@ -417,24 +430,46 @@ pub fn prepare_fire_billboards(
         let Some((particles, count)) = source else {
             continue;
         };
+        let kept = previous.remove(&entity);
+        let temperatures = PaletteTemperatures {
+            ambient: volume.params.ambient_temperature,
+            flame_threshold: volume.params.flame_threshold,
+            hottest: volume
+                .heat
+                .iter()
+                .map(|heat| heat.temperature)
+                .fold(volume.settings.heat_source_temperature, f32::max),
+        };
+        let emission = match kept.as_ref().map(|kept| &kept.emission) {
+            Some(table) if table.temperatures == temperatures && table.palette == look.palette => {
+                table.clone()
+            }
+            _ => EmissionTable::new(&look.palette, temperatures),
+        };
+        let opacity = look.flame_opacity;
+        let up = -Vec3::from_array(volume.params.buoyancy);
+        let up = up.try_normalize().unwrap_or(Vec3::Y);
+        let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
+        for (zone, heat) in reaction_zones.iter_mut().zip(&volume.heat) {
+            *zone = GpuReactionZone::new(heat, up);
+        }
         let params = GpuBillboardParams {
             world_from_volume: volume.world_from_volume.to_cols_array_2d(),
-            core_color: look.core_color.to_f32_array(),
-            flame_color: look.flame_color.to_f32_array(),
-            hot_air_color: look.hot_air_color.to_f32_array(),
-            flame_threshold: volume.params.flame_threshold,
-            core_temperature: volume.settings.heat_source_temperature,
-            ambient_temperature: volume.params.ambient_temperature,
+            reaction_color: (look.reaction_color.to_vec4() * opacity).to_array(),
+            emission: emission
+                .samples
+                .map(|c| (c * opacity).extend(0.0).to_array()),
+            reaction_zones,
+            ambient_temperature: temperatures.ambient,
+            hottest_temperature: temperatures.hottest,
             size: look.billboard_spacings * volume.settings.rest_spacing(),
-            flame_opacity: look.flame_opacity,
-            hot_air_opacity: look.hot_air_opacity,
             softness: look.softness,
             soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
             velocity_stretch: look.velocity_stretch,
             max_stretch: MAX_STRETCH,
-            _padding: [0.0; 2],
+            reaction_zone_count: volume.heat.len().min(MAX_REACTION_ZONES) as u32,
         };
-        let uniform = match previous.remove(&entity) {
+        let uniform = match kept {
             Some(kept) => {
                 queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
                 kept.uniform
@@ -455,6 +490,7 @@ pub fn prepare_fire_billboards(
                 bind_group,
                 count,
                 uniform,
+                emission,
             },
         );
     }
@@ -676,12 +712,24 @@ mod tests {
             ("FireAppearance", "flame_opacity")
         );
         let error = FireAppearance {
-            core_color: LinearRgba::rgb(f32::NAN, 1.0, 1.0),
+            palette: FirePalette::Ramp {
+                core_color: LinearRgba::rgb(f32::NAN, 1.0, 1.0),
+                flame_color: LinearRgba::RED,
+                hot_air_color: LinearRgba::RED,
+                hot_air_opacity: 0.5,
+            },
             ..default()
         }
         .validate()
         .unwrap_err();
-        assert_eq!(error.field, "core_color");
+        assert_eq!(error.field, "palette.core_color");
         assert_eq!(error.problem, ConfigProblem::NotFinite);
+        let error = FireAppearance {
+            palette: FirePalette::Blackbody { brightness: -1.0 },
+            ..default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(error.field, "palette.brightness");
     }
 }

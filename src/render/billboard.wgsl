@@ -1,31 +1,44 @@
 // Camera-facing billboards, one instance per particle, read straight from the simulation's
-// particle buffer. Colour and opacity come from temperature (paper §3.4): flame particles
-// (above the threshold) ramp from red at the threshold to the hot core at the source's
-// temperature, cooler particles show as faint hot air, ambient air is not drawn at all.
+// particle buffer. Colour comes from temperature through the palette's emission table
+// (`src/render/palette.rs`: blackbody emission, tone-mapped, or an artist's ramp), and the
+// heat sources' reaction zones glow blue at their bottom; ambient air is not drawn at all.
 // Blending is additive, so overlapping billboards give the same result in any draw order.
 // In a view with a depth prepass they are soft particles: they fade near the scene's
 // geometry.
 #import bevy_render::view::View
 #import bevy_sph_fire::common::GpuParticle
 
+// `palette::EMISSION_SAMPLES` and `gpu_types::MAX_REACTION_ZONES`.
+const EMISSION_SAMPLES: u32 = 48u;
+const MAX_REACTION_ZONES: u32 = 4u;
+
+// A heat source, the flame's reaction zone (`GpuReactionZone`).
+struct GpuReactionZone {
+    volume_to_box: mat4x4<f32>,
+    half_extents: vec3<f32>,
+    padding_a: f32,
+    // Against gravity, in the box's frame.
+    up: vec3<f32>,
+    padding_b: f32,
+}
+
 struct GpuBillboardParams {
     world_from_volume: mat4x4<f32>,
-    core_color: vec4<f32>,
-    flame_color: vec4<f32>,
-    hot_air_color: vec4<f32>,
-    flame_threshold: f32,
-    core_temperature: f32,
+    // Premultiplied by opacity, as is the table.
+    reaction_color: vec4<f32>,
+    // Emission at temperatures evenly spaced from ambient to the hottest source.
+    emission: array<vec4<f32>, EMISSION_SAMPLES>,
+    reaction_zones: array<GpuReactionZone, MAX_REACTION_ZONES>,
     ambient_temperature: f32,
+    hottest_temperature: f32,
     size: f32,
-    flame_opacity: f32,
-    hot_air_opacity: f32,
     softness: f32,
     // View-space distance over which a billboard fades as it nears the scene (soft particles).
     soft_distance: f32,
     // Motion stretch, seconds, and the most a billboard is lengthened (times its size).
     velocity_stretch: f32,
     max_stretch: f32,
-    _padding: vec2<f32>,
+    reaction_zone_count: u32,
 }
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -47,17 +60,31 @@ struct VertexOutput {
     @location(1) color: vec3<f32>,
 }
 
-// Colour (premultiplied by opacity) of a particle at temperature `t`.
-fn emission(t: f32) -> vec3<f32> {
-    if t > billboard.flame_threshold {
-        let span = max(billboard.core_temperature - billboard.flame_threshold, 1e-3);
-        let heat = smoothstep(0.0, 1.0, clamp((t - billboard.flame_threshold) / span, 0.0, 1.0));
-        let color = mix(billboard.flame_color.rgb, billboard.core_color.rgb, heat);
-        return color * billboard.flame_opacity;
+// How much of a particle at `x` glows as reaction zone `zone`: fully in the box's lower
+// two fifths, fading out towards its top, none outside it.
+fn reaction(zone: GpuReactionZone, x: vec3<f32>) -> f32 {
+    let local = (zone.volume_to_box * vec4<f32>(x, 1.0)).xyz;
+    if any(abs(local) > zone.half_extents) {
+        return 0.0;
     }
-    let span = max(billboard.flame_threshold - billboard.ambient_temperature, 1e-3);
-    let warmth = clamp((t - billboard.ambient_temperature) / span, 0.0, 1.0);
-    return billboard.hot_air_color.rgb * (billboard.hot_air_opacity * warmth * warmth);
+    let reach = max(dot(abs(zone.up), zone.half_extents), 1e-6);
+    let height = 0.5 * (dot(local, zone.up) / reach + 1.0);
+    return 1.0 - smoothstep(0.4, 1.0, height);
+}
+
+// Colour (premultiplied by opacity) of `particle`: the palette at its temperature, or its
+// reaction zone's glow.
+fn emission(particle: GpuParticle) -> vec3<f32> {
+    let span = max(billboard.hottest_temperature - billboard.ambient_temperature, 1e-3);
+    let u = clamp((particle.temperature - billboard.ambient_temperature) / span, 0.0, 1.0)
+        * f32(EMISSION_SAMPLES - 1u);
+    let below = min(u32(u), EMISSION_SAMPLES - 2u);
+    let glow = mix(billboard.emission[below].rgb, billboard.emission[below + 1u].rgb, u - f32(below));
+    var zone = 0.0;
+    for (var z = 0u; z < billboard.reaction_zone_count; z++) {
+        zone = max(zone, reaction(billboard.reaction_zones[z], particle.position));
+    }
+    return mix(glow, billboard.reaction_color.rgb, zone);
 }
 
 @vertex
@@ -72,7 +99,7 @@ fn vertex(
     let particle = particles[instance_index];
     var out: VertexOutput;
     out.corner = corners[vertex_index];
-    out.color = emission(particle.temperature);
+    out.color = emission(particle);
     if max(out.color.r, max(out.color.g, out.color.b)) < 1.0 / 1024.0 {
         // Invisible air: a degenerate quad outside the clip volume, so no fragment runs.
         out.clip_position = vec4<f32>(2.0, 2.0, 2.0, 1.0);

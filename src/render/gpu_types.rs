@@ -2,6 +2,7 @@
 //! [`Pod`], field for field the WGSL declarations in `common.wgsl`, `scan.wgsl` and
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
+use super::palette::EMISSION_SAMPLES;
 use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::settings::FireSettings;
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
@@ -402,33 +403,64 @@ impl GpuFlameStats {
     }
 }
 
-/// How one volume's billboards are drawn (the uniform of `billboard.wgsl`).
+/// Heat sources whose reaction zone a volume's billboards draw (the first ones in the volume).
+pub const MAX_REACTION_ZONES: usize = 4;
+
+/// A heat source as the billboards draw it: the flame's reaction zone, glowing
+/// [`FireAppearance::reaction_color`](crate::FireAppearance) at its bottom.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuReactionZone {
+    /// Volume-local positions to the box's frame (column-major).
+    pub volume_to_box: [[f32; 4]; 4],
+    /// Half the box's extents.
+    pub half_extents: [f32; 3],
+    /// Uniforms are padded to 16 bytes.
+    pub padding_a: f32,
+    /// Up (against gravity) in the box's frame, unit length: the zone glows at its bottom.
+    pub up: [f32; 3],
+    /// Uniforms are padded to 16 bytes.
+    pub padding_b: f32,
+}
+
+impl GpuReactionZone {
+    /// The zone of `heat`, with `up` the volume's up.
+    pub fn new(heat: &GpuHeatBox, up: Vec3) -> Self {
+        let volume_to_box = Mat4::from_cols_array_2d(&heat.volume_to_box);
+        Self {
+            volume_to_box: heat.volume_to_box,
+            half_extents: heat.half_extents,
+            up: volume_to_box
+                .transform_vector3(up)
+                .try_normalize()
+                .unwrap_or(Vec3::Y)
+                .to_array(),
+            ..Self::default()
+        }
+    }
+}
+
+/// How one volume's billboards are drawn (the uniform of `billboard.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuBillboardParams {
     /// The volume's simulation frame to world space (column-major).
     pub world_from_volume: [[f32; 4]; 4],
-    /// Linear colour of the hottest flame.
-    pub core_color: [f32; 4],
-    /// Linear colour of flame at the threshold.
-    pub flame_color: [f32; 4],
-    /// Linear colour of hot air below the threshold.
-    pub hot_air_color: [f32; 4],
-    /// Temperature above which a particle is flame.
-    pub flame_threshold: f32,
-    /// Temperature at which the ramp reaches the core colour.
-    pub core_temperature: f32,
-    /// Temperature at which air is invisible.
+    /// Colour of a reaction zone's bottom, times the flame's opacity.
+    pub reaction_color: [f32; 4],
+    /// The palette's [`EmissionTable`](super::palette::EmissionTable), times the flame's
+    /// opacity.
+    pub emission: [[f32; 4]; EMISSION_SAMPLES],
+    /// The reaction zones; the first `reaction_zone_count` are in use.
+    pub reaction_zones: [GpuReactionZone; MAX_REACTION_ZONES],
+    /// Temperature of the table's first sample (the still air's).
     pub ambient_temperature: f32,
+    /// Temperature of its last (the hottest heat source's).
+    pub hottest_temperature: f32,
     /// Billboard edge length in world units.
     pub size: f32,
-    /// Opacity of flame billboards.
-    pub flame_opacity: f32,
-    /// Opacity of hot air just below the threshold.
-    pub hot_air_opacity: f32,
     /// Exponent of the round falloff.
     pub softness: f32,
-    /// Uniforms are padded to 16 bytes.
     /// View-space distance over which a billboard fades as it nears the scene's geometry
     /// (soft particles; 0 turns the fade off).
     pub soft_distance: f32,
@@ -436,8 +468,8 @@ pub struct GpuBillboardParams {
     pub velocity_stretch: f32,
     /// The most a billboard is lengthened, times its size.
     pub max_stretch: f32,
-    /// Uniforms are padded to 16 bytes.
-    pub _padding: [f32; 2],
+    /// Reaction zones in use.
+    pub reaction_zone_count: u32,
 }
 
 #[cfg(test)]
@@ -668,27 +700,38 @@ mod tests {
         // The billboard shader imports Bevy's view, which naga cannot see here: check its
         // struct on its own.
         let billboard = include_str!("billboard.wgsl");
-        let struct_only = &billboard[billboard.find("struct GpuBillboardParams").unwrap()
+        let struct_only = &billboard[billboard.find("const EMISSION_SAMPLES").unwrap()
             ..billboard.find("@group(0)").unwrap()];
+        assert_layout!(
+            struct_only,
+            GpuReactionZone,
+            [volume_to_box, half_extents, up]
+        );
         assert_layout!(
             struct_only,
             GpuBillboardParams,
             [
                 world_from_volume,
-                core_color,
-                flame_color,
-                hot_air_color,
-                flame_threshold,
-                core_temperature,
+                reaction_color,
+                emission,
+                reaction_zones,
                 ambient_temperature,
+                hottest_temperature,
                 size,
-                flame_opacity,
-                hot_air_opacity,
                 softness,
                 soft_distance,
                 velocity_stretch,
                 max_stretch,
+                reaction_zone_count,
             ]
+        );
+        assert_eq!(
+            wgsl_constant(struct_only, "EMISSION_SAMPLES"),
+            EMISSION_SAMPLES as f64
+        );
+        assert_eq!(
+            wgsl_constant(struct_only, "MAX_REACTION_ZONES"),
+            MAX_REACTION_ZONES as f64
         );
         assert_layout!(
             include_str!("stats.wgsl"),

@@ -23,6 +23,7 @@
 
 pub mod billboard;
 pub mod gpu_types;
+pub mod palette;
 pub mod pipelines;
 pub mod simulation;
 
@@ -31,6 +32,7 @@ pub use gpu_types::{
     GpuBillboardParams, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams,
     GpuWindZone, GpuWindZones,
 };
+pub use palette::FirePalette;
 
 use crate::volume::{FireStats, simulation_frame};
 use bevy::asset::embedded_asset;
@@ -394,6 +396,7 @@ pub(crate) fn setup_render(app: &mut App, preferred: FireBackend) -> FireBackend
         .init_resource::<FireGpuMemory>()
         .init_resource::<billboard::FireAppearance>()
         .register_type::<billboard::FireAppearance>()
+        .register_type::<palette::FirePalette>()
         .add_systems(
             PostUpdate,
             billboard::update_fire_volume_bounds

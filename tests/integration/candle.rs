@@ -6,7 +6,7 @@
 //! `cargo test --test integration candle -- --nocapture` prints the figures.
 
 #[path = "../support/candle_fire.rs"]
-mod candle_fire;
+pub(crate) mod candle_fire;
 
 use crate::common::{create_app, mean, set_frame_time};
 use bevy::prelude::*;

@@ -177,14 +177,27 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         },
         "FireAppearance" => |w, r| {
             if let Some(mut look) = w.get_resource_mut::<FireAppearance>() {
-                match r.below(7) {
+                match r.below(8) {
                     0 => float!(look.flame_opacity, r),
-                    1 => float!(look.hot_air_opacity, r),
+                    1 => match &mut look.palette {
+                        FirePalette::Blackbody { brightness } => float!(*brightness, r),
+                        FirePalette::Ramp {
+                            hot_air_opacity, ..
+                        } => float!(*hot_air_opacity, r),
+                    },
+                    6 => {
+                        look.palette = FirePalette::Ramp {
+                            core_color: LinearRgba::rgb(r.value(5.0), 1.0, 1.0),
+                            flame_color: LinearRgba::RED,
+                            hot_air_color: LinearRgba::RED,
+                            hot_air_opacity: r.value(1.0),
+                        }
+                    }
                     2 => float!(look.billboard_spacings, r),
                     3 => float!(look.softness, r),
                     4 => float!(look.soft_particle_spacings, r),
                     5 => float!(look.velocity_stretch, r),
-                    _ => float!(look.core_color.red, r),
+                    _ => float!(look.reaction_color.blue, r),
                 }
             }
         },

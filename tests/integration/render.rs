@@ -2,7 +2,7 @@
 //! nowhere else, move downwind in a gust, and are hidden by a wall; the CPU backend draws
 //! through the same pipeline.
 
-use crate::common::{Scene, bench_scene_in, gpu_or_skip, headless_app};
+use crate::common::{Scene, bench_scene_in, gpu_or_skip, headless_app, mean};
 use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
@@ -456,63 +456,159 @@ fn with_a_depth_prepass_the_flame_fades_where_it_meets_a_solid_and_nowhere_else(
     );
 }
 
-/// The middle 90 % of the flame-coloured pixels' world positions in [`rendered_scene`]'s view,
-/// across and up: the drawn flame's width and height.
-fn flame_extent(image: &Image) -> Vec2 {
-    let (mut xs, mut ys) = (Vec::new(), Vec::new());
-    for py in 0..HEIGHT {
-        for px in 0..WIDTH {
-            let c = image.get_color_at(px, py).unwrap().to_srgba();
-            if c.red > 0.35 && c.red > 1.5 * c.blue + 0.1 {
-                xs.push((px as f32 + 0.5) / WIDTH as f32 * VIEW.x);
-                ys.push(VIEW.y - (py as f32 + 0.5) / HEIGHT as f32 * VIEW.y);
-            }
-        }
-    }
-    let spread = |v: &mut Vec<f32>| {
-        v.sort_by(f32::total_cmp);
-        let at = |q: f32| v[((v.len() - 1) as f32 * q) as usize];
-        at(0.95) - at(0.05)
-    };
-    assert!(xs.len() > 20, "a flame is drawn");
-    Vec2::new(spread(&mut xs), spread(&mut ys))
+/// The drawn flame's outline in a frame: rows and columns (pixels) of the glowing region, the
+/// pixels whose luminance (of the sRGB-encoded frame) is at least 0.35.
+#[derive(Debug)]
+struct DrawnFlame {
+    /// Rows from its top to its bottom.
+    height: u32,
+    /// Its widest row, first to last glowing pixel.
+    width: u32,
+    /// Its width half, 70 % and 90 % of the way up from its bottom row, as shares of `width`.
+    narrowing: [f32; 3],
 }
 
-/// Motion stretch lengthens billboards along their velocity: the rising flame draws taller
-/// for its width than with round billboards.
+fn drawn_flame(image: &Image) -> DrawnFlame {
+    let size = image.size();
+    // The width of each row, from the top.
+    let widths: Vec<Option<u32>> = (0..size.y)
+        .map(|py| {
+            let glowing: Vec<u32> = (0..size.x)
+                .filter(|&px| {
+                    let c = image.get_color_at(px, py).unwrap().to_srgba();
+                    0.2126 * c.red + 0.7152 * c.green + 0.0722 * c.blue >= 0.35
+                })
+                .collect();
+            Some(glowing.last()? - glowing.first()? + 1)
+        })
+        .collect();
+    let top = widths
+        .iter()
+        .position(Option::is_some)
+        .expect("a flame is drawn");
+    let bottom = widths.iter().rposition(Option::is_some).unwrap();
+    let height = (bottom - top + 1) as u32;
+    let width = widths.iter().flatten().copied().max().unwrap();
+    let narrowing = [0.5, 0.7, 0.9].map(|up: f32| {
+        let row = bottom - (up * (height - 1) as f32).round() as usize;
+        widths[row].unwrap_or(0) as f32 / width as f32
+    });
+    DrawnFlame {
+        height,
+        width,
+        narrowing,
+    }
+}
+
+/// Five frames of `target` a sixth of a second apart, and their mean height for width.
+fn measure_drawn_flame(
+    app: &mut App,
+    target: &Handle<Image>,
+    label: &str,
+) -> (Vec<DrawnFlame>, f32) {
+    let flames: Vec<DrawnFlame> = (0..5)
+        .map(|_| {
+            for _ in 0..5 {
+                app.update();
+            }
+            let flame = drawn_flame(&capture(app, target));
+            println!(
+                "{label}: drawn flame {} px tall, {} px wide ({:.2} : 1); half, 70 % and 90 % \
+                 of the way up {:.2?} of that",
+                flame.height,
+                flame.width,
+                flame.height as f32 / flame.width as f32,
+                flame.narrowing
+            );
+            flame
+        })
+        .collect();
+    let aspect = mean(flames.iter().map(|f| f.height as f32 / f.width as f32));
+    (flames, aspect)
+}
+
+/// The candle room's fire at the quality CI draws (low, the one lavapipe gets), its room's
+/// solids, its candle and its camera: the drawn flame is at least twice as tall as it is wide
+/// and narrows to a tip, its width falling with height to under 70 % of its widest 90 % of the
+/// way up. Motion stretch (on by default) is what makes it so: with round billboards the same
+/// flame draws less tall for its width. Each look is measured on five frames a sixth of a
+/// second apart, once the flame has formed (2 s).
 #[test]
-fn with_motion_stretch_the_rising_flame_draws_taller_for_its_width() {
-    let Some((mut scene, target)) = rendered_scene(FireBackend::Gpu) else {
+fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
+    use crate::candle::candle_fire::{
+        CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, candle_camera, candle_settings,
+        spawn_candle_fire, spawn_room_colliders,
+    };
+    let settings = FireQuality::Low
+        .apply(&candle_settings())
+        .expect("the low quality candle is valid");
+    let frame_time = 1.0 / 30.0;
+    let plugin = FirePlugin::default().with_settings(settings);
+    let Some(mut app) = gpu_or_skip(headless_app(plugin, frame_time)) else {
         return;
     };
-    scene
-        .app
-        .world_mut()
+    let world = app.world_mut();
+    world.insert_resource(ClearColor(Color::BLACK));
+    spawn_room_colliders(world);
+    spawn_candle_fire(world);
+    // The candle's body, black, so it hides the flame's foot as it does in the room.
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cylinder::new(CANDLE_RADIUS, CANDLE_HEIGHT));
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::BLACK,
+            unlit: true,
+            ..default()
+        });
+    world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        Transform::from_translation(CANDLE_CENTRE),
+    ));
+    let image = Image::new_target_texture(
+        640,
+        400,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        None,
+    );
+    let target = world.resource_mut::<Assets<Image>>().add(image);
+    world.spawn((candle_camera(), RenderTarget::from(target.clone())));
+    for _ in 0..60 {
+        app.update();
+    }
+    let default_stretch = FireAppearance::default().velocity_stretch;
+    app.world_mut()
         .resource_mut::<FireAppearance>()
         .velocity_stretch = 0.0;
-    scene.run_seconds(3.0);
-    let round = flame_extent(&capture(&mut scene.app, &target));
-    scene
-        .app
-        .world_mut()
+    let (_, round) = measure_drawn_flame(&mut app, &target, "round billboards");
+    app.world_mut()
         .resource_mut::<FireAppearance>()
-        .velocity_stretch = 0.5;
-    let stretched = flame_extent(&capture(&mut scene.app, &target));
-    let ratio = |e: Vec2| e.y / e.x;
+        .velocity_stretch = default_stretch;
+    let (flames, aspect) = measure_drawn_flame(&mut app, &target, "the default look");
+    let tip = mean(flames.iter().map(|f| f.narrowing[2]));
     println!(
-        "flame drawn {:.2} wide and {:.2} tall with round billboards ({:.2} : 1), {:.2} by {:.2} \
-         stretched along the velocity ({:.2} : 1)",
-        round.x,
-        round.y,
-        ratio(round),
-        stretched.x,
-        stretched.y,
-        ratio(stretched)
+        "mean {aspect:.2} : 1 ({round:.2} : 1 with round billboards), 90 % of the way up \
+         {tip:.2} of its width"
     );
     assert!(
-        ratio(stretched) > 1.15 * ratio(round),
-        "stretched billboards draw a taller flame for its width: {} against {}",
-        ratio(stretched),
-        ratio(round)
+        aspect > 1.1 * round,
+        "motion stretch draws the flame taller for its width: {aspect:.2} against {round:.2}"
     );
+    assert!(
+        aspect >= 2.0,
+        "the flame draws {aspect:.2} times taller than wide"
+    );
+    assert!(
+        tip < 0.7,
+        "90 % of the way up it is still {tip:.2} of its width"
+    );
+    for flame in &flames {
+        let [half, higher, highest] = flame.narrowing;
+        assert!(
+            half >= higher && higher >= highest,
+            "every frame's flame narrows as it rises: {flame:?}"
+        );
+    }
 }

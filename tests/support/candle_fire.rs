@@ -25,6 +25,48 @@ pub const DRAUGHT_FALLOFF: f32 = 3.0;
 /// candle).
 pub const DRAUGHT_STRENGTH: f32 = 10.0;
 
+/// A camera circling a point: its distance, and its yaw and pitch (radians) from looking
+/// along −z.
+#[derive(Component, Clone, Copy, Debug)]
+pub struct Orbit {
+    pub target: Vec3,
+    pub distance: f32,
+    pub yaw: f32,
+    pub pitch: f32,
+}
+
+impl Orbit {
+    /// The camera's transform, looking at the target.
+    pub fn transform(&self) -> Transform {
+        let rotation = Quat::from_euler(EulerRot::YXZ, self.yaw, self.pitch, 0.0);
+        Transform::from_translation(self.target + rotation * Vec3::new(0.0, 0.0, self.distance))
+            .looking_at(self.target, Vec3::Y)
+    }
+}
+
+/// Where the candle room's camera starts: 1.2 m from the flame, a little above it, the window
+/// to the right.
+pub const DEFAULT_ORBIT: Orbit = Orbit {
+    target: Vec3::new(WICK.x, WICK.y + 0.05, WICK.z),
+    distance: 1.2,
+    yaw: -1.0,
+    pitch: -0.2,
+};
+
+/// The candle room's camera at [`DEFAULT_ORBIT`]: HDR with bloom and Tony McMapface tone
+/// mapping, and a depth prepass, which the fire's billboards read to fade where they meet the
+/// candle and the table.
+pub fn candle_camera() -> impl Bundle {
+    (
+        Camera3d::default(),
+        bevy::post_process::bloom::Bloom::NATURAL,
+        bevy::core_pipeline::tonemapping::Tonemapping::TonyMcMapface,
+        bevy::core_pipeline::prepass::DepthPrepass,
+        DEFAULT_ORBIT.transform(),
+        DEFAULT_ORBIT,
+    )
+}
+
 /// The draught that comes in at the window.
 #[derive(Component)]
 pub struct WindowDraught;
@@ -135,8 +177,17 @@ pub fn block_collider(size: Vec3, centre: Vec3) -> (FireCollider, Transform) {
 }
 
 /// The fire's settings.
+///
+/// The air's drag (a damping with no counterpart in still air) is a tenth of the bench's: with
+/// the bench's, the rising gas is slowed so much that the drawn flame is only 1.5 to 1.9 times
+/// taller than wide (the capture mode's frames at low quality); with a tenth, 2.2 to 2.7 times
+/// (`the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`), a candle's shape.
 pub fn candle_settings() -> FireSettings {
-    TestBench::Bench2.settings().at_length_scale(FIRE_SCALE)
+    let bench = TestBench::Bench2.settings().at_length_scale(FIRE_SCALE);
+    FireSettings {
+        air_drag: bench.air_drag / 10.0,
+        ..bench
+    }
 }
 
 /// The fire's heat source.
