@@ -35,6 +35,7 @@ use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
 use bevy::prelude::*;
 use bevy_sph_fire::GpuFireStatus;
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
 use glam::Affine3A;
@@ -46,17 +47,6 @@ use std::time::Instant;
 
 /// Particle-steps one measurement aims for: enough to average over several steps.
 const WORK: usize = 2_000_000;
-
-/// The GPU's compute stages, as `simulate_fire` names their diagnostic spans.
-const GPU_STAGES: [&str; 7] = [
-    "fire_heat_and_count",
-    "fire_scan",
-    "fire_scatter",
-    "fire_density",
-    "fire_vorticity",
-    "fire_forces",
-    "fire_stats",
-];
 
 /// The paths, in the order they run at each size.
 #[derive(Clone, Copy, PartialEq)]
@@ -174,7 +164,7 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
             .map_or(scene.budget, |s| s.particles as usize),
     );
     if let Some(mut store) = app.world_mut().get_resource_mut::<DiagnosticsStore>() {
-        for stage in GPU_STAGES {
+        for stage in FIRE_GPU_STAGES {
             if let Some(d) = store.get_mut(&stage_path(stage)) {
                 d.clear_history();
             }
@@ -201,7 +191,7 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
         .world()
         .get_resource::<DiagnosticsStore>()
         .map(|store| {
-            GPU_STAGES
+            FIRE_GPU_STAGES
                 .iter()
                 .filter_map(|&stage| {
                     let d = store.get(&stage_path(stage))?;
@@ -427,7 +417,7 @@ fn main() {
             );
         } else {
             say("GPU time per substep by stage (ms, from timestamp queries):".into());
-            let header: String = GPU_STAGES
+            let header: String = FIRE_GPU_STAGES
                 .iter()
                 .map(|s| format!("{:>16}", s.trim_start_matches("fire_")))
                 .collect();
@@ -438,7 +428,7 @@ fn main() {
             for row in &gpu_rows {
                 let mut line = format!("{:>9}", row.particles);
                 let mut sum = 0.0;
-                for stage in GPU_STAGES {
+                for stage in FIRE_GPU_STAGES {
                     match row.stages.iter().find(|(s, _)| *s == stage) {
                         Some((_, ms)) => {
                             // Stats run once a frame, not once a substep.

@@ -20,7 +20,14 @@
 //! is (half the frame each way by default), at 30 fps / every; with `--reuse-frames` it
 //! does only that, from the frames already in `--out`. Without
 //! `--headless` the window also opens and closes by itself every few seconds when
-//! `--scripted` is passed.
+//! `--scripted` is passed. `--report-fps` prints the frame rate every five seconds of wall-clock
+//! time (in a window or off screen), with the fire's GPU time per compute stage where the
+//! adapter has timestamp queries.
+//!
+//! In a window a frame advances the world by at most 1/30 s, as the capture mode's frames do:
+//! on a device too slow for the fire's steps (lavapipe) the fire runs behind real time rather
+//! than every frame taking more steps and getting slower. At low quality (what a software
+//! renderer gets) the room is drawn without shadows or MSAA.
 
 #[path = "support/apng.rs"]
 mod apng;
@@ -28,11 +35,13 @@ mod apng;
 mod headless;
 
 use bevy::camera::RenderTarget;
+use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use candle_fire::{
     CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, Orbit,
     PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, ROOM_BLOCKS, Surface, WICK, WindowDraught,
@@ -59,6 +68,7 @@ struct Options {
     apng_crop: Option<UVec2>,
     reuse_frames: bool,
     quality: Option<FireQuality>,
+    report_fps: bool,
 }
 
 impl Options {
@@ -86,6 +96,7 @@ impl Options {
                 .unwrap_or(UVec2::new(640, 400)),
             apng_crop: value("--apng-crop").and_then(|v| pixels(&v)),
             reuse_frames: args.iter().any(|a| a == "--reuse-frames"),
+            report_fps: args.iter().any(|a| a == "--report-fps"),
             quality: value("--quality").and_then(|v| match v.as_str() {
                 "low" => Some(FireQuality::Low),
                 "medium" => Some(FireQuality::Medium),
@@ -97,6 +108,42 @@ impl Options {
             apng_from: number("--apng-from").unwrap_or(0),
         }
     }
+}
+
+/// Prints the mean frame rate every five seconds of wall-clock time (`--report-fps`; not
+/// `Time<Real>`, which the capture mode's fixed frames drive), and the fire's GPU time per
+/// stage where the adapter has timestamp queries.
+fn report_frame_rate(
+    mut since: Local<Option<(std::time::Instant, u32)>>,
+    mut diagnostics: ResMut<DiagnosticsStore>,
+) {
+    let now = std::time::Instant::now();
+    let (start, frames) = since.get_or_insert((now, 0));
+    *frames += 1;
+    let elapsed = now.duration_since(*start).as_secs_f32();
+    if elapsed < 5.0 {
+        return;
+    }
+    let stages: Vec<String> = FIRE_GPU_STAGES
+        .iter()
+        .filter_map(|stage| {
+            let path = DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"));
+            let diagnostic = diagnostics.get_mut(&path)?;
+            let mean = diagnostic.average()?;
+            diagnostic.clear_history();
+            Some(format!("{stage} {mean:.1}"))
+        })
+        .collect();
+    println!(
+        "{:.2} frames per second over the last {elapsed:.1} s; fire GPU ms per span: {}",
+        *frames as f32 / elapsed,
+        if stages.is_empty() {
+            "no timestamps".to_string()
+        } else {
+            stages.join(", ")
+        }
+    );
+    *since = Some((now, 0));
 }
 
 /// Renders `--frames` frames into `--out`.
@@ -162,6 +209,12 @@ fn main() -> AppExit {
             }),
             ..default()
         }));
+        // A frame longer than this advances the world (and the fire) by this alone, as the
+        // capture mode's frames do, so on a slow device the fire runs behind real time instead
+        // of taking more steps per frame and slowing every frame after.
+        app.world_mut()
+            .resource_mut::<Time<Virtual>>()
+            .set_max_delta(std::time::Duration::from_secs_f32(1.0 / 30.0));
     }
     app.add_plugins(FirePlugin::default().with_settings(candle_settings()))
         .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
@@ -183,6 +236,10 @@ fn main() -> AppExit {
                 pass_hand,
             ),
         );
+    if options.report_fps {
+        app.add_plugins(bevy::render::diagnostic::RenderDiagnosticsPlugin)
+            .add_systems(Last, report_frame_rate);
+    }
     if !options.headless {
         return app.run();
     }
@@ -285,9 +342,19 @@ fn setup_room(
         ));
 }
 
-fn setup_fire(mut commands: Commands, options: Res<Options>, quality: Res<ActiveFireQuality>) {
-    // The quality the plugin chose for this device, unless --quality says otherwise.
-    let quality = options.quality.map_or(*quality, ActiveFireQuality);
+/// The quality the plugin chose for this device, unless --quality says otherwise.
+fn chosen_quality(options: &Options, active: ActiveFireQuality) -> ActiveFireQuality {
+    options.quality.map_or(active, ActiveFireQuality)
+}
+
+/// Whether to draw the room for a slow device (low quality, which a software renderer gets):
+/// in a window, without shadows or MSAA, whose cost on lavapipe would leave it a slide show.
+fn light_rendering(options: &Options, active: ActiveFireQuality) -> bool {
+    !options.headless && chosen_quality(options, active).0 == FireQuality::Low
+}
+
+fn setup_fire(mut commands: Commands, options: Res<Options>, active: Res<ActiveFireQuality>) {
+    let quality = chosen_quality(&options, *active);
     let settings = quality
         .apply(&candle_settings())
         .expect("every quality level of the candle is valid");
@@ -306,7 +373,7 @@ fn setup_fire(mut commands: Commands, options: Res<Options>, quality: Res<Active
             color: Color::srgb(1.0, 0.62, 0.3),
             intensity: 0.0,
             range: 8.0,
-            shadow_maps_enabled: !options.headless,
+            shadow_maps_enabled: !options.headless && !light_rendering(&options, *active),
             ..default()
         },
         Transform::from_translation(WICK + Vec3::Y * 0.05),
@@ -314,8 +381,16 @@ fn setup_fire(mut commands: Commands, options: Res<Options>, quality: Res<Active
     ));
 }
 
-fn setup_camera(mut commands: Commands, options: Res<Options>, mut images: ResMut<Assets<Image>>) {
+fn setup_camera(
+    mut commands: Commands,
+    options: Res<Options>,
+    active: Res<ActiveFireQuality>,
+    mut images: ResMut<Assets<Image>>,
+) {
     let mut camera = commands.spawn(candle_camera());
+    if light_rendering(&options, *active) {
+        camera.insert(Msaa::Off);
+    }
     if options.headless {
         let target = images.add(Image::new_target_texture(
             options.size.x,

@@ -2,8 +2,10 @@
 //! draw call in Bevy's transparent 3D phase, with a vertex shader (`billboard.wgsl`) that reads
 //! positions and temperatures straight from the particle storage buffer.
 //!
-//! [`FireAppearance`] holds the look: the temperature colour ramp, billboard size, opacity and
-//! the soft falloff (computed in the shader, so no texture asset is needed). Billboards are
+//! [`FireAppearance`] holds the look: the palette (sampled into the emission table of
+//! [`super::palette`] whenever it or the volume's temperatures change), the reaction zones'
+//! glow, billboard size, opacity and the soft falloff (computed in the shader, so no texture
+//! asset is needed). Billboards are
 //! depth-tested against the scene without writing depth, and blend additively, so overlapping
 //! particles give the same image in any draw order. On the CPU backend the particles are
 //! uploaded each frame and drawn by the same pipeline.
@@ -74,8 +76,9 @@ pub struct FireAppearance {
     /// Motion stretch, seconds: a billboard lengthens along its particle's velocity on screen
     /// by the distance the particle covers in this time (at most to
     /// [`MAX_STRETCH`] times its size), so rising air draws as streaks and tongues rather
-    /// than round puffs; 0 draws every billboard round. On by default (0.1 s): the candle
-    /// room's flame then narrows to a tip instead of drawing as a round glow.
+    /// than round puffs; 0 draws every billboard round. On by default (0.2 s): the candle
+    /// room's flame then draws 2.35 times taller than wide instead of 1.90 times, narrowing to
+    /// a tip (the render test `the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`).
     pub velocity_stretch: f32,
 }
 

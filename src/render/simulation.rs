@@ -841,6 +841,21 @@ fn dispatch(pass: &mut ComputePass, pipeline: &ComputePipeline, items: u32, grou
     pass.dispatch_workgroups(items.div_ceil(group).max(1), 1, 1);
 }
 
+/// The compute stages of a substep (and the stats reduction after them), as Bevy's render
+/// diagnostics name their GPU time: `render/<stage>/elapsed_gpu` in the `DiagnosticsStore`,
+/// where the adapter has timestamp queries inside passes and the app has
+/// `RenderDiagnosticsPlugin`. Each substep records one span of each of the first six
+/// (`fire_vorticity` only with vorticity confinement on).
+pub const FIRE_GPU_STAGES: [&str; 7] = [
+    "fire_heat_and_count",
+    "fire_scan",
+    "fire_scatter",
+    "fire_density",
+    "fire_vorticity",
+    "fire_forces",
+    "fire_stats",
+];
+
 /// Records `stage`'s dispatches in a span of Bevy's render diagnostics, named `name`: GPU time
 /// per stage where the adapter has timestamp queries inside passes
 /// (`render/<name>/elapsed_gpu` in the `DiagnosticsStore`). Without Bevy's
@@ -899,12 +914,12 @@ pub fn simulate_fire(
             });
             pass.set_bind_group(0, bind_group, &[]);
             for _ in 0..steps {
-                in_span(&mut pass, diagnostics, "fire_heat_and_count", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[0], |pass| {
                     dispatch(pass, passes.clear_cells, cell_entries, SCAN_BLOCK);
                     dispatch(pass, passes.count_cells, n, PARTICLE_WORKGROUP);
                 });
                 let levels = &volume.grid.levels;
-                in_span(&mut pass, diagnostics, "fire_scan", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[1], |pass| {
                     for (k, level) in levels.iter().enumerate() {
                         pass.set_bind_group(0, &volume.scan_bind_groups[k], &[]);
                         dispatch(pass, passes.scan_blocks, level.count, SCAN_BLOCK);
@@ -915,23 +930,23 @@ pub fn simulate_fire(
                     }
                     pass.set_bind_group(0, bind_group, &[]);
                 });
-                in_span(&mut pass, diagnostics, "fire_scatter", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[2], |pass| {
                     dispatch(pass, passes.scatter_particles, n, PARTICLE_WORKGROUP);
                 });
-                in_span(&mut pass, diagnostics, "fire_density", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[3], |pass| {
                     dispatch(pass, passes.compute_density, n, PARTICLE_WORKGROUP);
                 });
                 if confined {
-                    in_span(&mut pass, diagnostics, "fire_vorticity", |pass| {
+                    in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[4], |pass| {
                         dispatch(pass, passes.compute_vorticity, n, PARTICLE_WORKGROUP);
                     });
                 }
-                in_span(&mut pass, diagnostics, "fire_forces", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[5], |pass| {
                     dispatch(pass, passes.compute_forces, n, PARTICLE_WORKGROUP);
                 });
             }
             if steps > 0 || volume.steps == 0 {
-                in_span(&mut pass, diagnostics, "fire_stats", |pass| {
+                in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[6], |pass| {
                     dispatch(pass, passes.reduce_hottest, n, STATS_WORKGROUP);
                     dispatch(pass, passes.finish_hottest, 1, 1);
                     dispatch(pass, passes.reduce_flame, n, STATS_WORKGROUP);
