@@ -111,15 +111,20 @@ impl Options {
 }
 
 /// Prints the mean frame rate every five seconds of wall-clock time (`--report-fps`; not
-/// `Time<Real>`, which the capture mode's fixed frames drive), and the fire's GPU time per
-/// stage where the adapter has timestamp queries.
+/// `Time<Real>`, which the capture mode's fixed frames drive), the fire's solver steps per
+/// frame, and its GPU time per stage where the adapter has timestamp queries.
 fn report_frame_rate(
-    mut since: Local<Option<(std::time::Instant, u32)>>,
+    mut since: Local<Option<(std::time::Instant, u32, u64)>>,
+    clocks: Query<&FireClock>,
     mut diagnostics: ResMut<DiagnosticsStore>,
 ) {
     let now = std::time::Instant::now();
-    let (start, frames) = since.get_or_insert((now, 0));
+    let (start, frames, steps) = since.get_or_insert((now, 0, 0));
     *frames += 1;
+    *steps += clocks
+        .iter()
+        .map(|clock| u64::from(clock.steps_this_frame()))
+        .sum::<u64>();
     let elapsed = now.duration_since(*start).as_secs_f32();
     if elapsed < 5.0 {
         return;
@@ -135,15 +140,17 @@ fn report_frame_rate(
         })
         .collect();
     println!(
-        "{:.2} frames per second over the last {elapsed:.1} s; fire GPU ms per span: {}",
+        "{:.2} frames per second over the last {elapsed:.1} s, {:.1} solver steps per frame; \
+         fire GPU ms per span: {}",
         *frames as f32 / elapsed,
+        *steps as f32 / *frames as f32,
         if stages.is_empty() {
             "no timestamps".to_string()
         } else {
             stages.join(", ")
         }
     );
-    *since = Some((now, 0));
+    *since = Some((now, 0, 0));
 }
 
 /// Renders `--frames` frames into `--out`.

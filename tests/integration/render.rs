@@ -358,6 +358,20 @@ fn a_fire_is_drawn_only_in_the_views_whose_frustum_and_layers_take_it_in() {
     assert!(scene.stats().is_lit());
 }
 
+/// Spawns `shape` at `transform` in unlit black: a solid that hides what is behind it and
+/// adds no light of its own.
+fn spawn_black_solid(world: &mut World, shape: impl Into<Mesh>, transform: Transform) {
+    let mesh = world.resource_mut::<Assets<Mesh>>().add(shape);
+    let black = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::BLACK,
+            unlit: true,
+            ..default()
+        });
+    world.spawn((Mesh3d(mesh), MeshMaterial3d(black), transform));
+}
+
 /// Sum of the red channel over the pixels whose world position (in [`rendered_scene`]'s
 /// view) lies in `x_range` × `y_range`.
 fn red_in(image: &Image, x_range: (f32, f32), y_range: (f32, f32)) -> f32 {
@@ -386,21 +400,11 @@ fn with_a_depth_prepass_the_flame_fades_where_it_meets_a_solid_and_nowhere_else(
     // wick: the air in front of it is drawn over it.
     let block_top = wick.y + 1.0;
     let world = scene.app.world_mut();
-    let mesh = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Cuboid::new(1.2, 4.0, 0.6));
-    let black = world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial {
-            base_color: Color::BLACK,
-            unlit: true,
-            ..default()
-        });
-    world.spawn((
-        Mesh3d(mesh),
-        MeshMaterial3d(black),
+    spawn_black_solid(
+        world,
+        Cuboid::new(1.2, 4.0, 0.6),
         Transform::from_xyz(wick.x, block_top - 2.0, 0.0),
-    ));
+    );
     let soft = add_camera(
         world,
         Vec3::new(0.0, 0.0, 10.0),
@@ -552,21 +556,11 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     spawn_room_colliders(world);
     spawn_candle_fire(world);
     // The candle's body, black, so it hides the flame's foot as it does in the room.
-    let mesh = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Cylinder::new(CANDLE_RADIUS, CANDLE_HEIGHT));
-    let material = world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial {
-            base_color: Color::BLACK,
-            unlit: true,
-            ..default()
-        });
-    world.spawn((
-        Mesh3d(mesh),
-        MeshMaterial3d(material),
+    spawn_black_solid(
+        world,
+        Cylinder::new(CANDLE_RADIUS, CANDLE_HEIGHT),
         Transform::from_translation(CANDLE_CENTRE),
-    ));
+    );
     let image = Image::new_target_texture(
         640,
         400,
