@@ -76,7 +76,7 @@ pub struct FireAppearance {
     /// Motion stretch, seconds: a billboard lengthens along its particle's velocity on screen
     /// by the distance the particle covers in this time (at most to
     /// [`MAX_STRETCH`] times its size), so rising air draws as streaks and tongues rather
-    /// than round puffs; 0 draws every billboard round. On by default (0.2 s): the candle
+    /// than round puffs; 0 draws every billboard round. On by default (0.3 s): the candle
     /// room's flame then draws 2.35 times taller than wide instead of 1.90 times, narrowing to
     /// a tip (the render test `the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`).
     pub velocity_stretch: f32,

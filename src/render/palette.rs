@@ -6,7 +6,7 @@
 //! functions (in the analytic fit of Wyman, Sloan & Shirley 2013) and converted to linear
 //! sRGB. Its luminance spans orders of magnitude between a flame's tip and its core, so it is
 //! tone-mapped logarithmically, with the flame threshold as the curve's knee: the core reaches
-//! the palette's brightness, flame at the threshold about a twentieth of it, and hot air below the
+//! the palette's brightness, flame at the threshold about 6 % of it, and hot air below the
 //! threshold fades out as fast as its emission does.
 
 use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
