@@ -355,7 +355,7 @@ fn chosen_quality(options: &Options, active: ActiveFireQuality) -> ActiveFireQua
 }
 
 /// Whether to draw the room for a slow device (low quality, which a software renderer gets):
-/// in a window, without shadows or MSAA, whose cost on lavapipe would leave it a slide show.
+/// in a window, without shadows or MSAA, which a CPU rasterizer pays for at every pixel.
 fn light_rendering(options: &Options, active: ActiveFireQuality) -> bool {
     !options.headless && chosen_quality(options, active).0 == FireQuality::Low
 }
