@@ -461,7 +461,7 @@ fn with_a_depth_prepass_the_flame_fades_where_it_meets_a_solid_and_nowhere_else(
 }
 
 /// The drawn flame's outline in a frame: rows and columns (pixels) of the glowing region, the
-/// pixels whose luminance (of the sRGB-encoded frame) is at least 0.35.
+/// pixels whose luminance (of the sRGB-encoded frame) is at least 0.35; and its colours.
 #[derive(Debug)]
 struct DrawnFlame {
     /// Rows from its top to its bottom.
@@ -470,19 +470,27 @@ struct DrawnFlame {
     width: u32,
     /// Its width half, 70 % and 90 % of the way up from its bottom row, as shares of `width`.
     narrowing: [f32; 3],
+    /// How far up the outline (0 at its bottom row, 1 at its top) each blue pixel is (blue
+    /// above 0.15 and above red), below it negative.
+    blue: Vec<f32>,
+    /// The brightest pixel's colour.
+    core: Vec3,
+    /// The mean colour of the glowing pixels in the outline's top 15 % of rows.
+    tip: Vec3,
 }
 
 fn drawn_flame(image: &Image) -> DrawnFlame {
     let size = image.size();
+    let rgb = |px: u32, py: u32| {
+        let c = image.get_color_at(px, py).unwrap().to_srgba();
+        Vec3::new(c.red, c.green, c.blue)
+    };
+    let luminance = |c: Vec3| c.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+    let glows = |px: u32, py: u32| luminance(rgb(px, py)) >= 0.35;
     // The width of each row, from the top.
     let widths: Vec<Option<u32>> = (0..size.y)
         .map(|py| {
-            let glowing: Vec<u32> = (0..size.x)
-                .filter(|&px| {
-                    let c = image.get_color_at(px, py).unwrap().to_srgba();
-                    0.2126 * c.red + 0.7152 * c.green + 0.0722 * c.blue >= 0.35
-                })
-                .collect();
+            let glowing: Vec<u32> = (0..size.x).filter(|&px| glows(px, py)).collect();
             Some(glowing.last()? - glowing.first()? + 1)
         })
         .collect();
@@ -497,10 +505,30 @@ fn drawn_flame(image: &Image) -> DrawnFlame {
         let row = bottom - (up * (height - 1) as f32).round() as usize;
         widths[row].unwrap_or(0) as f32 / width as f32
     });
+    let pixels = || (0..size.y).flat_map(move |py| (0..size.x).map(move |px| (px, py)));
+    let blue = pixels()
+        .filter(|&(px, py)| {
+            let c = rgb(px, py);
+            c.z > 0.15 && c.z > c.x
+        })
+        .map(|(_, py)| (bottom as f32 - py as f32) / height as f32)
+        .collect();
+    let core = pixels()
+        .map(|(px, py)| rgb(px, py))
+        .max_by(|a, b| luminance(*a).total_cmp(&luminance(*b)))
+        .unwrap();
+    let tip_rows = top as u32..top as u32 + (0.15 * height as f32).ceil() as u32;
+    let tip: Vec<Vec3> = pixels()
+        .filter(|&(px, py)| tip_rows.contains(&py) && glows(px, py))
+        .map(|(px, py)| rgb(px, py))
+        .collect();
     DrawnFlame {
         height,
         width,
         narrowing,
+        blue,
+        core,
+        tip: tip.iter().sum::<Vec3>() / tip.len() as f32,
     }
 }
 
@@ -518,11 +546,14 @@ fn measure_drawn_flame(
             let flame = drawn_flame(&capture(app, target));
             println!(
                 "{label}: drawn flame {} px tall, {} px wide ({:.2} : 1); half, 70 % and 90 % \
-                 of the way up {:.2?} of that",
+                 of the way up {:.2?} of that; {} blue pixels, core {:.2}, tip {:.2}",
                 flame.height,
                 flame.width,
                 flame.height as f32 / flame.width as f32,
-                flame.narrowing
+                flame.narrowing,
+                flame.blue.len(),
+                flame.core,
+                flame.tip
             );
             flame
         })
@@ -535,8 +566,10 @@ fn measure_drawn_flame(
 /// solids, its candle and its camera: the drawn flame is at least twice as tall as it is wide
 /// and narrows to a tip, its width falling with height to under 70 % of its widest 90 % of the
 /// way up. Motion stretch (on by default) is what makes it so: with round billboards the same
-/// flame draws less tall for its width. Each look is measured on five frames a sixth of a
-/// second apart, once the flame has formed (2 s).
+/// flame draws less tall for its width. Its colours are the palette's: a yellow-white core, an
+/// orange-red tip, and a blue base (the heat source's reaction zone) in its bottom quarter
+/// alone. Each look is measured on five frames a sixth of a second apart, once the flame has
+/// formed (2 s).
 #[test]
 fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     use crate::candle::candle_fire::{
@@ -602,7 +635,30 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         let [half, higher, highest] = flame.narrowing;
         assert!(
             half >= higher && higher >= highest,
-            "every frame's flame narrows as it rises: {flame:?}"
+            "every frame's flame narrows as it rises: {:?}",
+            flame.narrowing
+        );
+        // The palette: an overexposed yellow-white core, an orange-red tip.
+        assert!(
+            flame.core.x > 0.95 && flame.core.y > 0.8,
+            "the core is yellow-white: {}",
+            flame.core
+        );
+        assert!(
+            flame.tip.y < 0.6 * flame.tip.x && flame.tip.z < 0.4 * flame.tip.x,
+            "the tip is orange-red: {}",
+            flame.tip
+        );
+        // The reaction zone: blue only at the flame's base.
+        let highest_blue = flame.blue.iter().copied().fold(f32::MIN, f32::max);
+        assert!(
+            highest_blue <= 0.25,
+            "blue only in the flame's bottom quarter, not {highest_blue:.2} of the way up"
         );
     }
+    let blue: usize = flames.iter().map(|f| f.blue.len()).sum();
+    assert!(
+        blue > 100,
+        "a blue base is drawn: {blue} blue pixels in five frames"
+    );
 }
