@@ -31,7 +31,7 @@ mod plot;
 #[path = "support/scaled_scene.rs"]
 mod scaled_scene;
 
-use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
+use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
 use bevy_sph_fire::GpuFireStatus;
 use bevy_sph_fire::prelude::*;
@@ -39,7 +39,7 @@ use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
 use glam::Affine3A;
-use headless::{profiled_gpu_app, set_frame_time};
+use headless::{gpu_stage_path, profiled_gpu_app, set_frame_time};
 use scaled_scene::ScaledScene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -138,10 +138,6 @@ fn wait_for_gpu(app: &mut App, volume: Entity, steps: u64) -> GpuFireStatus {
     );
 }
 
-fn stage_path(stage: &str) -> DiagnosticPath {
-    DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"))
-}
-
 fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
     let (volume, source) = scene.spawn(app.world_mut(), true);
     let (per_frame, frames) = gpu_frames(scene.budget);
@@ -165,7 +161,7 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
     );
     if let Some(mut store) = app.world_mut().get_resource_mut::<DiagnosticsStore>() {
         for stage in FIRE_GPU_STAGES {
-            if let Some(d) = store.get_mut(&stage_path(stage)) {
+            if let Some(d) = store.get_mut(&gpu_stage_path(stage)) {
                 d.clear_history();
             }
         }
@@ -194,7 +190,7 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
             FIRE_GPU_STAGES
                 .iter()
                 .filter_map(|&stage| {
-                    let d = store.get(&stage_path(stage))?;
+                    let d = store.get(&gpu_stage_path(stage))?;
                     let values: Vec<f64> = d.values().copied().collect();
                     (!values.is_empty())
                         .then(|| (stage, values.iter().sum::<f64>() / values.len() as f64))

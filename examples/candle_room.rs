@@ -35,7 +35,7 @@ mod apng;
 mod headless;
 
 use bevy::camera::RenderTarget;
-use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
+use bevy::diagnostic::DiagnosticsStore;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
@@ -132,8 +132,7 @@ fn report_frame_rate(
     let stages: Vec<String> = FIRE_GPU_STAGES
         .iter()
         .filter_map(|stage| {
-            let path = DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"));
-            let diagnostic = diagnostics.get_mut(&path)?;
+            let diagnostic = diagnostics.get_mut(&headless::gpu_stage_path(stage))?;
             let mean = diagnostic.average()?;
             diagnostic.clear_history();
             Some(format!("{stage} {mean:.1}"))

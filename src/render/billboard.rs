@@ -433,7 +433,10 @@ pub fn prepare_fire_billboards(
         let Some((particles, count)) = source else {
             continue;
         };
-        let kept = previous.remove(&entity);
+        let (kept_uniform, kept_emission) = match previous.remove(&entity) {
+            Some(kept) => (Some(kept.uniform), Some(kept.emission)),
+            None => (None, None),
+        };
         let temperatures = PaletteTemperatures {
             ambient: volume.params.ambient_temperature,
             flame_threshold: volume.params.flame_threshold,
@@ -443,12 +446,9 @@ pub fn prepare_fire_billboards(
                 .map(|heat| heat.temperature)
                 .fold(volume.settings.heat_source_temperature, f32::max),
         };
-        let emission = match kept.as_ref().map(|kept| &kept.emission) {
-            Some(table) if table.temperatures == temperatures && table.palette == look.palette => {
-                table.clone()
-            }
-            _ => EmissionTable::new(&look.palette, temperatures),
-        };
+        let emission = kept_emission
+            .filter(|table| table.temperatures == temperatures && table.palette == look.palette)
+            .unwrap_or_else(|| EmissionTable::new(&look.palette, temperatures));
         let opacity = look.flame_opacity;
         let up = -Vec3::from_array(volume.params.buoyancy);
         let up = up.try_normalize().unwrap_or(Vec3::Y);
@@ -472,10 +472,10 @@ pub fn prepare_fire_billboards(
             max_stretch: MAX_STRETCH,
             reaction_zone_count: volume.heat.len().min(MAX_REACTION_ZONES) as u32,
         };
-        let uniform = match kept {
-            Some(kept) => {
-                queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
-                kept.uniform
+        let uniform = match kept_uniform {
+            Some(uniform) => {
+                queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
+                uniform
             }
             None => alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params)),
         };

@@ -66,6 +66,12 @@ pub fn profiled_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
     )?)
 }
 
+/// Where the `DiagnosticsStore` keeps the GPU time of one of the fire's compute stages
+/// (`bevy_sph_fire::render::simulation::FIRE_GPU_STAGES`).
+pub fn gpu_stage_path(stage: &str) -> bevy::diagnostic::DiagnosticPath {
+    bevy::diagnostic::DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"))
+}
+
 fn gpu_app_checked(app: App) -> Result<App, String> {
     if *app.world().resource::<FireBackend>() == FireBackend::Gpu {
         Ok(app)
