@@ -52,19 +52,34 @@ const WORK: usize = 2_000_000;
 #[derive(Clone, Copy, PartialEq)]
 enum Path {
     AllPairs,
-    Grid { threads: usize },
+    /// The grid solver on one thread and on every core, measured in turns.
+    Grid,
     Gpu,
 }
 
 impl Path {
-    fn name(self, cores: usize) -> String {
+    /// The names of the rows a measurement of this path gives.
+    fn names(self, cores: usize) -> Vec<String> {
         match self {
-            Path::AllPairs => "CPU all-pairs (paper)".into(),
-            Path::Grid { threads: 1 } => "CPU grid, 1 thread".into(),
-            Path::Grid { .. } => format!("CPU grid, {cores} threads"),
-            Path::Gpu => "GPU".into(),
+            Path::AllPairs => vec!["CPU all-pairs (paper)".into()],
+            Path::Grid => grid_threads(cores)
+                .into_iter()
+                .map(|threads| match threads {
+                    1 => GRID_ONE_THREAD.into(),
+                    n => format!("CPU grid, {n} threads"),
+                })
+                .collect(),
+            Path::Gpu => vec!["GPU".into()],
         }
     }
+}
+
+/// The row every other is compared with.
+const GRID_ONE_THREAD: &str = "CPU grid, 1 thread";
+
+/// The thread counts the grid solver is measured on: one, and every core.
+fn grid_threads(cores: usize) -> Vec<usize> {
+    if cores > 1 { vec![1, cores] } else { vec![1] }
 }
 
 /// One measurement.
@@ -83,12 +98,17 @@ impl Row {
     }
 }
 
-fn cpu_row(
+/// The CPU solver on `scene` with `search`, once for each of `threads`: every solver is
+/// warmed up, then they step in turns, a few steps each, until each has taken its timed steps,
+/// so a slow spell of a shared machine falls on every thread count alike and their ratio
+/// stays honest.
+fn cpu_rows(
     settings: &FireSettings,
     scene: &ScaledScene,
     search: NeighborSearch,
-    threads: usize,
-) -> Row {
+    threads: &[usize],
+) -> Vec<Row> {
+    const STEPS_PER_TURN: usize = 3;
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
     let heat = [HeatBox {
@@ -99,26 +119,43 @@ fn cpu_row(
     let kernel = settings.kernel();
     let params = settings.sph_params(settings.gravity, Vec3::ZERO);
     let n = positions.len();
-    let particles = Particles::at_rest(positions, settings.ambient_temperature);
-    let mut solver = FireSolver::new(domain, particles)
-        .with_search(search)
-        .with_threads(threads);
-    // Warm up, so the timing sees moving, heated air.
     let (warm, steps) = cpu_steps(n);
-    for _ in 0..warm {
-        solver.step(&params, &kernel, &heat, &[]);
+    // Warm up, so the timing sees moving, heated air.
+    let mut solvers: Vec<(FireSolver, f64)> = threads
+        .iter()
+        .map(|&threads| {
+            let particles = Particles::at_rest(positions.clone(), settings.ambient_temperature);
+            let mut solver = FireSolver::new(domain, particles)
+                .with_search(search)
+                .with_threads(threads);
+            for _ in 0..warm {
+                solver.step(&params, &kernel, &heat, &[]);
+            }
+            (solver, 0.0)
+        })
+        .collect();
+    let mut done = 0;
+    while done < steps {
+        let turn = STEPS_PER_TURN.min(steps - done);
+        for (solver, seconds) in &mut solvers {
+            let timed = Instant::now();
+            for _ in 0..turn {
+                solver.step(&params, &kernel, &heat, &[]);
+            }
+            *seconds += timed.elapsed().as_secs_f64();
+        }
+        done += turn;
     }
-    let timed = Instant::now();
-    for _ in 0..steps {
-        solver.step(&params, &kernel, &heat, &[]);
-    }
-    Row {
-        path: String::new(),
-        particles: n,
-        neighbours: solver.mean_neighbors(),
-        seconds_per_step: timed.elapsed().as_secs_f64() / steps as f64,
-        stages: Vec::new(),
-    }
+    solvers
+        .into_iter()
+        .map(|(solver, seconds)| Row {
+            path: String::new(),
+            particles: n,
+            neighbours: solver.mean_neighbors(),
+            seconds_per_step: seconds / steps as f64,
+            stages: Vec::new(),
+        })
+        .collect()
 }
 
 /// Pumps frames that advance no time until the GPU reports `steps` substeps done.
@@ -323,11 +360,7 @@ fn main() {
     ));
     let mut paths = Vec::new();
     if cpu {
-        paths.extend([
-            Path::Grid { threads: 1 },
-            Path::Grid { threads: cores },
-            Path::AllPairs,
-        ]);
+        paths.extend([Path::Grid, Path::AllPairs]);
     }
     if app.is_some() {
         paths.push(Path::Gpu);
@@ -336,47 +369,49 @@ fn main() {
     for &target in &sizes {
         let scene = ScaledScene::new(&settings, target);
         for &path in &paths {
-            let name = path.name(cores);
-            let steps = match path {
-                Path::Gpu => {
-                    let (per_frame, frames) = gpu_frames(scene.budget);
-                    per_frame as usize * (frames + 2)
-                }
-                _ => {
-                    let (warm, timed) = cpu_steps(scene.budget);
-                    warm + timed
-                }
-            };
-            if !fits(&rows, &name, scene.budget, steps, budget) {
+            let names = path.names(cores);
+            let steps = names.len()
+                * match path {
+                    Path::Gpu => {
+                        let (per_frame, frames) = gpu_frames(scene.budget);
+                        per_frame as usize * (frames + 2)
+                    }
+                    _ => {
+                        let (warm, timed) = cpu_steps(scene.budget);
+                        warm + timed
+                    }
+                };
+            if !fits(&rows, &names[0], scene.budget, steps, budget) {
                 continue;
             }
-            let mut row = match path {
-                Path::AllPairs => cpu_row(&settings, &scene, NeighborSearch::AllPairs, 1),
-                Path::Grid { threads } => cpu_row(&settings, &scene, NeighborSearch::Grid, threads),
-                Path::Gpu => gpu_row(app.as_mut().unwrap(), &settings, &scene),
+            let measured = match path {
+                Path::AllPairs => cpu_rows(&settings, &scene, NeighborSearch::AllPairs, &[1]),
+                Path::Grid => cpu_rows(
+                    &settings,
+                    &scene,
+                    NeighborSearch::Grid,
+                    &grid_threads(cores),
+                ),
+                Path::Gpu => vec![gpu_row(app.as_mut().unwrap(), &settings, &scene)],
             };
-            row.path = name;
-            let reference = rows
-                .iter()
-                .find(|r| {
-                    r.particles == row.particles && r.path == Path::Grid { threads: 1 }.name(cores)
-                })
-                .map(|r| r.rate());
-            let ratio = match reference {
-                Some(r) => format!("{:.2}", row.rate() / r),
-                None if path == (Path::Grid { threads: 1 }) => "1.00".into(),
-                None => "".into(),
-            };
-            say(format!(
-                "{:>9}  {:>22}  {:>10.1}  {:>12.3e}  {:>16.0}  {:>13}",
-                row.particles,
-                row.path,
-                row.neighbours,
-                row.seconds_per_step,
-                row.rate(),
-                ratio
-            ));
-            rows.push(row);
+            for (mut row, name) in measured.into_iter().zip(names) {
+                row.path = name;
+                let reference = rows
+                    .iter()
+                    .chain([&row])
+                    .find(|r| r.particles == row.particles && r.path == GRID_ONE_THREAD)
+                    .map(|r| format!("{:.2}", row.rate() / r.rate()));
+                say(format!(
+                    "{:>9}  {:>22}  {:>10.1}  {:>12.3e}  {:>16.0}  {:>13}",
+                    row.particles,
+                    row.path,
+                    row.neighbours,
+                    row.seconds_per_step,
+                    row.rate(),
+                    reference.unwrap_or_default()
+                ));
+                rows.push(row);
+            }
         }
     }
 
@@ -384,8 +419,7 @@ fn main() {
     say(String::new());
     say("cost per particle-step (µs), smallest → largest size:".into());
     let mut costs = Vec::new();
-    for path in &paths {
-        let name = path.name(cores);
+    for name in paths.iter().flat_map(|p| p.names(cores)) {
         let mine: Vec<&Row> = rows.iter().filter(|r| r.path == name).collect();
         if let (Some(first), Some(last)) = (mine.first(), mine.last()) {
             let (a, b) = (1e6 / first.rate(), 1e6 / last.rate());
@@ -400,7 +434,7 @@ fn main() {
     }
 
     // Where the GPU's substep goes.
-    let gpu_name = Path::Gpu.name(cores);
+    let gpu_name = Path::Gpu.names(cores).remove(0);
     let gpu_rows: Vec<&Row> = rows.iter().filter(|r| r.path == gpu_name).collect();
     if !gpu_rows.is_empty() {
         say(String::new());
@@ -532,7 +566,7 @@ fn write_outputs(
     )?;
     let series: Vec<plot::Series> = paths
         .iter()
-        .map(|p| p.name(cores))
+        .flat_map(|p| p.names(cores))
         .map(|name| plot::Series {
             points: rows
                 .iter()

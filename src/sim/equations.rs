@@ -15,7 +15,7 @@ pub const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 pub fn density(mass: f32, kernel: &impl SmoothingKernel, neighbors: &[Neighbor]) -> f32 {
     mass * neighbors
         .iter()
-        .map(|n| kernel.value(n.distance))
+        .map(|n| kernel.value(n.distance()))
         .sum::<f32>()
 }
 
@@ -39,7 +39,7 @@ pub fn pressure_acceleration(
         * neighbors
             .iter()
             .map(|n| {
-                let j = n.index as usize;
+                let j = n.index();
                 (own + pressures[j] / (densities[j] * densities[j])) * kernel.gradient(n.offset)
             })
             .sum::<Vec3>()
@@ -64,10 +64,11 @@ pub fn laplacian_weights<'a>(
 ) -> impl Iterator<Item = (&'a Neighbor, f32)> + 'a {
     let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
     neighbors.iter().map(move |n| {
-        let radial = -n.distance * kernel.derivative(n.distance);
+        let r = n.distance();
+        let radial = -r * kernel.derivative(r);
         (
             n,
-            2.0 * mass / densities[n.index as usize] * radial / (n.distance * n.distance + eta2),
+            2.0 * mass / densities[n.index()] * radial / (r * r + eta2),
         )
     })
 }
@@ -92,8 +93,8 @@ pub fn velocity_and_temperature_laplacians(
     laplacian_weights(mass, kernel, neighbors, densities).fold(
         (Vec3::ZERO, 0.0),
         |(u, t), (n, c)| {
-            let j = n.index as usize;
-            let t_j = if n.across_open_face {
+            let j = n.index();
+            let t_j = if n.across_open_face() {
                 open_air_temperature
             } else {
                 temperatures[j]
@@ -146,9 +147,10 @@ pub fn boundary_laplacians(
 ) -> (Vec3, f32) {
     let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
     boundary.iter().fold((Vec3::ZERO, 0.0), |(u, t), n| {
-        let b = n.index as usize;
-        let radial = -n.distance * kernel.derivative(n.distance);
-        let c = 2.0 * mass / density_i * radial / (n.distance * n.distance + eta2);
+        let b = n.index();
+        let r = n.distance();
+        let radial = -r * kernel.derivative(r);
+        let c = 2.0 * mass / density_i * radial / (r * r + eta2);
         let heat = if conducts[b] {
             c * (temperatures[b] - temperature_i)
         } else {
@@ -177,7 +179,7 @@ pub fn paper_temperature_change(
     diffusion * mass / density_i
         * neighbors
             .iter()
-            .map(|n| (temperatures[n.index as usize] - t_i) * kernel.value(n.distance))
+            .map(|n| (temperatures[n.index()] - t_i) * kernel.value(n.distance()))
             .sum::<f32>()
 }
 
@@ -212,7 +214,7 @@ pub fn vorticity(
     neighbors
         .iter()
         .map(|n| {
-            let j = n.index as usize;
+            let j = n.index();
             mass / densities[j]
                 * kernel
                     .gradient(n.offset)
@@ -239,7 +241,7 @@ pub fn vorticity_confinement(
     let gradient: Vec3 = neighbors
         .iter()
         .map(|n| {
-            let j = n.index as usize;
+            let j = n.index();
             mass / densities[j] * (vorticities[j].length() - own) * kernel.gradient(n.offset)
         })
         .sum();
@@ -274,18 +276,8 @@ mod tests {
 
     /// Two particles `r` apart on the x axis; each list includes the particle itself.
     fn pair(r: f32) -> [Vec<Neighbor>; 2] {
-        let me = |index| Neighbor {
-            index,
-            offset: Vec3::ZERO,
-            distance: 0.0,
-            across_open_face: false,
-        };
-        let other = |index, sign: f32| Neighbor {
-            index,
-            offset: Vec3::X * r * sign,
-            distance: r,
-            across_open_face: false,
-        };
+        let me = |index| Neighbor::new(index, Vec3::ZERO, false);
+        let other = |index, sign: f32| Neighbor::new(index, Vec3::X * r * sign, false);
         [vec![me(0), other(1, -1.0)], vec![me(1), other(0, 1.0)]]
     }
 
@@ -390,7 +382,7 @@ mod tests {
         let field = |d: Vec3| Vec3::new(d.x * d.x, d.y * d.y + d.z * d.z, 0.0);
         let mut velocities = vec![Vec3::ZERO; positions.len()];
         for n in list.of(i) {
-            velocities[n.index as usize] = field(-n.offset);
+            velocities[n.index()] = field(-n.offset);
         }
         let temperatures = vec![0.0; positions.len()];
         let (lap, _) = velocity_and_temperature_laplacians(
@@ -442,7 +434,7 @@ mod tests {
         let (lo, hi) = neighbors
             .iter()
             .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), n| {
-                let u = velocities[n.index as usize];
+                let u = velocities[n.index()];
                 (lo.min(u), hi.max(u))
             });
         let inside = |u: Vec3| u.cmpge(lo - 1e-4).all() && u.cmple(hi + 1e-4).all();
@@ -577,7 +569,7 @@ mod tests {
         // u = Ω × x about the centre particle (at the origin), from the offsets.
         let mut velocities = vec![Vec3::ZERO; positions.len()];
         for n in list.of(i) {
-            velocities[n.index as usize] = spin.cross(-n.offset);
+            velocities[n.index()] = spin.cross(-n.offset);
         }
         let w = vorticity(M, &k, i, list.of(i), &densities, &velocities);
         assert!(
@@ -592,7 +584,7 @@ mod tests {
         // Vorticity along z growing with x: N = +x, so N × ω = x × z = −y.
         let mut vorticities = vec![Vec3::ZERO; positions.len()];
         for n in list.of(i) {
-            vorticities[n.index as usize] = Vec3::Z * (2.0 - n.offset.x);
+            vorticities[n.index()] = Vec3::Z * (2.0 - n.offset.x);
         }
         let f = vorticity_confinement(3.0, M, &k, i, list.of(i), &densities, &vorticities);
         // ε s |ω_i| = 3 · 0.48 · 2 along −y.

@@ -72,22 +72,61 @@ impl Domain {
     }
 }
 
-/// One neighbour `j` of a particle `i`.
+/// One neighbour `j` of a particle `i`, in 16 bytes: the lists are written once and read
+/// three times a step, so their size is most of the solver's memory traffic.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Neighbor {
-    /// Index of particle `j`.
-    pub index: u32,
     /// Minimum-image offset `x_i − x_j`.
     pub offset: Vec3,
-    /// `|x_i − x_j|`.
-    pub distance: f32,
-    /// Whether the minimum image reaches `j` across an open face of the domain: beyond an
-    /// open face is the room's air, so `j` stands in for it only as far as density goes.
-    pub across_open_face: bool,
+    /// The index of `j`, and in the top bit whether it lies across an open face.
+    index_and_face: u32,
 }
 
-/// Neighbours of every particle in compressed rows, in one part per thread that found them:
-/// the neighbours of `i` are row `i % chunk` of part `i / chunk`. Each particle is its own
+impl Neighbor {
+    const ACROSS_OPEN_FACE: u32 = 1 << 31;
+
+    /// Particle `index` (below 2³¹) at minimum-image offset `x_i − x_j`, reached across an
+    /// open face of the domain or not.
+    pub fn new(index: u32, offset: Vec3, across_open_face: bool) -> Self {
+        debug_assert!(
+            index < Self::ACROSS_OPEN_FACE,
+            "particle index {index} too large"
+        );
+        Self {
+            offset,
+            index_and_face: index
+                | if across_open_face {
+                    Self::ACROSS_OPEN_FACE
+                } else {
+                    0
+                },
+        }
+    }
+
+    /// Index of particle `j`.
+    #[inline]
+    pub fn index(&self) -> usize {
+        (self.index_and_face & !Self::ACROSS_OPEN_FACE) as usize
+    }
+
+    /// `|x_i − x_j|`.
+    #[inline]
+    pub fn distance(&self) -> f32 {
+        self.offset.length()
+    }
+
+    /// Whether the minimum image reaches `j` across an open face of the domain: beyond an
+    /// open face is the room's air, so `j` stands in for it only as far as density goes.
+    #[inline]
+    pub fn across_open_face(&self) -> bool {
+        self.index_and_face & Self::ACROSS_OPEN_FACE != 0
+    }
+}
+
+/// Neighbours of every particle in compressed rows, found in a query order (the grid's cell
+/// order, so that consecutive queries scan the same cells) and cut into one part per thread
+/// that found them: the neighbours of particle `i` are row `rank(i) % chunk` of part
+/// `rank(i) / chunk`, where `rank(i)` is `i`'s place in the order. Each particle is its own
 /// neighbour (at distance 0), as the density sum of eq. (8) needs. The parts keep their
 /// buffers from step to step.
 #[derive(Clone, Debug)]
@@ -95,7 +134,10 @@ pub struct NeighborList {
     parts: Vec<NeighborRows>,
     /// Rows per part (every part but the last is full).
     chunk: usize,
-    len: usize,
+    /// The particles in the order their rows were found.
+    order: Vec<u32>,
+    /// Each particle's place in `order`.
+    rank: Vec<u32>,
 }
 
 impl Default for NeighborList {
@@ -103,7 +145,8 @@ impl Default for NeighborList {
         Self {
             parts: Vec::new(),
             chunk: usize::MAX,
-            len: 0,
+            order: Vec::new(),
+            rank: Vec::new(),
         }
     }
 }
@@ -130,19 +173,26 @@ impl NeighborRows {
 impl NeighborList {
     /// Neighbours of particle `i`.
     pub fn of(&self, i: usize) -> &[Neighbor] {
-        let part = &self.parts[i / self.chunk];
-        let k = i % self.chunk;
+        let rank = self.rank[i] as usize;
+        let part = &self.parts[rank / self.chunk];
+        let k = rank % self.chunk;
         &part.entries[part.starts[k] as usize..part.starts[k + 1] as usize]
     }
 
     /// Number of particles the list covers.
     pub fn len(&self) -> usize {
-        self.len
+        self.order.len()
     }
 
     /// Whether the list covers no particles.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.order.is_empty()
+    }
+
+    /// The particles in the order their rows were found: a list of the same particles
+    /// against another grid (a solid's boundary particles) is best found in it too.
+    pub fn order(&self) -> &[u32] {
+        &self.order
     }
 
     /// Total number of neighbour entries (self-pairs included).
@@ -150,16 +200,23 @@ impl NeighborList {
         self.parts.iter().map(|p| p.entries.len()).sum()
     }
 
-    /// Makes room for `len` particles' rows in parts of `chunk` rows, each part emptied.
-    fn reset(&mut self, len: usize, chunk: usize) -> &mut [NeighborRows] {
+    /// Makes room for the rows of the particles in `order` (a permutation of `0..n`), in
+    /// parts of `chunk` rows, each part emptied.
+    fn reset(&mut self, order: &[u32], chunk: usize) -> &mut [NeighborRows] {
         let chunk = chunk.max(1);
-        let parts = len.div_ceil(chunk).max(1);
+        let parts = order.len().div_ceil(chunk).max(1);
         self.parts.resize_with(parts, NeighborRows::default);
         for part in &mut self.parts {
             part.clear();
         }
         self.chunk = chunk;
-        self.len = len;
+        self.order.clear();
+        self.order.extend_from_slice(order);
+        self.rank.clear();
+        self.rank.resize(order.len(), 0);
+        for (k, &i) in order.iter().enumerate() {
+            self.rank[i as usize] = k as u32;
+        }
         &mut self.parts
     }
 }
@@ -211,9 +268,14 @@ impl UniformGrid {
         c.clamp(IVec3::ZERO, self.cells.as_ivec3() - IVec3::ONE)
     }
 
+    /// The index of cell `c`, wrapped round the periodic domain: `c` is at most one cell
+    /// outside it on any axis, so a compare wraps it where a remainder would divide 27 times
+    /// per particle.
+    #[inline]
     fn cell_index(&self, c: IVec3) -> u32 {
         let n = self.cells.as_ivec3();
-        let w = c.rem_euclid(n);
+        let below = IVec3::select(c.cmplt(IVec3::ZERO), c + n, c);
+        let w = IVec3::select(below.cmpge(n), below - n, below);
         (w.x + n.x * (w.y + n.y * w.z)) as u32
     }
 
@@ -264,62 +326,93 @@ impl UniformGrid {
         &self.sorted[self.cell_start[i] as usize..self.cell_start[i + 1] as usize]
     }
 
-    /// Fills `out` with every pair closer than `support`, scanning the 27 cells around each
-    /// particle (fewer on an axis with under three cells, so no cell is visited twice).
-    /// Call [`UniformGrid::build`] with the same positions first.
+    /// Fills `out` with every pair of the grid's own particles closer than `support`,
+    /// scanning the 27 cells around each particle (fewer on an axis with under three cells,
+    /// so no cell is visited twice), in cell order. Call [`UniformGrid::build`] with the same
+    /// positions first.
     pub fn neighbors(&self, positions: &[Vec3], support: f32, out: &mut NeighborList) {
-        self.neighbors_parallel(positions, support, 1, out);
+        self.neighbors_parallel(positions, &self.sorted, support, 1, out);
     }
 
-    /// [`UniformGrid::neighbors`] on `threads` threads, each finding the rows of a contiguous
-    /// run of particles into its own part of `out`: the same rows, entry for entry, as one
-    /// thread finds.
+    /// The neighbours in this grid of every point of `positions`, found in `order` (a
+    /// permutation of their indices) on `threads` threads, each finding the rows of a
+    /// contiguous run of `order` into its own part of `out`: the same rows, entry for entry,
+    /// as one thread finds.
     pub fn neighbors_parallel(
         &self,
         positions: &[Vec3],
+        order: &[u32],
         support: f32,
         threads: usize,
         out: &mut NeighborList,
     ) {
-        let chunk = super::chunk_size(threads, positions.len());
-        let parts = out.reset(positions.len(), chunk);
+        debug_assert_eq!(order.len(), positions.len(), "order is a permutation");
+        let chunk = super::chunk_size(threads, order.len());
+        let parts = out.reset(order, chunk);
         if parts.len() == 1 {
-            return self.rows_of(positions, support, &mut parts[0]);
+            return self.rows_of(positions, order, support, &mut parts[0]);
         }
         std::thread::scope(|scope| {
-            for (part, queries) in parts.iter_mut().zip(positions.chunks(chunk)) {
-                scope.spawn(move || self.rows_of(queries, support, part));
+            for (part, queries) in parts.iter_mut().zip(order.chunks(chunk)) {
+                scope.spawn(move || self.rows_of(positions, queries, support, part));
             }
         });
     }
 
-    /// The rows of the particles at `queries`, in order, into `out` (emptied).
-    fn rows_of(&self, queries: &[Vec3], support: f32, out: &mut NeighborRows) {
+    /// The rows of the points `positions[i]` for `i` in `queries`, in order, into `out`
+    /// (emptied). Queries in one cell in a row share its list of cells to visit.
+    ///
+    /// On an axis of three cells or more, a cell visited past the domain's face is the
+    /// periodic image of the one opposite, so its candidates are shifted by the domain's size
+    /// once per cell, and its pairs are across that face or not as a whole; only an axis of
+    /// under three cells, scanned whole, needs each candidate's minimum image.
+    fn rows_of(&self, positions: &[Vec3], queries: &[u32], support: f32, out: &mut NeighborRows) {
         let n = self.cells.as_ivec3();
+        let scanned_whole = n.cmplt(IVec3::splat(3));
         let span = |cells: i32| if cells >= 3 { -1..=1 } else { 0..=cells - 1 };
-        let mut visit: Vec<u32> = Vec::with_capacity(27);
-        for &p in queries {
+        let size = Vec3A::from(self.domain.size);
+        let mut visit: Vec<(u32, Vec3A, bool)> = Vec::with_capacity(27);
+        let mut visiting = None;
+        for &i in queries {
+            let p = positions[i as usize];
             let base = self.cell_coord(p);
-            visit.clear();
-            for dz in span(n.z) {
-                for dy in span(n.y) {
-                    for dx in span(n.x) {
-                        let offset = IVec3::new(dx, dy, dz);
-                        // Under three cells an axis is scanned whole, from cell 0.
-                        let c = IVec3::select(n.cmpge(IVec3::splat(3)), base + offset, offset);
-                        visit.push(self.cell_index(c));
+            if visiting != Some(base) {
+                visiting = Some(base);
+                visit.clear();
+                for dz in span(n.z) {
+                    for dy in span(n.y) {
+                        for dx in span(n.x) {
+                            let offset = IVec3::new(dx, dy, dz);
+                            // Under three cells an axis is scanned whole, from cell 0.
+                            let c = IVec3::select(scanned_whole, offset, base + offset);
+                            // −1 past the low face, +1 past the high one: the cell's image
+                            // sits a domain's size that way.
+                            let past = IVec3::select(
+                                c.cmplt(IVec3::ZERO),
+                                IVec3::NEG_ONE,
+                                IVec3::select(c.cmpge(n), IVec3::ONE, IVec3::ZERO),
+                            );
+                            let image = Vec3A::from(past.as_vec3()) * size;
+                            let across = (past.cmpne(IVec3::ZERO) & self.domain.open).any();
+                            visit.push((self.cell_index(c), image, across));
+                        }
                     }
                 }
             }
             let p = Vec3A::from(p);
-            for &cell in &visit {
+            for &(cell, image, across) in &visit {
                 let range = self.cell_start[cell as usize] as usize
                     ..self.cell_start[cell as usize + 1] as usize;
                 for (&j, &q) in self.sorted[range.clone()]
                     .iter()
                     .zip(&self.sorted_positions[range])
                 {
-                    push_if_near(&self.domain, p, j, q, support, out);
+                    let offset = p - (q + image);
+                    if scanned_whole.any() {
+                        push_if_near(&self.domain, p, j, q, support, out);
+                    } else if offset.length_squared() < support * support {
+                        out.entries.push(Neighbor::new(j, offset.into(), across));
+                    }
                 }
             }
             out.end_row();
@@ -327,9 +420,8 @@ impl UniformGrid {
     }
 }
 
-/// Records `j` (at position `q`) as a neighbour of the particle at `p` if it is within
-/// `support`. The hot loop of every neighbour search, hence SIMD vectors and no square root
-/// for the misses.
+/// Records `j` (at position `q`) as a neighbour of the particle at `p` if its minimum image
+/// is within `support`.
 #[inline]
 fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborRows) {
     let size = Vec3A::from(domain.size);
@@ -337,23 +429,20 @@ fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: 
     let raw = p - q;
     let d = Vec3A::select(raw.cmpgt(half), raw - size, raw);
     let offset = Vec3A::select(d.cmplt(-half), d + size, d);
-    let d2 = offset.length_squared();
-    if d2 < support * support {
-        out.entries.push(Neighbor {
-            index: j,
-            offset: offset.into(),
-            distance: d2.sqrt(),
-            across_open_face: (offset.cmpne(raw)
-                & glam::BVec3A::from(<[bool; 3]>::from(domain.open)))
-            .any(),
-        });
+    if offset.length_squared() < support * support {
+        out.entries.push(Neighbor::new(
+            j,
+            offset.into(),
+            (offset.cmpne(raw) & glam::BVec3A::from(<[bool; 3]>::from(domain.open))).any(),
+        ));
     }
 }
 
 /// The paper's all-pairs neighbour loop (Algorithm 1): O(n²), exact, the baseline for tests
 /// and benchmarks. Fills `out` in the same layout as [`UniformGrid::neighbors`].
 pub fn all_pairs(domain: &Domain, positions: &[Vec3], support: f32, out: &mut NeighborList) {
-    let rows = &mut out.reset(positions.len(), positions.len())[0];
+    let order: Vec<u32> = (0..positions.len() as u32).collect();
+    let rows = &mut out.reset(&order, positions.len())[0];
     for &p in positions {
         for (j, &q) in positions.iter().enumerate() {
             push_if_near(domain, p.into(), j as u32, q.into(), support, rows);
@@ -381,7 +470,7 @@ mod tests {
 
     fn pair_set(list: &NeighborList) -> BTreeSet<(usize, u32)> {
         (0..list.len())
-            .flat_map(|i| list.of(i).iter().map(move |n| (i, n.index)))
+            .flat_map(|i| list.of(i).iter().map(move |n| (i, n.index() as u32)))
             .collect()
     }
 
@@ -422,14 +511,19 @@ mod tests {
         grid.build(&positions);
         let mut list = NeighborList::default();
         grid.neighbors(&positions, 0.5, &mut list);
-        let of = |i: usize| list.of(i).iter().map(|n| n.index).collect::<BTreeSet<_>>();
+        let of = |i: usize| {
+            list.of(i)
+                .iter()
+                .map(|n| n.index() as u32)
+                .collect::<BTreeSet<_>>()
+        };
         assert_eq!(of(0), BTreeSet::from([0, 1]));
         assert_eq!(of(2), BTreeSet::from([2, 3]));
         assert_eq!(of(4), BTreeSet::from([4]));
-        let across = list.of(0).iter().find(|n| n.index == 1).unwrap();
+        let across = list.of(0).iter().find(|n| n.index() == 1).unwrap();
         // x_0 − x_1 through the −x face: particle 0 sits just past particle 1.
         assert!((across.offset - Vec3::new(0.1, 0.0, 0.0)).length() < 1e-5);
-        assert!((across.distance - 0.1).abs() < 1e-5);
+        assert!((across.distance() - 0.1).abs() < 1e-5);
     }
 
     #[test]

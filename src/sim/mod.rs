@@ -345,12 +345,19 @@ impl FireSolver {
                     slot => slot.insert(fresh),
                 };
                 grid.build(positions);
-                grid.neighbors_parallel(positions, support, self.threads, &mut self.neighbors);
+                grid.neighbors_parallel(
+                    positions,
+                    grid.sorted_indices(),
+                    support,
+                    self.threads,
+                    &mut self.neighbors,
+                );
             }
         }
         if let Some(boundary) = &self.boundary {
             boundary.grid().neighbors_parallel(
                 positions,
+                self.neighbors.order(),
                 support,
                 self.threads,
                 &mut self.boundary_neighbors,
@@ -386,9 +393,12 @@ impl FireSolver {
         let mut rows = std::mem::take(&mut self.density_rows);
         rows.resize(self.particles.len(), (0.0, 0.0));
         let this = &*self;
+        // In the neighbour list's order, so the rows are read in the order they were written
+        // and consecutive particles share their neighbours' data; scattered back after.
+        let order = this.neighbors.order();
         for_each_chunk(self.threads, &mut rows, |start, chunk| {
             for (k, row) in chunk.iter_mut().enumerate() {
-                let i = start + k;
+                let i = order[start + k] as usize;
                 let rho = equations::density(params.mass, kernel, this.neighbors.of(i))
                     + equations::density(params.mass, kernel, this.boundary_neighbors_of(i));
                 let p = equations::pressure(params.stiffness, rho, params.rest_density);
@@ -396,9 +406,9 @@ impl FireSolver {
             }
         });
         let p = &mut self.particles;
-        for (i, &(rho, pressure)) in rows.iter().enumerate() {
-            p.densities[i] = rho;
-            p.pressures[i] = pressure;
+        for (&i, &(rho, pressure)) in self.neighbors.order().iter().zip(&rows) {
+            p.densities[i as usize] = rho;
+            p.pressures[i as usize] = pressure;
         }
         self.density_rows = rows;
     }
@@ -449,11 +459,13 @@ impl FireSolver {
         let mut next = std::mem::take(&mut self.next_rows);
         let this = &*self;
         let (p, vorticities) = (&this.particles, &this.vorticities);
-        // Each particle's new velocity, temperature and acceleration, from the old state only.
+        // Each particle's new velocity, temperature and acceleration, from the old state only,
+        // in the neighbour list's order as for the density.
+        let order = this.neighbors.order();
         next.resize(p.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
         for_each_chunk(self.threads, &mut next, |start, chunk| {
             for (k, out) in chunk.iter_mut().enumerate() {
-                let i = start + k;
+                let i = order[start + k] as usize;
                 let neighbors = this.neighbors.of(i);
                 let solid = this.boundary_neighbors_of(i);
                 let (solid_velocity, solid_temperature) = match &this.boundary {
@@ -538,7 +550,8 @@ impl FireSolver {
             }
         });
         let p = &mut self.particles;
-        for (i, &(u, t, a)) in next.iter().enumerate() {
+        for (&i, &(u, t, a)) in self.neighbors.order().iter().zip(&next) {
+            let i = i as usize;
             p.velocities[i] = u;
             p.temperatures[i] = t;
             p.accelerations[i] = a;

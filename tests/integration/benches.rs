@@ -95,6 +95,10 @@ fn bench_1_is_too_slow_to_form_a_flame_column_where_bench_2_forms_one() {
 /// above". Its speed of sound `√80 ≈ 8.9 m/s` crosses a smoothing length in 0.054 s, longer
 /// than Table 1's `Δt = 0.03`, so this solver resolves the stiffer pressure; the paper's
 /// jitter needs a scheme or smoothing length that does not, which Table 1 does not give.
+/// Raising bench 2's stiffness shows where this solver's own limit is: the noise stays within
+/// 2× of bench 2's up to `k = 160` and jumps about 500-fold by `k = 240` (an RMS second
+/// difference of 3.4 m/s against the 5.3 m/s CFL clamp) while the flame still stands: the
+/// paper's "jitter rapidly", at three times its stiffness.
 #[test]
 #[ignore = "the paper's bench 4 jitter is not reproduced (1.3× bench 2's velocity noise)"]
 fn bench_4_jitters_far_more_than_bench_2() {
