@@ -13,7 +13,8 @@
 //! low|medium|high`.
 //!
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
-//! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default); the window
+//! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window,
+//! the window's size, 1280x720 by default); the window
 //! opens at frame `--open-at` (and closes again at `--close-at`, if given). `--apng PATH`
 //! then writes an animation of every `--apng-every`th frame (4 by default) from `--apng-from`
 //! on, cropped to `--apng-crop WIDTHxHEIGHT` round the middle of the frame, where the flame
@@ -27,7 +28,7 @@
 //! In a window a frame advances the world by at most 1/30 s, as the capture mode's frames do:
 //! on a device too slow for the fire's steps (lavapipe) the fire runs behind real time rather
 //! than every frame taking more steps and getting slower. At low quality (what a software
-//! renderer gets) the room is drawn without shadows or MSAA.
+//! renderer gets) the room is drawn without shadows, MSAA or bloom.
 
 #[path = "support/apng.rs"]
 mod apng;
@@ -37,9 +38,11 @@ mod headless;
 use bevy::camera::RenderTarget;
 use bevy::diagnostic::DiagnosticsStore;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::post_process::bloom::Bloom;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy::window::WindowResolution;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use candle_fire::{
@@ -61,7 +64,8 @@ struct Options {
     open_at: Option<u32>,
     close_at: Option<u32>,
     out: PathBuf,
-    size: UVec2,
+    /// `--size`: the frames' size off screen (640×400 unless given), the window's in one.
+    size: Option<UVec2>,
     apng: Option<PathBuf>,
     apng_every: u32,
     apng_from: u32,
@@ -72,6 +76,11 @@ struct Options {
 }
 
 impl Options {
+    /// The size of the capture mode's frames.
+    fn frame_size(&self) -> UVec2 {
+        self.size.unwrap_or(UVec2::new(640, 400))
+    }
+
     fn from_args() -> Self {
         let args: Vec<String> = std::env::args().collect();
         let value = |name: &str| {
@@ -91,9 +100,7 @@ impl Options {
             out: value("--out")
                 .map(PathBuf::from)
                 .unwrap_or_else(|| "frames".into()),
-            size: value("--size")
-                .and_then(|v| pixels(&v))
-                .unwrap_or(UVec2::new(640, 400)),
+            size: value("--size").and_then(|v| pixels(&v)),
             apng_crop: value("--apng-crop").and_then(|v| pixels(&v)),
             reuse_frames: args.iter().any(|a| a == "--reuse-frames"),
             report_fps: args.iter().any(|a| a == "--report-fps"),
@@ -208,13 +215,22 @@ fn main() -> AppExit {
         // Frames of a fixed length, so the script plays the same however slow the machine.
         headless::set_frame_time(&mut app, 1.0 / 30.0);
     } else {
-        app.add_plugins(DefaultPlugins.set(WindowPlugin {
-            primary_window: Some(Window {
-                title: "bevy_sph_fire: candle room".into(),
+        app.add_plugins(DefaultPlugins.set(
+            WindowPlugin {
+                primary_window:
+                    Some(
+                        Window {
+                            title: "bevy_sph_fire: candle room".into(),
+                            resolution:
+                                options.size.map_or_else(default, |size| {
+                                    WindowResolution::new(size.x, size.y)
+                                }),
+                            ..default()
+                        },
+                    ),
                 ..default()
-            }),
-            ..default()
-        }));
+            },
+        ));
         // A frame longer than this advances the world (and the fire) by this alone, as the
         // capture mode's frames do, so on a slow device the fire runs behind real time instead
         // of taking more steps per frame and slowing every frame after.
@@ -257,7 +273,7 @@ fn main() -> AppExit {
             .step_by(options.apng_every as usize)
             .map(|f| options.out.join(format!("frame_{f:04}.png")))
             .collect();
-        let size = options.size;
+        let size = options.frame_size();
         let wanted = options.apng_crop.unwrap_or(size / 2).min(size);
         let crop = apng::Crop {
             x: (size.x - wanted.x) / 2,
@@ -354,7 +370,8 @@ fn chosen_quality(options: &Options, active: ActiveFireQuality) -> ActiveFireQua
 }
 
 /// Whether to draw the room for a slow device (low quality, which a software renderer gets):
-/// in a window, without shadows or MSAA, which a CPU rasterizer pays for at every pixel.
+/// in a window, without shadows, MSAA or bloom, which a CPU rasterizer pays for at every pixel
+/// (bloom alone is a fifth of a frame at 1280×720 on lavapipe).
 fn light_rendering(options: &Options, active: ActiveFireQuality) -> bool {
     !options.headless && chosen_quality(options, active).0 == FireQuality::Low
 }
@@ -395,12 +412,12 @@ fn setup_camera(
 ) {
     let mut camera = commands.spawn(candle_camera());
     if light_rendering(&options, *active) {
-        camera.insert(Msaa::Off);
+        camera.insert(Msaa::Off).remove::<Bloom>();
     }
     if options.headless {
         let target = images.add(Image::new_target_texture(
-            options.size.x,
-            options.size.y,
+            options.frame_size().x,
+            options.frame_size().y,
             TextureFormat::Rgba8UnormSrgb,
             None,
         ));
