@@ -18,6 +18,9 @@
 //! its cost per step and how that grew between its last two sizes), so the O(n²) loop stops
 //! early and the GPU reaches 1,000,000 where it can.
 //!
+//! The grid solver's one-thread and every-core figures are measured in turns of three steps
+//! each, so a slow spell of a shared machine falls on both and their ratio holds.
+//!
 //! The GPU figure is wall time from the first to the last substep, the GPU waited on through
 //! the stats readback at both ends, so it includes Bevy's per-frame overhead. The per-stage
 //! breakdown comes from Bevy's render diagnostics: GPU timestamps around each stage's
