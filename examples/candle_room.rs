@@ -10,7 +10,8 @@
 //!
 //! The fire's resolution is the quality the plugin picks for the device ([`FireQuality`]:
 //! low on a software renderer such as lavapipe, high on a discrete GPU), or `--quality
-//! low|medium|high`.
+//! low|medium|high`. `--backend cpu` simulates it on the CPU instead of the GPU; on lavapipe,
+//! whose "GPU" is the same two cores, that is the faster of the two.
 //!
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
 //! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window,
@@ -72,6 +73,9 @@ struct Options {
     apng_crop: Option<UVec2>,
     reuse_frames: bool,
     quality: Option<FireQuality>,
+    /// `--backend cpu|gpu`: where the fire is simulated (the plugin's choice, the GPU where
+    /// the device can, unless given).
+    backend: Option<FireBackend>,
     report_fps: bool,
 }
 
@@ -108,6 +112,11 @@ impl Options {
                 "low" => Some(FireQuality::Low),
                 "medium" => Some(FireQuality::Medium),
                 "high" => Some(FireQuality::High),
+                _ => None,
+            }),
+            backend: value("--backend").and_then(|v| match v.as_str() {
+                "cpu" => Some(FireBackend::Cpu),
+                "gpu" => Some(FireBackend::Gpu),
                 _ => None,
             }),
             apng: value("--apng").map(PathBuf::from),
@@ -215,22 +224,17 @@ fn main() -> AppExit {
         // Frames of a fixed length, so the script plays the same however slow the machine.
         headless::set_frame_time(&mut app, 1.0 / 30.0);
     } else {
-        app.add_plugins(DefaultPlugins.set(
-            WindowPlugin {
-                primary_window:
-                    Some(
-                        Window {
-                            title: "bevy_sph_fire: candle room".into(),
-                            resolution:
-                                options.size.map_or_else(default, |size| {
-                                    WindowResolution::new(size.x, size.y)
-                                }),
-                            ..default()
-                        },
-                    ),
+        let resolution = options
+            .size
+            .map_or_else(default, |size| WindowResolution::new(size.x, size.y));
+        app.add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "bevy_sph_fire: candle room".into(),
+                resolution,
                 ..default()
-            },
-        ));
+            }),
+            ..default()
+        }));
         // A frame longer than this advances the world (and the fire) by this alone, as the
         // capture mode's frames do, so on a slow device the fire runs behind real time instead
         // of taking more steps per frame and slowing every frame after.
@@ -238,7 +242,11 @@ fn main() -> AppExit {
             .resource_mut::<Time<Virtual>>()
             .set_max_delta(std::time::Duration::from_secs_f32(1.0 / 30.0));
     }
-    app.add_plugins(FirePlugin::default().with_settings(candle_settings()))
+    let mut fire = FirePlugin::default().with_settings(candle_settings());
+    if let Some(backend) = options.backend {
+        fire = fire.with_backend(backend);
+    }
+    app.add_plugins(fire)
         .insert_resource(ClearColor(Color::srgb(0.02, 0.03, 0.08)))
         .insert_resource(GlobalAmbientLight {
             color: Color::srgb(0.6, 0.7, 1.0),
