@@ -13,16 +13,15 @@
 //! low|medium|high`. `--backend cpu` simulates it on the CPU instead of the GPU; on lavapipe,
 //! whose "GPU" is the same two cores, that is the faster of the two.
 //!
-//! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into
-//! `--out` for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window,
-//! the window's size, 1280x720 by default); the window
-//! opens at frame `--open-at` (and closes again at `--close-at`, if given). `--apng PATH`
-//! then writes an animation of every `--apng-every`th frame (4 by default) from `--apng-from`
-//! on, cropped to `--apng-crop WIDTHxHEIGHT` round the middle of the frame, where the flame
-//! is (half the frame each way by default), at 30 fps / every; with `--reuse-frames` it
-//! does only that, from the frames already in `--out`. Without
-//! `--headless` the window also opens and closes by itself every few seconds when
-//! `--scripted` is passed. `--report-fps` prints the frame rate every five seconds of wall-clock
+//! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into `--out`
+//! for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window, the window's
+//! size, 1280x720 by default); the window opens at frame `--open-at` (and closes again at
+//! `--close-at`, if given). `--apng PATH` then writes an animation of every `--apng-every`th
+//! frame (4 by default) from `--apng-from` on, cropped to `--apng-crop WIDTHxHEIGHT` round the
+//! middle of the frame, where the flame is (half the frame each way by default), at 30 fps /
+//! every; with `--reuse-frames` it does only that, from the frames already in `--out`. Without
+//! `--headless` the window also opens and closes by itself every few seconds when `--scripted`
+//! is passed. `--report-fps` prints the frame rate every five seconds of wall-clock
 //! time (in a window or off screen), with the fire's GPU time per compute stage where the
 //! adapter has timestamp queries.
 //!

@@ -407,10 +407,12 @@ impl UniformGrid {
                     .iter()
                     .zip(&self.sorted_positions[range])
                 {
-                    let offset = p - (q + image);
                     if scanned_whole.any() {
                         push_if_near(&self.domain, p, j, q, support, out);
-                    } else if offset.length_squared() < support * support {
+                        continue;
+                    }
+                    let offset = p - (q + image);
+                    if offset.length_squared() < support * support {
                         out.entries.push(Neighbor::new(j, offset.into(), across));
                     }
                 }
