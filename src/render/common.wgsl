@@ -44,6 +44,9 @@ struct GpuSimParams {
     // Colliders in use. With any, `sorted` holds the boundary particles after the volume's
     // own, and `cell_start` their cells' starts after its own, from entry cell_count + 1.
     collider_count: u32,
+    // Neighbours each particle's list holds (see `neighbor_entry`); 0 where the device cannot
+    // bind a table that large.
+    neighbor_capacity: u32,
 }
 
 struct GpuHeatBox {
@@ -100,6 +103,13 @@ const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
 const NEIGHBOR_REACH: i32 = 1;
 const NEIGHBOR_ROWS: u32 = 9u;
+
+// Where the `n`th neighbour of particle `i` is in the neighbour table: the table holds every
+// particle's neighbour count, then entry n of every particle, then entry n + 1, ..., so the
+// invocations of a workgroup read neighbouring words.
+fn neighbor_entry(p: GpuSimParams, i: u32, n: u32) -> u32 {
+    return (n + 1u) * p.particle_count + i;
+}
 
 // Cubic spline w(r), eq. (2).
 fn kernel_value(p: GpuSimParams, r: f32) -> f32 {

@@ -132,6 +132,12 @@ pub struct GpuSimParams {
     /// the volume's boundary particles after its own and the cell-start buffer their cells'
     /// starts after its own (see `sph.wgsl`).
     pub collider_count: u32,
+    /// Neighbours each particle's list in the neighbour table holds (see
+    /// [`neighbor_capacity`](crate::render::simulation::neighbor_capacity)); a particle with
+    /// more searches its cells again instead.
+    pub neighbor_capacity: u32,
+    /// Pads the uniform to its WGSL size (the struct's 16-byte alignment).
+    pub padding: [u32; 3],
 }
 
 impl GpuSimParams {
@@ -167,16 +173,19 @@ impl GpuSimParams {
             wind_zone_count: 0,
             open_faces: domain.open.bitmask(),
             collider_count: 0,
+            neighbor_capacity: 0,
+            padding: [0; 3],
         }
     }
 
     /// These constants for `particle_count` particles on a grid of `cells`, with these many
-    /// heat boxes, wind zones and colliders.
+    /// heat boxes, wind zones and colliders, and neighbour lists of `neighbor_capacity`.
     pub fn for_buffers(
         self,
         particle_count: u32,
         cells: UVec3,
         [heat_box_count, wind_zone_count, collider_count]: [u32; 3],
+        neighbor_capacity: u32,
     ) -> Self {
         let domain_size = Vec3::from_array(self.domain_size);
         Self {
@@ -187,6 +196,7 @@ impl GpuSimParams {
             heat_box_count,
             wind_zone_count,
             collider_count,
+            neighbor_capacity,
             ..self
         }
     }
@@ -670,6 +680,7 @@ mod tests {
                 wind_zone_count,
                 open_faces,
                 collider_count,
+                neighbor_capacity,
             ]
         );
         assert_layout!(

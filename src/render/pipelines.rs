@@ -15,7 +15,9 @@ use std::borrow::Cow;
 /// (`c = 2`, 125 s³ of candidates against 216 s³, so 27 % of them neighbours instead of 15 %)
 /// measured 5 % slower per substep on lavapipe at 28,000 particles than support-wide cells:
 /// the rows of cells are contiguous runs either way, and the distance test of a candidate
-/// costs less than the extra rows.
+/// costs less than the extra rows. Since only the density pass visits the candidates (the
+/// others read its neighbour lists), the two measure the same: 111 and 114 ms a substep at
+/// 30,000 particles against 111 and 112.
 pub const CELLS_PER_SUPPORT: u32 = 1;
 
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
@@ -30,8 +32,8 @@ pub const STATS_WORKGROUP: u32 = 256;
 #[derive(Resource)]
 pub struct FirePipelines {
     /// The layout every simulation and stats pass binds: params, particles, sorted particles,
-    /// cell starts, particle cells, heat boxes, neighbour counts, stats partials, stats, wind
-    /// zones.
+    /// cell starts, particle cells, heat boxes, the neighbour table, stats partials, stats,
+    /// wind zones, colliders.
     pub simulation_layout: BindGroupLayoutDescriptor,
     /// One level of the prefix sum: its count, its data and the next level's block sums.
     pub scan_layout: BindGroupLayoutDescriptor,

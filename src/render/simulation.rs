@@ -389,7 +389,10 @@ pub struct GpuFireVolume {
     particles: TrackedBuffer,
     sorted: TrackedBuffer,
     particle_cell: TrackedBuffer,
-    neighbor_counts: TrackedBuffer,
+    /// The neighbour table: each particle's neighbour count, then its list of up to
+    /// `neighbor_capacity` neighbours (`neighbor_entry` in WGSL).
+    neighbors: TrackedBuffer,
+    neighbor_capacity: u32,
     partials: TrackedBuffer,
     stats: TrackedBuffer,
     params: TrackedBuffer,
@@ -456,6 +459,24 @@ fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
     UniformGrid::new(Domain::periodic(size), cell).cells()
 }
 
+/// The most neighbours a particle's list holds (the rest search their cells again). A
+/// particle at rest density has about 58 (the kernel's support is 2.4 spacings), and a
+/// compressed one a few more: a list that rarely overflows keeps a workgroup's invocations on
+/// the same path.
+pub const MAX_NEIGHBOR_LIST: u32 = 96;
+
+/// How many neighbours each of `particle_count` particles can list in a neighbour table this
+/// device binds: [`MAX_NEIGHBOR_LIST`], or fewer where its storage bindings are smaller (0
+/// where not even the counts fit beside one entry each: then every particle searches its
+/// cells, as the density pass does).
+pub fn neighbor_capacity(particle_count: u32, limits: &WgpuLimits) -> u32 {
+    let bytes = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    let words = bytes / 4 / (particle_count.max(1) as u64);
+    words.saturating_sub(1).min(MAX_NEIGHBOR_LIST as u64) as u32
+}
+
 /// Why a volume cannot run on this device, if it cannot.
 fn check_volume_fits(particle_count: u32, cells: UVec3, limits: &WgpuLimits) -> Result<(), String> {
     let bytes = particle_count as u64 * size_of::<GpuParticle>() as u64;
@@ -506,9 +527,11 @@ fn create_volume(
     settings: &FireSettings,
     extracted: &ExtractedFireVolume,
     cells: UVec3,
+    limits: &WgpuLimits,
 ) -> GpuFireVolume {
     let particles = initial_particles(settings, extracted);
     let n = particles.len() as u64;
+    let neighbor_capacity = neighbor_capacity(n as u32, limits);
     let particle_bytes = n * size_of::<GpuParticle>() as u64;
     let partial_bytes = n.div_ceil(STATS_WORKGROUP as u64) * size_of::<GpuFlameStats>() as u64;
     let storage_usage = BufferUsages::STORAGE | BufferUsages::COPY_SRC | BufferUsages::COPY_DST;
@@ -525,7 +548,11 @@ fn create_volume(
         boundary_capacity: 0,
         written_solids: None,
         particle_cell: alloc.storage("fire_particle_cell", n * 8),
-        neighbor_counts: alloc.storage("fire_neighbor_counts", n * 4),
+        neighbors: alloc.storage(
+            "fire_neighbor_table",
+            n * (1 + neighbor_capacity as u64) * 4,
+        ),
+        neighbor_capacity,
         partials: alloc.storage("fire_stats_partials", partial_bytes),
         stats: alloc.storage("fire_stats", size_of::<GpuFlameStats>() as u64),
         params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
@@ -648,7 +675,7 @@ pub fn prepare_fire_buffers(
         };
         rejected.remove(&entity);
         if stale {
-            volumes.insert(entity, create_volume(&alloc, settings, extracted, cells));
+            volumes.insert(entity, create_volume(&alloc, settings, extracted, cells, &limits));
         }
         let Some(volume) = volumes.get_mut(&entity) else {
             continue;
@@ -686,7 +713,7 @@ pub fn prepare_fire_buffers(
                 volume.grid.cell_start.as_entire_binding(),
                 volume.particle_cell.as_entire_binding(),
                 volume.heat.buffer.as_entire_binding(),
-                volume.neighbor_counts.as_entire_binding(),
+                volume.neighbors.as_entire_binding(),
                 volume.partials.as_entire_binding(),
                 volume.stats.as_entire_binding(),
                 volume.draughts.as_entire_binding(),
@@ -733,6 +760,7 @@ fn write_inputs(
             extracted.draughts.len() as u32,
             collider_count,
         ],
+        volume.neighbor_capacity,
     );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
     let unchanged = match (&volume.written_solids, &extracted.solids) {

@@ -7,9 +7,14 @@
 // solids change, after the particles in `sorted` and sorted into the same cells: their cells'
 // starts follow the particles' in `cell_start`, so the same candidate rows find them. A boundary
 // particle holds its solid's temperature and velocity, and in `pressure` 1 where heat conducts.
+//
+// The density pass, which visits every candidate anyway, lists each particle's neighbours in
+// the neighbour table (`neighbor_entry`), and the vorticity and force passes read the list
+// instead of the candidates, of which about 15 % are neighbours. A particle with more
+// neighbours than the list holds searches its cells again, in the same order.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
-    NEIGHBOR_ROWS, cell_coord, open_axes,
+    NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_entry,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider,
     ResolvedAir
@@ -19,7 +24,8 @@
 @group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
 @group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
-@group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+// Each particle's neighbour count, then the lists (`neighbor_entry`).
+@group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 @group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
@@ -47,7 +53,8 @@ fn sections() -> u32 {
     return select(1u, 2u, params.collider_count > 0u);
 }
 
-// Eqs. (8)-(9): density and pressure of every particle, and how many neighbours it has.
+// Eqs. (8)-(9): density and pressure of every particle, how many neighbours it has, and which
+// (as many as its list holds).
 @compute @workgroup_size(PARTICLE_WORKGROUP)
 fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -70,7 +77,13 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
                 let r2 = dot(d, d);
                 if r2 < support2 {
                     weight += kernel_value(params, sqrt(r2));
-                    count += select(0u, 1u, section == 0u);
+                    // The particle is in its own density sum, not in its list.
+                    if section == 0u && j != i {
+                        if count < params.neighbor_capacity {
+                            neighbors[neighbor_entry(params, i, count)] = j;
+                        }
+                        count += 1u;
+                    }
                 }
             }
         }
@@ -79,8 +92,19 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     sorted[i].density = density;
     sorted[i].pressure =
         params.stiffness * (density - params.rest_density) + params.background_pressure;
-    // The particle is its own neighbour in the density sum; it is not counted as one.
-    neighbor_counts[i] = count - 1u;
+    neighbors[i] = count;
+}
+
+// Whether particle i's neighbours are all in its list; if not, a pass searches its cells.
+fn is_listed(i: u32) -> bool {
+    return neighbors[i] <= params.neighbor_capacity;
+}
+
+// Neighbour j's share of the curl of u at a particle moving at `velocity`, offset d from j.
+fn curl_term(velocity: vec3<f32>, j: u32, d: vec3<f32>) -> vec3<f32> {
+    // Field by field: other invocations are writing their `acceleration`.
+    let gradient = kernel_gradient(params, d, length(d));
+    return params.mass / sorted[j].density * cross(gradient, sorted[j].velocity - velocity);
 }
 
 // The vorticity of every particle, curl u = sum_j (m / rho_j) grad_i w_ij x (u_j - u_i), into
@@ -92,26 +116,68 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
     if i >= params.particle_count {
         return;
     }
-    let me = GpuParticle(
-        sorted[i].position, 0.0, sorted[i].velocity, 0.0, vec3<f32>(0.0), 0.0
-    );
-    let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
-    let base = cell_coord(params, me.position);
+    let x = sorted[i].position;
+    let u = sorted[i].velocity;
     var curl = vec3<f32>(0.0);
-    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-        let run = candidate_run(base, k, 0u);
-        for (var j = run.x; j < run.y; j++) {
-            // Field by field: other invocations are writing their `acceleration`.
-            let d = periodic_offset(params, me.position, sorted[j].position);
-            let r2 = dot(d, d);
-            if r2 < support2 {
-                let r = sqrt(r2);
-                curl += params.mass / sorted[j].density
-                    * cross(kernel_gradient(params, d, r), sorted[j].velocity - me.velocity);
+    if is_listed(i) {
+        for (var n = 0u; n < neighbors[i]; n++) {
+            let j = neighbors[neighbor_entry(params, i, n)];
+            curl += curl_term(u, j, periodic_offset(params, x, sorted[j].position));
+        }
+    } else {
+        let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
+        let base = cell_coord(params, x);
+        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+            let run = candidate_run(base, k, 0u);
+            for (var j = run.x; j < run.y; j++) {
+                let d = periodic_offset(params, x, sorted[j].position);
+                if dot(d, d) < support2 {
+                    curl += curl_term(u, j, d);
+                }
             }
         }
     }
     sorted[i].acceleration = curl;
+}
+
+// What a particle's neighbours add up to in the force pass.
+struct ForceSums {
+    temperature_laplacian: f32,
+    velocity_laplacian: vec3<f32>,
+    pressure: vec3<f32>,
+    vorticity_gradient: vec3<f32>,
+}
+
+// Neighbour j's share of the force sums of particle `me`, offset d from it; `own_pressure` is
+// me's p / rho^2 and `own_vorticity` its curl where confinement is on.
+fn add_neighbor_forces(
+    sums: ptr<function, ForceSums>,
+    me: GpuParticle,
+    own_pressure: f32,
+    own_vorticity: vec3<f32>,
+    j: u32,
+    d: vec3<f32>,
+) {
+    let other = sorted[j];
+    let r2 = dot(d, d);
+    let r = sqrt(r2);
+    let eta2 = LAPLACIAN_SOFTENING * params.smoothing_length * params.smoothing_length;
+    // One derivative and one reciprocal density serve every term.
+    let dw = kernel_derivative(params, r);
+    let inv_density = 1.0 / other.density;
+    let volume = params.mass * inv_density;
+    let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
+    // A neighbour across an open face stands in for the room's air beyond it.
+    let across_open_face = any((d != me.position - other.position) & open_axes(params));
+    let t_j = select(other.temperature, params.ambient_temperature, across_open_face);
+    (*sums).temperature_laplacian += c * (t_j - me.temperature);
+    (*sums).velocity_laplacian += c * (other.velocity - me.velocity);
+    let gradient = gradient_from_derivative(params, d, r, dw);
+    (*sums).pressure += (own_pressure + other.pressure * inv_density * inv_density) * gradient;
+    if params.vorticity_confinement > 0.0 {
+        (*sums).vorticity_gradient +=
+            volume * (length(other.acceleration) - length(own_vorticity)) * gradient;
+    }
 }
 
 // For every particle: diffusion (12, as kappa * laplacian T) and cooling, acceleration (14)
@@ -129,43 +195,32 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let eta2 = LAPLACIAN_SOFTENING * params.smoothing_length * params.smoothing_length;
     let own_pressure = me.pressure / (me.density * me.density);
     let base = cell_coord(params, me.position);
-    var temperature_laplacian = 0.0;
-    var velocity_laplacian = vec3<f32>(0.0);
-    var pressure_sum = vec3<f32>(0.0);
     let confined = params.vorticity_confinement > 0.0;
-    let open = open_axes(params);
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
-    var vorticity_gradient = vec3<f32>(0.0);
-    for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-        let run = candidate_run(base, k, 0u);
-        for (var j = run.x; j < run.y; j++) {
-            // Only the position before the distance test: most candidates are not neighbours.
-            let raw = me.position - sorted[j].position;
+    var sums = ForceSums();
+    if is_listed(i) {
+        for (var n = 0u; n < neighbors[i]; n++) {
+            let j = neighbors[neighbor_entry(params, i, n)];
             let d = periodic_offset(params, me.position, sorted[j].position);
-            let r2 = dot(d, d);
-            if r2 >= support2 {
-                continue;
-            }
-            let other = sorted[j];
-            let r = sqrt(r2);
-            // One derivative and one reciprocal density serve every term.
-            let dw = kernel_derivative(params, r);
-            let inv_density = 1.0 / other.density;
-            let volume = params.mass * inv_density;
-            let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
-            // A neighbour across an open face stands in for the room's air beyond it.
-            let across_open_face = any((d != raw) & open);
-            let t_j = select(other.temperature, params.ambient_temperature, across_open_face);
-            temperature_laplacian += c * (t_j - me.temperature);
-            velocity_laplacian += c * (other.velocity - me.velocity);
-            let gradient = gradient_from_derivative(params, d, r, dw);
-            pressure_sum += (own_pressure + other.pressure * inv_density * inv_density) * gradient;
-            if confined {
-                vorticity_gradient +=
-                    volume * (length(other.acceleration) - length(own_vorticity)) * gradient;
+            add_neighbor_forces(&sums, me, own_pressure, own_vorticity, j, d);
+        }
+    } else {
+        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
+            let run = candidate_run(base, k, 0u);
+            for (var j = run.x; j < run.y; j++) {
+                // Only the position before the distance test: most candidates are not
+                // neighbours.
+                let d = periodic_offset(params, me.position, sorted[j].position);
+                if dot(d, d) < support2 {
+                    add_neighbor_forces(&sums, me, own_pressure, own_vorticity, j, d);
+                }
             }
         }
     }
+    var temperature_laplacian = sums.temperature_laplacian;
+    var velocity_laplacian = sums.velocity_laplacian;
+    var pressure_sum = sums.pressure;
+    let vorticity_gradient = sums.vorticity_gradient;
     // The solids' boundary particles: the air's own mass, density and pressure mirrored onto
     // them, their solid's velocity, and heat only where it conducts (`boundary_*` in
     // `equations.rs`).
@@ -225,7 +280,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let moved = out_of_solids(me.position + u * dt, u);
     let half = params.domain_size * 0.5;
     let outside = (moved.position < -half) | (moved.position >= half);
-    let recycled = any(outside & open);
+    let recycled = any(outside & open_axes(params));
     let back = out_of_solids(wrap_position(params, moved.position), moved.velocity);
     particles[i] = GpuParticle(
         wrap_position(params, back.position),

@@ -21,7 +21,8 @@ const BIG: f32 = 3.4e38;
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
 @group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
-@group(0) @binding(6) var<storage, read_write> neighbor_counts: array<u32>;
+// The neighbour table opens with each particle's neighbour count (`sph.wgsl`).
+@group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
 @group(0) @binding(7) var<storage, read_write> partials: array<GpuFlameStats>;
 @group(0) @binding(8) var<storage, read_write> stats: GpuFlameStats;
 
@@ -105,7 +106,7 @@ fn reduce_flame(
     if id.x < params.particle_count {
         let p = particles[id.x];
         let finite = is_finite_particle(p);
-        value.neighbor_total = neighbor_counts[id.x];
+        value.neighbor_total = neighbors[id.x];
         value.particle_count = select(0u, 1u, finite);
         if finite && p.temperature > params.flame_threshold {
             // Never across an open face: the room's air is beyond it, not the other side.

@@ -78,20 +78,44 @@ fn unit_hash(seed: u32) -> f32 {
 /// temperature change is diffusion alone.
 #[test]
 fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
+    check_one_step_term_by_term(|settings, _| create_gpu_app(settings));
+}
+
+/// The same step on a device whose storage bindings hold neighbour lists of only 56 entries
+/// a particle, against about 57 neighbours on the stirred lattice, so that part of the
+/// particles read their lists and the rest search their cells again (`sph.wgsl`): both ways
+/// give the CPU's step.
+#[test]
+fn a_gpu_step_whose_neighbour_lists_overflow_still_matches_the_cpu_solver() {
+    const CAPACITY: u64 = 56;
+    check_one_step_term_by_term(|settings, particles| {
+        let limits = WgpuLimits {
+            max_storage_buffer_binding_size: (CAPACITY + 1) * 4 * particles as u64,
+            ..WgpuLimits::default()
+        };
+        assert_eq!(
+            bevy_sph_fire::render::simulation::neighbor_capacity(particles as u32, &limits),
+            CAPACITY as u32
+        );
+        constrained_gpu_app(settings, limits)
+    });
+}
+
+fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> Option<App>) {
     let bench = TestBench::Bench2;
     // No cooling, so that a particle's temperature change in the step is its diffusion.
     let full = FireSettings {
         cooling_rate: 0.0,
         ..bench.settings()
     };
-    let Some(mut app) = create_gpu_app(full.clone()) else {
-        return;
-    };
     let volume = FireVolume::for_bench(bench);
     let domain = Domain::periodic(volume.size);
     let spacing = full.rest_spacing();
     let (lattice, _) = lattice_fill(&domain, spacing, volume.particle_budget as usize);
     let n = lattice.len();
+    let Some(mut app) = create_app(full.clone(), n) else {
+        return;
+    };
     let random = |i: usize, k: u32| unit_hash(i as u32 * 7 + k) * 2.0 - 1.0;
     let mut start = Particles::at_rest(
         (0..n)
@@ -626,8 +650,8 @@ fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_g
     }
 }
 
-/// A headless app on `bench`'s settings whose device is held to `limits`.
-fn constrained_gpu_app(bench: TestBench, limits: WgpuLimits) -> Option<App> {
+/// A headless app on `settings` whose device is held to `limits`.
+fn constrained_gpu_app(settings: FireSettings, limits: WgpuLimits) -> Option<App> {
     let render = bevy::render::RenderPlugin {
         render_creation: bevy::render::settings::WgpuSettings {
             constrained_limits: Some(limits),
@@ -636,8 +660,9 @@ fn constrained_gpu_app(bench: TestBench, limits: WgpuLimits) -> Option<App> {
         .into(),
         ..synchronous_render_plugin()
     };
-    let plugin = FirePlugin::default().with_settings(bench.settings());
-    gpu_or_skip(headless_app_on(render, plugin, bench.settings().time_step))
+    let time_step = settings.time_step;
+    let plugin = FirePlugin::default().with_settings(settings);
+    gpu_or_skip(headless_app_on(render, plugin, time_step))
 }
 
 #[test]
@@ -646,7 +671,7 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
     let bench = TestBench::Bench2;
     // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
     let Some(app) = constrained_gpu_app(
-        bench,
+        bench.settings(),
         WgpuLimits {
             max_compute_invocations_per_workgroup: 128,
             max_compute_workgroup_size_x: 128,
@@ -808,7 +833,7 @@ fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
     let bench = TestBench::Bench2;
     // Storage bindings of 2 MiB at most: 43,690 particles of 48 bytes.
     let Some(app) = constrained_gpu_app(
-        bench,
+        bench.settings(),
         WgpuLimits {
             max_storage_buffer_binding_size: 2 << 20,
             ..WgpuLimits::default()
