@@ -111,31 +111,23 @@ fn neighbor_entry(p: GpuSimParams, i: u32, n: u32) -> u32 {
     return (n + 1u) * p.particle_count + i;
 }
 
-// Cubic spline w(r), eq. (2).
+// Cubic spline w(r), eq. (2), as one expression for both branches: with t = max(2 - q, 0) and
+// u = max(1 - q, 0), (t^3 / 4 - u^3) is 1 - 3q^2/2 + 3q^3/4 for q <= 1 and t^3 / 4 beyond,
+// so the invocations of a workgroup take no divergent branch.
 fn kernel_value(p: GpuSimParams, r: f32) -> f32 {
     let q = r / p.smoothing_length;
-    if q <= 1.0 {
-        return p.kernel_norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-    }
-    if q <= 2.0 {
-        let t = 2.0 - q;
-        return p.kernel_norm * 0.25 * t * t * t;
-    }
-    return 0.0;
+    let t = max(2.0 - q, 0.0);
+    let u = max(1.0 - q, 0.0);
+    return p.kernel_norm * (0.25 * t * t * t - u * u * u);
 }
 
-// dw/dr, eq. (3) with the inner branch's 3/4 (the paper prints 3/2).
+// dw/dr, eq. (3) with the inner branch's 3/4 (the paper prints 3/2): the derivative of the
+// same expression, (3u^2 - 3t^2/4) / s, which is 3q(-1 + 3q/4) / s for q <= 1.
 fn kernel_derivative(p: GpuSimParams, r: f32) -> f32 {
     let q = r / p.smoothing_length;
-    let scale = p.kernel_norm / p.smoothing_length;
-    if q <= 1.0 {
-        return scale * 3.0 * q * (-1.0 + 0.75 * q);
-    }
-    if q <= 2.0 {
-        let t = 2.0 - q;
-        return scale * -0.75 * t * t;
-    }
-    return 0.0;
+    let t = max(2.0 - q, 0.0);
+    let u = max(1.0 - q, 0.0);
+    return p.kernel_norm / p.smoothing_length * (3.0 * u * u - 0.75 * t * t);
 }
 
 // ∇w(d) for the offset d = x_i - x_j at distance r = |d|.
