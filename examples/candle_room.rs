@@ -406,7 +406,7 @@ fn setup_fire(mut commands: Commands, options: Res<Options>, active: Res<ActiveF
             shadow_maps_enabled: !options.headless && !light_rendering(&options, *active),
             ..default()
         },
-        Transform::from_translation(WICK + Vec3::Y * 0.05),
+        Transform::from_translation(WICK + Vec3::Y * 0.015),
         CandleLight,
     ));
 }
@@ -460,7 +460,7 @@ fn orbit_camera(
             orbit.yaw -= motion.delta.x * 0.005;
             orbit.pitch = (orbit.pitch - motion.delta.y * 0.005).clamp(-1.4, 1.4);
         }
-        orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(0.3, 3.5);
+        orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(0.1, 3.5);
         *transform = orbit.transform();
     }
 }

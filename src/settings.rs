@@ -646,10 +646,10 @@ impl TestBench {
 /// as small flames do; the campfire adds vorticity confinement.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
 pub enum FirePreset {
-    /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100).
+    /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100; the candle
+    /// room burns it with a tenth of the drag).
     Candle,
-    /// A torch: a flame about 14 cm tall (bench 2 at 1/20; the candle room burns it with a tenth
-    /// of the drag).
+    /// A torch: a flame about 14 cm tall (bench 2 at 1/20).
     Torch,
     /// A campfire 30 times the candle: a flame about 85 cm tall (bench 2 at 0.3).
     Campfire,

@@ -53,8 +53,8 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     sample(&mut app, 60);
     let open = sample(&mut app, 120);
     assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
-    // Of the room's solids only the candle's body reaches into the fire's box, which ends
-    // 7 cm below the wick; the air flows round it and none is inside it.
+    // Of the room's solids only the candle's body (its domed top) reaches into the fire's
+    // box, which ends 1.9 cm below the wick; the air flows round it and none is inside it.
     let solver = app
         .world()
         .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
@@ -143,7 +143,7 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
         app.update();
         let stats = *app.world().get::<FireStats>(volume).unwrap();
         let x = HAND_START + HAND_SPEED * t;
-        if (x - WICK.x).abs() < 0.04 {
+        if (x - WICK.x).abs() < 0.015 {
             over.push(stats);
         }
         let solver = app

@@ -7,12 +7,15 @@
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 
-/// The candle is the paper's bench 2 made a twentieth the size (a flame about 20 cm tall, a
-/// storybook candle), with the same gravity: it burns √20 times faster than the bench.
-pub const FIRE_SCALE: f32 = 0.05;
-/// The wick: the heat source's centre, just above the top of the candle (0.93 m) so the
-/// hottest air is not hidden in the wax.
-pub const WICK: Vec3 = Vec3::new(0.0, 0.96, 0.0);
+/// The candle's fire is the [`FirePreset::Candle`]: the paper's bench 2 at a hundredth of its
+/// size, a flame about 4 cm tall over a 1.2 cm hot zone, under real gravity, so it flickers
+/// ten times faster than the bench.
+pub const FIRE: FirePreset = FirePreset::Candle;
+/// The wick: the heat source's centre, its hot zone's bottom 9 mm above the top of the
+/// candle (0.93 m). The fire's box (4.4 cm wide) then ends 1.9 cm below the wick, so the
+/// candle's domed top reaches 4 mm into its floor but not its sides: air that wraps round
+/// from one side never comes back in inside the wax.
+pub const WICK: Vec3 = Vec3::new(0.0, 0.945, 0.0);
 /// The window is in the +x wall; air comes in through it towards −x.
 pub const DRAUGHT: Vec3 = Vec3::NEG_X;
 /// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
@@ -44,11 +47,11 @@ impl Orbit {
     }
 }
 
-/// Where the candle room's camera starts: 1.2 m from the flame, a little above it, the window
+/// Where the candle room's camera starts: 30 cm from the flame, a little above it, the window
 /// to the right.
 pub const DEFAULT_ORBIT: Orbit = Orbit {
-    target: Vec3::new(WICK.x, WICK.y + 0.05, WICK.z),
-    distance: 1.2,
+    target: Vec3::new(WICK.x, WICK.y + 0.015, WICK.z),
+    distance: 0.3,
     yaw: -1.0,
     pitch: -0.2,
 };
@@ -183,16 +186,16 @@ pub fn block_collider(size: Vec3, centre: Vec3) -> (FireCollider, Transform) {
 /// taller than wide (the capture mode's frames at low quality); with a tenth, 2.2 to 2.7 times
 /// (`the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`), a candle's shape.
 pub fn candle_settings() -> FireSettings {
-    let bench = TestBench::Bench2.settings().at_length_scale(FIRE_SCALE);
+    let preset = FIRE.settings();
     FireSettings {
-        air_drag: bench.air_drag / 10.0,
-        ..bench
+        air_drag: preset.air_drag / 10.0,
+        ..preset
     }
 }
 
 /// The fire's heat source.
 pub fn candle_wick_size() -> Vec3 {
-    TestBench::Bench2.heat_source().1 * FIRE_SCALE
+    FIRE.heat_source().1
 }
 
 /// Spawns the fire's volume (open to the room on every face, so the air the draught blows
@@ -200,22 +203,16 @@ pub fn candle_wick_size() -> Vec3 {
 /// draught, still until the window opens; returns the volume and the draught. The volume
 /// holds as many particles as the world's [`FireSettings`] ask for (more at a finer quality).
 pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
-    let bench = TestBench::Bench2;
-    let (wick_local, _) = bench.heat_source();
+    let (wick_local, _) = FIRE.heat_source();
     // The volume is placed so that its heat source sits on the candle's wick.
-    let bench_volume = FireVolume::for_bench(bench);
     let particle_budget = world
         .get_resource::<FireSettings>()
-        .map_or(bench_volume.particle_budget, |s| s.particle_count);
+        .map_or(candle_settings().particle_count, |s| s.particle_count);
     let volume = world
         .spawn((
-            FireVolume {
-                size: bench_volume.size * FIRE_SCALE,
-                particle_budget,
-                ..bench_volume
-            }
-            .with_boundary(VolumeBoundary::Open),
-            Transform::from_translation(WICK - wick_local * FIRE_SCALE),
+            FireVolume::new(FIRE.volume_size(), particle_budget)
+                .with_boundary(VolumeBoundary::Open),
+            Transform::from_translation(WICK - wick_local),
         ))
         .id();
     world.spawn((
@@ -269,15 +266,15 @@ pub fn window_draught(open: bool, draught: Entity) -> (f32, WindGust) {
     }
 }
 
-/// A hand passed over the candle: a capsule (a fist and forearm, along z) 8.5 cm above the
-/// wick, through the flame's faint upper part, swept along +x at `HAND_SPEED` from
-/// `HAND_START` for `HAND_SWEEP` seconds.
-pub const HAND_RADIUS: f32 = 0.025;
-pub const HAND_LENGTH: f32 = 0.15;
-pub const HAND_HEIGHT: f32 = WICK.y + 0.085;
-pub const HAND_SPEED: f32 = 0.4;
-pub const HAND_START: f32 = -0.3;
-pub const HAND_SWEEP: f32 = 1.5;
+/// A finger passed over the candle: a capsule (along z) 3 cm above the wick, through the
+/// flame's faint tip, swept along +x at `HAND_SPEED` from `HAND_START` for `HAND_SWEEP`
+/// seconds.
+pub const HAND_RADIUS: f32 = 0.008;
+pub const HAND_LENGTH: f32 = 0.06;
+pub const HAND_HEIGHT: f32 = WICK.y + 0.03;
+pub const HAND_SPEED: f32 = 0.15;
+pub const HAND_START: f32 = -0.1;
+pub const HAND_SWEEP: f32 = 1.4;
 
 /// The hand's collider.
 pub fn hand_collider() -> FireCollider {
