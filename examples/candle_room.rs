@@ -554,12 +554,12 @@ fn follow_flame_with_light(
     };
     for (mut light, mut transform) in &mut lights {
         if stats.is_lit() {
-            // A flame's height above its centre: the light of a whole flame, not of a point a
-            // centimetre over the wax (which would light the candle's top white).
-            transform.translation = stats.centroid + Vec3::Y * stats.size().y;
+            // Two flame heights above its centre: the light of a whole flame, not of a point
+            // a centimetre over the wax (which would light the candle's top white).
+            transform.translation = stats.centroid + Vec3::Y * 2.0 * stats.size().y;
         }
         // About 40 flame particles at low quality is a calm candle.
-        light.intensity = 9_000.0 * stats.flame_particles as f32 * particle_volume / 40.0;
+        light.intensity = 4_000.0 * stats.flame_particles as f32 * particle_volume / 40.0;
     }
 }
 
