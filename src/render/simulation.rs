@@ -465,16 +465,24 @@ fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
 /// the same path.
 pub const MAX_NEIGHBOR_LIST: u32 = 96;
 
+/// The shortest neighbour list worth keeping: with fewer entries nearly every particle (about
+/// 57 neighbours at rest density) would overflow its list, so the lists would cost the density
+/// pass their writes and spare the passes after it nothing. Measured on lavapipe at a million
+/// particles, whose 128 MiB storage bindings hold lists of 32: the density pass took 2.35 s a
+/// substep writing them, against 1.74 s without.
+pub const MIN_NEIGHBOR_LIST: u32 = 48;
+
 /// How many neighbours each of `particle_count` particles can list in a neighbour table this
-/// device binds: [`MAX_NEIGHBOR_LIST`], or fewer where its storage bindings are smaller (0
-/// where not even the counts fit beside one entry each: then every particle searches its
-/// cells, as the density pass does).
+/// device binds: [`MAX_NEIGHBOR_LIST`], or fewer where its storage bindings are smaller, down
+/// to [`MIN_NEIGHBOR_LIST`]; below that none (0), and every particle searches its cells, as
+/// the density pass does.
 pub fn neighbor_capacity(particle_count: u32, limits: &WgpuLimits) -> u32 {
     let bytes = limits
         .max_storage_buffer_binding_size
         .min(limits.max_buffer_size);
     let words = bytes / 4 / (particle_count.max(1) as u64);
-    words.saturating_sub(1).min(MAX_NEIGHBOR_LIST as u64) as u32
+    let capacity = words.saturating_sub(1).min(MAX_NEIGHBOR_LIST as u64) as u32;
+    if capacity < MIN_NEIGHBOR_LIST { 0 } else { capacity }
 }
 
 /// Why a volume cannot run on this device, if it cannot.
@@ -1100,4 +1108,27 @@ pub fn map_fire_readbacks(
     }
     // Runs the callbacks of copies that have finished; does not block.
     let _ = device.poll(PollType::Poll);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn binding_of(bytes: u64) -> WgpuLimits {
+        WgpuLimits {
+            max_storage_buffer_binding_size: bytes,
+            ..WgpuLimits::default()
+        }
+    }
+
+    #[test]
+    fn neighbour_lists_are_as_long_as_the_device_binds_or_not_kept_at_all() {
+        // WebGPU's default 128 MiB holds the longest lists for 300,000 particles.
+        assert_eq!(neighbor_capacity(300_000, &WgpuLimits::default()), MAX_NEIGHBOR_LIST);
+        // Counts and 56 entries each for 1,000 particles: lists of 56.
+        assert_eq!(neighbor_capacity(1_000, &binding_of(57 * 4 * 1_000)), 56);
+        // A million particles in 128 MiB: lists of 32 would overflow nearly everywhere.
+        assert_eq!(neighbor_capacity(1_000_000, &binding_of(128 << 20)), 0);
+        assert_eq!(neighbor_capacity(0, &WgpuLimits::default()), MAX_NEIGHBOR_LIST);
+    }
 }
