@@ -482,7 +482,11 @@ pub fn neighbor_capacity(particle_count: u32, limits: &WgpuLimits) -> u32 {
         .min(limits.max_buffer_size);
     let words = bytes / 4 / (particle_count.max(1) as u64);
     let capacity = words.saturating_sub(1).min(MAX_NEIGHBOR_LIST as u64) as u32;
-    if capacity < MIN_NEIGHBOR_LIST { 0 } else { capacity }
+    if capacity < MIN_NEIGHBOR_LIST {
+        0
+    } else {
+        capacity
+    }
 }
 
 /// Why a volume cannot run on this device, if it cannot.
@@ -683,7 +687,10 @@ pub fn prepare_fire_buffers(
         };
         rejected.remove(&entity);
         if stale {
-            volumes.insert(entity, create_volume(&alloc, settings, extracted, cells, &limits));
+            volumes.insert(
+                entity,
+                create_volume(&alloc, settings, extracted, cells, &limits),
+            );
         }
         let Some(volume) = volumes.get_mut(&entity) else {
             continue;
@@ -1124,11 +1131,17 @@ mod tests {
     #[test]
     fn neighbour_lists_are_as_long_as_the_device_binds_or_not_kept_at_all() {
         // WebGPU's default 128 MiB holds the longest lists for 300,000 particles.
-        assert_eq!(neighbor_capacity(300_000, &WgpuLimits::default()), MAX_NEIGHBOR_LIST);
+        assert_eq!(
+            neighbor_capacity(300_000, &WgpuLimits::default()),
+            MAX_NEIGHBOR_LIST
+        );
         // Counts and 56 entries each for 1,000 particles: lists of 56.
         assert_eq!(neighbor_capacity(1_000, &binding_of(57 * 4 * 1_000)), 56);
         // A million particles in 128 MiB: lists of 32 would overflow nearly everywhere.
         assert_eq!(neighbor_capacity(1_000_000, &binding_of(128 << 20)), 0);
-        assert_eq!(neighbor_capacity(0, &WgpuLimits::default()), MAX_NEIGHBOR_LIST);
+        assert_eq!(
+            neighbor_capacity(0, &WgpuLimits::default()),
+            MAX_NEIGHBOR_LIST
+        );
     }
 }
