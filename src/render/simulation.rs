@@ -462,7 +462,8 @@ fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
 /// The most neighbours a particle's list holds (the rest search their cells again). A
 /// particle at rest density has about 58 (the kernel's support is 2.4 spacings), and a
 /// compressed one a few more: a list that rarely overflows keeps a workgroup's invocations on
-/// the same path.
+/// the same path. The table then takes `4 (1 + 96)` = 388 bytes a particle (388 MB for a
+/// million), eight times the particle itself.
 pub const MAX_NEIGHBOR_LIST: u32 = 96;
 
 /// The shortest neighbour list worth keeping: with fewer entries nearly every particle (about
