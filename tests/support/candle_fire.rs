@@ -181,9 +181,10 @@ pub fn block_collider(size: Vec3, centre: Vec3) -> (FireCollider, Transform) {
 
 /// The fire's settings.
 ///
-/// The air's drag (a damping with no counterpart in still air) is a tenth of the bench's: with
-/// the bench's, the rising gas is slowed so much that the drawn flame is only 1.5 to 1.9 times
-/// taller than wide (the capture mode's frames at low quality); with a tenth, 2.2 to 2.7 times
+/// The air's drag (a damping with no counterpart in still air) is a tenth of the preset's:
+/// with the preset's, the rising gas is slowed so much that the drawn flame is only 1.5 to 1.9
+/// times taller than wide (measured on the torch-sized flame the room burned before, in the
+/// capture mode's frames at low quality); with a tenth, 2.7 to 3.0 times on this candle
 /// (`the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`), a candle's shape.
 pub fn candle_settings() -> FireSettings {
     let preset = FIRE.settings();
