@@ -468,9 +468,9 @@ pub const MAX_NEIGHBOR_LIST: u32 = 96;
 
 /// The shortest neighbour list worth keeping: with fewer entries nearly every particle (about
 /// 57 neighbours at rest density) would overflow its list, so the lists would cost the density
-/// pass their writes and spare the passes after it nothing. Measured on lavapipe at a million
-/// particles, whose 128 MiB storage bindings hold lists of 32: the density pass took 2.35 s a
-/// substep writing them, against 1.74 s without.
+/// pass their writes and spare the passes after it nothing. Lavapipe's 128 MiB storage
+/// bindings hold lists of 32 at a million particles, where the force pass, nearly every
+/// particle searching its cells, took 5.05 s a substep (5.14 s in a run before the lists).
 pub const MIN_NEIGHBOR_LIST: u32 = 48;
 
 /// How many neighbours each of `particle_count` particles can list in a neighbour table this

@@ -217,10 +217,6 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             }
         }
     }
-    var temperature_laplacian = sums.temperature_laplacian;
-    var velocity_laplacian = sums.velocity_laplacian;
-    var pressure_sum = sums.pressure;
-    let vorticity_gradient = sums.vorticity_gradient;
     // The solids' boundary particles: the air's own mass, density and pressure mirrored onto
     // them, their solid's velocity, and heat only where it conducts (`boundary_*` in
     // `equations.rs`).
@@ -239,24 +235,25 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
                 let r = sqrt(r2);
                 let dw = kernel_derivative(params, r);
                 let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
-                velocity_laplacian += c * (solid.velocity - me.velocity);
-                temperature_laplacian += solid.pressure * c * (solid.temperature - me.temperature);
-                pressure_sum += 2.0 * own_pressure * gradient_from_derivative(params, d, r, dw);
+                sums.velocity_laplacian += c * (solid.velocity - me.velocity);
+                sums.temperature_laplacian +=
+                    solid.pressure * c * (solid.temperature - me.temperature);
+                sums.pressure += 2.0 * own_pressure * gradient_from_derivative(params, d, r, dw);
             }
         }
     }
     // Vorticity confinement: eps s (N x omega), N up the gradient of |omega|.
     var confinement = vec3<f32>(0.0);
-    let gradient_length = length(vorticity_gradient);
+    let gradient_length = length(sums.vorticity_gradient);
     if confined && gradient_length > 1.1920929e-7 * length(own_vorticity) && gradient_length > 0.0 {
         confinement = params.vorticity_confinement * params.smoothing_length
-            * cross(vorticity_gradient / gradient_length, own_vorticity);
+            * cross(sums.vorticity_gradient / gradient_length, own_vorticity);
     }
     let dt = params.time_step;
     let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
     let drag = 1.0 / (1.0 + params.air_drag * dt);
     let temperature = params.ambient_temperature
-        + (me.temperature + dt * params.thermal_diffusivity * temperature_laplacian
+        + (me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian
             - params.ambient_temperature) * cooling;
 
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
@@ -266,7 +263,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var z = 0u; z < params.wind_zone_count; z++) {
         draught += draught_acceleration(wind_zones.zones[z], me.position);
     }
-    let acceleration = params.viscosity * velocity_laplacian - params.mass * pressure_sum
+    let acceleration = params.viscosity * sums.velocity_laplacian - params.mass * sums.pressure
         + buoyancy + params.external_acceleration + draught + confinement;
     var u = (me.velocity + acceleration * dt) * drag;
     let speed = length(u);
