@@ -19,7 +19,11 @@
 //! early and the GPU reaches 1,000,000 where it can.
 //!
 //! The grid solver's one-thread and every-core figures are measured in turns of three steps
-//! each, so a slow spell of a shared machine falls on both and their ratio holds.
+//! each, so a slow spell of a shared machine falls on both and their ratio holds. Besides
+//! the mean over every turn, each gets the rate of its fastest turn and that rate's ratio to
+//! the one-thread solver's fastest: the scaling of the code itself, with what other tenants of
+//! a shared machine take from the cores left out (they take more from two threads, which
+//! both have to finish a step, than from one).
 //!
 //! The GPU figure is wall time from the first to the last substep, the GPU waited on through
 //! the stats readback at both ends, so it includes Bevy's per-frame overhead. The per-stage
@@ -91,6 +95,8 @@ struct Row {
     particles: usize,
     neighbours: f32,
     seconds_per_step: f64,
+    /// Seconds per step in the fastest turn, where the steps were timed in turns.
+    fastest_turn_seconds_per_step: Option<f64>,
     /// Mean GPU milliseconds per substep of each stage, where timestamps were recorded.
     stages: Vec<(&'static str, f64)>,
 }
@@ -124,7 +130,7 @@ fn cpu_rows(
     let n = positions.len();
     let (warm, steps) = cpu_steps(n);
     // Warm up, so the timing sees moving, heated air.
-    let mut solvers: Vec<(FireSolver, f64)> = threads
+    let mut solvers: Vec<(FireSolver, f64, f64)> = threads
         .iter()
         .map(|&threads| {
             let particles = Particles::at_rest(positions.clone(), settings.ambient_temperature);
@@ -134,28 +140,31 @@ fn cpu_rows(
             for _ in 0..warm {
                 solver.step(&params, &kernel, &heat, &[]);
             }
-            (solver, 0.0)
+            (solver, 0.0, f64::INFINITY)
         })
         .collect();
     let mut done = 0;
     while done < steps {
         let turn = STEPS_PER_TURN.min(steps - done);
-        for (solver, seconds) in &mut solvers {
+        for (solver, seconds, fastest) in &mut solvers {
             let timed = Instant::now();
             for _ in 0..turn {
                 solver.step(&params, &kernel, &heat, &[]);
             }
-            *seconds += timed.elapsed().as_secs_f64();
+            let elapsed = timed.elapsed().as_secs_f64();
+            *seconds += elapsed;
+            *fastest = fastest.min(elapsed / turn as f64);
         }
         done += turn;
     }
     solvers
         .into_iter()
-        .map(|(solver, seconds)| Row {
+        .map(|(solver, seconds, fastest)| Row {
             path: String::new(),
             particles: n,
             neighbours: solver.mean_neighbors(),
             seconds_per_step: seconds / steps as f64,
+            fastest_turn_seconds_per_step: Some(fastest),
             stages: Vec::new(),
         })
         .collect()
@@ -247,6 +256,7 @@ fn gpu_row(app: &mut App, settings: &FireSettings, scene: &ScaledScene) -> Row {
         particles: n,
         neighbours: status.mean_neighbors,
         seconds_per_step: elapsed / (done - warm) as f64,
+        fastest_turn_seconds_per_step: None,
         stages,
     }
 }
@@ -358,8 +368,14 @@ fn main() {
         adapter.as_deref().unwrap_or("none"),
     ));
     say(format!(
-        "{:>9}  {:>22}  {:>10}  {:>12}  {:>16}  {:>13}",
-        "particles", "path", "neighbours", "s per step", "particle-steps/s", "× CPU grid 1t"
+        "{:>9}  {:>22}  {:>10}  {:>12}  {:>16}  {:>13}  {:>20}",
+        "particles",
+        "path",
+        "neighbours",
+        "s per step",
+        "particle-steps/s",
+        "× CPU grid 1t",
+        "fastest turns × 1t"
     ));
     let mut paths = Vec::new();
     if cpu {
@@ -402,16 +418,22 @@ fn main() {
                 let reference = rows
                     .iter()
                     .chain([&row])
-                    .find(|r| r.particles == row.particles && r.path == GRID_ONE_THREAD)
-                    .map(|r| format!("{:.2}", row.rate() / r.rate()));
+                    .find(|r| r.particles == row.particles && r.path == GRID_ONE_THREAD);
+                let ratio = reference.map(|r| format!("{:.2}", row.rate() / r.rate()));
+                let fastest_ratio = reference
+                    .and_then(|r| {
+                        Some(r.fastest_turn_seconds_per_step? / row.fastest_turn_seconds_per_step?)
+                    })
+                    .map(|x| format!("{x:.2}"));
                 say(format!(
-                    "{:>9}  {:>22}  {:>10.1}  {:>12.3e}  {:>16.0}  {:>13}",
+                    "{:>9}  {:>22}  {:>10.1}  {:>12.3e}  {:>16.0}  {:>13}  {:>20}",
                     row.particles,
                     row.path,
                     row.neighbours,
                     row.seconds_per_step,
                     row.rate(),
-                    reference.unwrap_or_default()
+                    ratio.unwrap_or_default(),
+                    fastest_ratio.unwrap_or_default()
                 ));
                 rows.push(row);
             }
@@ -501,12 +523,15 @@ fn main() {
             let _ = write!(
                 s,
                 "{}{{\"path\":{},\"particles\":{},\"mean_neighbours\":{},\"seconds_per_step\":{},\
-                 \"particle_steps_per_second\":{},\"gpu_stage_ms_per_substep\":{{{}}}}}",
+                 \"fastest_turn_seconds_per_step\":{},\"particle_steps_per_second\":{},\
+                 \"gpu_stage_ms_per_substep\":{{{}}}}}",
                 if i > 0 { "," } else { "" },
                 json_string(&row.path),
                 row.particles,
                 row.neighbours,
                 row.seconds_per_step,
+                row.fastest_turn_seconds_per_step
+                    .map_or("null".into(), |s| s.to_string()),
                 row.rate(),
                 stages.join(",")
             );
@@ -552,6 +577,8 @@ fn write_outputs(
                 r.particles.to_string(),
                 format!("{:.2}", r.neighbours),
                 format!("{:e}", r.seconds_per_step),
+                r.fastest_turn_seconds_per_step
+                    .map_or(String::new(), |s| format!("{s:e}")),
                 format!("{:.0}", r.rate()),
             ]
         })
@@ -563,6 +590,7 @@ fn write_outputs(
             "particles",
             "mean_neighbours",
             "seconds_per_step",
+            "fastest_turn_seconds_per_step",
             "particle_steps_per_second",
         ],
         &table,
