@@ -44,9 +44,11 @@ struct GpuSimParams {
     // Colliders in use. With any, `sorted` holds the boundary particles after the volume's
     // own, and `cell_start` their cells' starts after its own, from entry cell_count + 1.
     collider_count: u32,
-    // Neighbours each particle's list holds (see `neighbor_entry`); 0 where the device cannot
+    // Neighbours each particle's list holds (see `neighbor_slot`); 0 where the device cannot
     // bind a table that large.
     neighbor_capacity: u32,
+    // Rows of the neighbour table its first page holds; the rest are in the second.
+    neighbor_page_rows: u32,
 }
 
 struct GpuHeatBox {
@@ -104,15 +106,22 @@ const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 const NEIGHBOR_REACH: i32 = 1;
 const NEIGHBOR_ROWS: u32 = 9u;
 
-// Where the `n`th neighbour of particle `i` is in the neighbour table: the table holds every
-// particle's neighbour count, then entry n of every particle, then entry n + 1, ..., so the
-// invocations of a workgroup, which step through their lists together, read neighbouring
-// words, as a GPU's memory coalesces best. Each particle's list in a row of its own
-// (`count + i * capacity + n`) measured 5 % faster a substep on lavapipe, whose invocations
-// are CPU threads' SIMD lanes (115-119 ms against 124-140 at 30,000 particles, alternated);
-// that is not what a GPU is built for, so the table stays in this order.
-fn neighbor_entry(p: GpuSimParams, i: u32, n: u32) -> u32 {
-    return (n + 1u) * p.particle_count + i;
+// Where the `n`th neighbour of particle `i` is in the neighbour table, as a page (0 or 1)
+// and an index into it. Row 0 of the table holds every particle's neighbour count, row 1
+// entry 0 of every particle, row n + 1 entry n, so the invocations of a workgroup, which step
+// through their lists together, read neighbouring words, as a GPU's memory coalesces best.
+// The first `neighbor_page_rows` rows are the first page and the rest the second, each a
+// binding of its own, so a device's largest binding holds half the table. Each particle's
+// list in a row of its own (`count + i * capacity + n`) measured 5 % faster a substep on
+// lavapipe, whose invocations are CPU threads' SIMD lanes (115-119 ms against 124-140 at
+// 30,000 particles, alternated); that is not what a GPU is built for, so the table stays in
+// this order.
+fn neighbor_slot(p: GpuSimParams, i: u32, n: u32) -> vec2<u32> {
+    let row = n + 1u;
+    if row < p.neighbor_page_rows {
+        return vec2<u32>(0u, row * p.particle_count + i);
+    }
+    return vec2<u32>(1u, (row - p.neighbor_page_rows) * p.particle_count + i);
 }
 
 // Cubic spline w(r), eq. (2), as one expression for both branches: with t = max(2 - q, 0) and

@@ -3,6 +3,7 @@
 //! `stats.wgsl` (a test parses those files and compares sizes and offsets).
 
 use super::palette::EMISSION_SAMPLES;
+use super::simulation::NeighborTable;
 use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::settings::FireSettings;
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
@@ -133,11 +134,12 @@ pub struct GpuSimParams {
     /// starts after its own (see `sph.wgsl`).
     pub collider_count: u32,
     /// Neighbours each particle's list in the neighbour table holds (see
-    /// [`neighbor_capacity`](crate::render::simulation::neighbor_capacity)); a particle with
-    /// more searches its cells again instead.
+    /// [`NeighborTable`]); a particle with more searches its cells again instead.
     pub neighbor_capacity: u32,
+    /// Rows of the neighbour table in its first page (see [`NeighborTable`]).
+    pub neighbor_page_rows: u32,
     /// Pads the uniform to its WGSL size (the struct's 16-byte alignment).
-    pub padding: [u32; 3],
+    pub padding: [u32; 2],
 }
 
 impl GpuSimParams {
@@ -174,18 +176,19 @@ impl GpuSimParams {
             open_faces: domain.open.bitmask(),
             collider_count: 0,
             neighbor_capacity: 0,
-            padding: [0; 3],
+            neighbor_page_rows: 1,
+            padding: [0; 2],
         }
     }
 
     /// These constants for `particle_count` particles on a grid of `cells`, with these many
-    /// heat boxes, wind zones and colliders, and neighbour lists of `neighbor_capacity`.
+    /// heat boxes, wind zones and colliders, and a neighbour table laid out as `table`.
     pub fn for_buffers(
         self,
         particle_count: u32,
         cells: UVec3,
         [heat_box_count, wind_zone_count, collider_count]: [u32; 3],
-        neighbor_capacity: u32,
+        table: NeighborTable,
     ) -> Self {
         let domain_size = Vec3::from_array(self.domain_size);
         Self {
@@ -196,7 +199,8 @@ impl GpuSimParams {
             heat_box_count,
             wind_zone_count,
             collider_count,
-            neighbor_capacity,
+            neighbor_capacity: table.capacity,
+            neighbor_page_rows: table.first_page_rows,
             ..self
         }
     }
@@ -681,6 +685,7 @@ mod tests {
                 open_faces,
                 collider_count,
                 neighbor_capacity,
+                neighbor_page_rows,
             ]
         );
         assert_layout!(

@@ -291,8 +291,8 @@ pub fn check_device_limits(limits: &WgpuLimits) -> Result<(), String> {
         (
             "max_storage_buffer_binding_size",
             limits.max_storage_buffer_binding_size,
-            // One bench-sized volume (a few thousand particles).
-            (8192 * size_of::<GpuParticle>()) as u64,
+            // One bench-sized volume (Table 1's hold at most 3,000 particles).
+            (4096 * size_of::<GpuParticle>()) as u64,
         ),
     ];
     for (name, have, need) in needs {

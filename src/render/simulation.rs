@@ -389,12 +389,12 @@ pub struct GpuFireVolume {
     particles: TrackedBuffer,
     sorted: TrackedBuffer,
     particle_cell: TrackedBuffer,
-    /// The neighbour table: each particle's neighbour count, then its list of up to
-    /// `neighbor_capacity` neighbours (`neighbor_entry` in WGSL).
-    neighbors: TrackedBuffer,
-    neighbor_capacity: u32,
+    /// The neighbour table's two pages: each particle's neighbour count, then its list
+    /// (`neighbor_slot` in WGSL).
+    neighbor_pages: [TrackedBuffer; 2],
+    neighbor_table: NeighborTable,
+    /// The stats reduction's workgroup partials, then its result.
     partials: TrackedBuffer,
-    stats: TrackedBuffer,
     params: TrackedBuffer,
     heat: InputBuffer,
     draughts: TrackedBuffer,
@@ -454,6 +454,12 @@ struct Rejection {
     upload: Option<Arc<Vec<GpuParticle>>>,
 }
 
+/// Where in the partials buffer the stats reduction of `particle_count` particles leaves its
+/// result: after one partial per workgroup (`result_slot` in `stats.wgsl`).
+fn stats_result_index(particle_count: u64) -> u64 {
+    particle_count.div_ceil(STATS_WORKGROUP as u64)
+}
+
 fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
     let cell = settings.kernel_support() / CELLS_PER_SUPPORT as f32;
     UniformGrid::new(Domain::periodic(size), cell).cells()
@@ -468,25 +474,55 @@ pub const MAX_NEIGHBOR_LIST: u32 = 96;
 
 /// The shortest neighbour list worth keeping: with fewer entries nearly every particle (about
 /// 57 neighbours at rest density) would overflow its list, so the lists would cost the density
-/// pass their writes and spare the passes after it nothing. Lavapipe's 128 MiB storage
-/// bindings hold lists of 32 at a million particles, where the force pass, nearly every
-/// particle searching its cells, took 5.05 s a substep (5.14 s in a run before the lists).
+/// pass their writes and spare the passes after it nothing. A table of lists of 32, what one
+/// 128 MiB binding holds at a million particles, left nearly every particle searching its
+/// cells in the force pass: 5.05 s a substep on lavapipe (5.14 s in a run before the lists).
 pub const MIN_NEIGHBOR_LIST: u32 = 48;
 
-/// How many neighbours each of `particle_count` particles can list in a neighbour table this
-/// device binds: [`MAX_NEIGHBOR_LIST`], or fewer where its storage bindings are smaller, down
-/// to [`MIN_NEIGHBOR_LIST`]; below that none (0), and every particle searches its cells, as
-/// the density pass does.
-pub fn neighbor_capacity(particle_count: u32, limits: &WgpuLimits) -> u32 {
-    let bytes = limits
-        .max_storage_buffer_binding_size
-        .min(limits.max_buffer_size);
-    let words = bytes / 4 / (particle_count.max(1) as u64);
-    let capacity = words.saturating_sub(1).min(MAX_NEIGHBOR_LIST as u64) as u32;
-    if capacity < MIN_NEIGHBOR_LIST {
-        0
-    } else {
-        capacity
+/// How a volume's neighbour table is laid out: how many neighbours each particle's list
+/// holds, and how many of the table's rows (the counts, then one row per list entry, as
+/// `neighbor_slot` in `common.wgsl` says) are in its first page; the rest are in the second.
+/// Two pages, each a binding of its own, hold twice what one of the device's bindings can:
+/// lists of 65 for a million particles in lavapipe's (and WebGPU's default) 128 MiB.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NeighborTable {
+    /// Neighbours each list holds: at most [`MAX_NEIGHBOR_LIST`], and 0 (no lists, every
+    /// particle searches its cells, as the density pass does) where the device could not bind
+    /// [`MIN_NEIGHBOR_LIST`].
+    pub capacity: u32,
+    /// Rows in the first page, the counts' row among them.
+    pub first_page_rows: u32,
+}
+
+impl NeighborTable {
+    /// The longest lists for `particle_count` particles that this device binds in two pages.
+    pub fn new(particle_count: u32, limits: &WgpuLimits) -> Self {
+        let bytes = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let rows_per_page = (bytes / 4 / particle_count.max(1) as u64).max(1);
+        let rows = (2 * rows_per_page).min(1 + MAX_NEIGHBOR_LIST as u64);
+        let capacity = (rows - 1) as u32;
+        if capacity < MIN_NEIGHBOR_LIST {
+            return Self {
+                capacity: 0,
+                first_page_rows: 1,
+            };
+        }
+        Self {
+            capacity,
+            first_page_rows: rows.min(rows_per_page) as u32,
+        }
+    }
+
+    /// Bytes of each page for `particle_count` particles. A page no row falls in still holds
+    /// one word, since a binding cannot be empty.
+    fn page_bytes(&self, particle_count: u64) -> [u64; 2] {
+        let second_rows = (1 + self.capacity - self.first_page_rows) as u64;
+        [
+            particle_count.max(1) * self.first_page_rows as u64 * 4,
+            (particle_count * second_rows * 4).max(4),
+        ]
     }
 }
 
@@ -544,9 +580,10 @@ fn create_volume(
 ) -> GpuFireVolume {
     let particles = initial_particles(settings, extracted);
     let n = particles.len() as u64;
-    let neighbor_capacity = neighbor_capacity(n as u32, limits);
+    let neighbor_table = NeighborTable::new(n as u32, limits);
+    let [first_page, second_page] = neighbor_table.page_bytes(n);
     let particle_bytes = n * size_of::<GpuParticle>() as u64;
-    let partial_bytes = n.div_ceil(STATS_WORKGROUP as u64) * size_of::<GpuFlameStats>() as u64;
+    let partial_bytes = (stats_result_index(n) + 1) * size_of::<GpuFlameStats>() as u64;
     let storage_usage = BufferUsages::STORAGE | BufferUsages::COPY_SRC | BufferUsages::COPY_DST;
     GpuFireVolume {
         volume: extracted.volume.clone(),
@@ -561,13 +598,12 @@ fn create_volume(
         boundary_capacity: 0,
         written_solids: None,
         particle_cell: alloc.storage("fire_particle_cell", n * 8),
-        neighbors: alloc.storage(
-            "fire_neighbor_table",
-            n * (1 + neighbor_capacity as u64) * 4,
-        ),
-        neighbor_capacity,
+        neighbor_pages: [
+            alloc.storage("fire_neighbor_table", first_page),
+            alloc.storage("fire_neighbor_table_second_page", second_page),
+        ],
+        neighbor_table,
         partials: alloc.storage("fire_stats_partials", partial_bytes),
-        stats: alloc.storage("fire_stats", size_of::<GpuFlameStats>() as u64),
         params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
         heat: InputBuffer::new(alloc, "fire_heat_boxes", size_of::<GpuHeatBox>()),
         draughts: alloc.uniform(
@@ -729,9 +765,9 @@ pub fn prepare_fire_buffers(
                 volume.grid.cell_start.as_entire_binding(),
                 volume.particle_cell.as_entire_binding(),
                 volume.heat.buffer.as_entire_binding(),
-                volume.neighbors.as_entire_binding(),
+                volume.neighbor_pages[0].as_entire_binding(),
                 volume.partials.as_entire_binding(),
-                volume.stats.as_entire_binding(),
+                volume.neighbor_pages[1].as_entire_binding(),
                 volume.draughts.as_entire_binding(),
                 volume.colliders.as_entire_binding(),
             )),
@@ -776,7 +812,7 @@ fn write_inputs(
             extracted.draughts.len() as u32,
             collider_count,
         ],
-        volume.neighbor_capacity,
+        volume.neighbor_table,
     );
     queue.write_buffer(&volume.params, 0, bytemuck::bytes_of(&params));
     let unchanged = match (&volume.written_solids, &extracted.solids) {
@@ -1000,7 +1036,14 @@ pub fn simulate_fire(
         }
         volume.steps += steps as u64;
         if volume.stats_to_map.is_none() && !volume.stats_busy.swap(true, Ordering::AcqRel) {
-            encoder.copy_buffer_to_buffer(&volume.stats, 0, &volume.stats_staging, 0, None);
+            encoder.copy_buffer_to_buffer(
+                &volume.partials,
+                stats_result_index(volume.particle_count as u64)
+                    * size_of::<GpuFlameStats>() as u64,
+                &volume.stats_staging,
+                0,
+                None,
+            );
             volume.stats_to_map = Some(volume.steps);
         }
         if frame.volumes.get(entity).is_some_and(|v| v.readback)
@@ -1130,19 +1173,39 @@ mod tests {
     }
 
     #[test]
-    fn neighbour_lists_are_as_long_as_the_device_binds_or_not_kept_at_all() {
-        // WebGPU's default 128 MiB holds the longest lists for 300,000 particles.
+    fn neighbour_lists_are_as_long_as_two_pages_the_device_binds_hold_or_not_kept_at_all() {
+        // WebGPU's default 128 MiB holds the longest lists for 300,000 particles in one page.
+        let table = |n, limits: &WgpuLimits| NeighborTable::new(n, limits);
         assert_eq!(
-            neighbor_capacity(300_000, &WgpuLimits::default()),
-            MAX_NEIGHBOR_LIST
+            table(300_000, &WgpuLimits::default()),
+            NeighborTable {
+                capacity: MAX_NEIGHBOR_LIST,
+                first_page_rows: 1 + MAX_NEIGHBOR_LIST
+            }
         );
-        // Counts and 56 entries each for 1,000 particles: lists of 56.
-        assert_eq!(neighbor_capacity(1_000, &binding_of(57 * 4 * 1_000)), 56);
-        // A million particles in 128 MiB: lists of 32 would overflow nearly everywhere.
-        assert_eq!(neighbor_capacity(1_000_000, &binding_of(128 << 20)), 0);
+        // Bindings of 30 rows for 1,000 particles: counts and 29 entries in the first page,
+        // 30 more in the second.
+        let paged = table(1_000, &binding_of(30 * 4 * 1_000));
         assert_eq!(
-            neighbor_capacity(0, &WgpuLimits::default()),
-            MAX_NEIGHBOR_LIST
+            paged,
+            NeighborTable {
+                capacity: 59,
+                first_page_rows: 30
+            }
         );
+        assert_eq!(paged.page_bytes(1_000), [30 * 4 * 1_000, 30 * 4 * 1_000]);
+        // A million particles in lavapipe's 128 MiB: 33 rows a page, lists of 65.
+        assert_eq!(table(1_000_000, &binding_of(128 << 20)).capacity, 65);
+        // Lists of 39 would overflow nearly everywhere: none.
+        let none = table(1_000, &binding_of(20 * 4 * 1_000));
+        assert_eq!(
+            none,
+            NeighborTable {
+                capacity: 0,
+                first_page_rows: 1
+            }
+        );
+        assert_eq!(none.page_bytes(1_000), [4 * 1_000, 4]);
+        assert_eq!(table(0, &WgpuLimits::default()).capacity, MAX_NEIGHBOR_LIST);
     }
 }

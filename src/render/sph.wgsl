@@ -9,12 +9,12 @@
 // particle holds its solid's temperature and velocity, and in `pressure` 1 where heat conducts.
 //
 // The density pass, which visits every candidate anyway, lists each particle's neighbours in
-// the neighbour table (`neighbor_entry`), and the vorticity and force passes read the list
+// the neighbour table (`neighbor_slot`), and the vorticity and force passes read the list
 // instead of the candidates, of which about 15 % are neighbours. A particle with more
 // neighbours than the list holds searches its cells again, in the same order.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
-    NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_entry,
+    NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider,
     ResolvedAir
@@ -24,8 +24,10 @@
 @group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
 @group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
-// Each particle's neighbour count, then the lists (`neighbor_entry`).
+// The neighbour table: each particle's neighbour count, then the lists (`neighbor_slot`),
+// in two pages.
 @group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
+@group(0) @binding(8) var<storage, read_write> neighbors_second_page: array<u32>;
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 @group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
@@ -80,7 +82,7 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
                     // The particle is in its own density sum, not in its list.
                     if section == 0u && j != i {
                         if count < params.neighbor_capacity {
-                            neighbors[neighbor_entry(params, i, count)] = j;
+                            list_neighbor(i, count, j);
                         }
                         count += 1u;
                     }
@@ -93,6 +95,25 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     sorted[i].pressure =
         params.stiffness * (density - params.rest_density) + params.background_pressure;
     neighbors[i] = count;
+}
+
+// Lists j as particle i's `n`th neighbour.
+fn list_neighbor(i: u32, n: u32, j: u32) {
+    let slot = neighbor_slot(params, i, n);
+    if slot.x == 0u {
+        neighbors[slot.y] = j;
+    } else {
+        neighbors_second_page[slot.y] = j;
+    }
+}
+
+// Particle i's `n`th listed neighbour.
+fn listed_neighbor(i: u32, n: u32) -> u32 {
+    let slot = neighbor_slot(params, i, n);
+    if slot.x == 0u {
+        return neighbors[slot.y];
+    }
+    return neighbors_second_page[slot.y];
 }
 
 // Whether particle i's neighbours are all in its list; if not, a pass searches its cells.
@@ -121,7 +142,7 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
     var curl = vec3<f32>(0.0);
     if is_listed(i) {
         for (var n = 0u; n < neighbors[i]; n++) {
-            let j = neighbors[neighbor_entry(params, i, n)];
+            let j = listed_neighbor(i, n);
             curl += curl_term(u, j, periodic_offset(params, x, sorted[j].position));
         }
     } else {
@@ -200,7 +221,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     var sums = ForceSums();
     if is_listed(i) {
         for (var n = 0u; n < neighbors[i]; n++) {
-            let j = neighbors[neighbor_entry(params, i, n)];
+            let j = listed_neighbor(i, n);
             let d = periodic_offset(params, me.position, sorted[j].position);
             add_neighbor_forces(&sums, me, own_pressure, own_vorticity, j, d);
         }

@@ -23,8 +23,8 @@ const BIG: f32 = 3.4e38;
 @group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
 // The neighbour table opens with each particle's neighbour count (`sph.wgsl`).
 @group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
+// One entry per workgroup of the pass before, then the reduction's result (`result_slot`).
 @group(0) @binding(7) var<storage, read_write> partials: array<GpuFlameStats>;
-@group(0) @binding(8) var<storage, read_write> stats: GpuFlameStats;
 
 var<workgroup> scratch: array<GpuFlameStats, STATS_WORKGROUP>;
 
@@ -47,6 +47,16 @@ fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
     out.neighbor_total = a.neighbor_total + b.neighbor_total;
     out.particle_count = a.particle_count + b.particle_count;
     return out;
+}
+
+// Workgroups a pass over the particles takes.
+fn blocks() -> u32 {
+    return (params.particle_count + STATS_WORKGROUP - 1u) / STATS_WORKGROUP;
+}
+
+// Where the result is: after every workgroup's partial.
+fn result_slot() -> u32 {
+    return blocks();
 }
 
 // Tree reduction of `scratch` into `scratch[0]`.
@@ -93,7 +103,7 @@ fn is_finite_particle(p: GpuParticle) -> bool {
         && is_finite_f32(p.temperature);
 }
 
-// Flame particles relative to `stats.anchor`, and every particle's neighbour count, per
+// Flame particles relative to the hottest pass's anchor, and every particle's neighbour count, per
 // workgroup. Only finite particles are counted, so a count short of the volume's tells the
 // CPU that one has gone bad.
 @compute @workgroup_size(STATS_WORKGROUP)
@@ -110,8 +120,9 @@ fn reduce_flame(
         value.particle_count = select(0u, 1u, finite);
         if finite && p.temperature > params.flame_threshold {
             // Never across an open face: the room's air is beyond it, not the other side.
-            let folded = periodic_offset(params, p.position, stats.anchor);
-            let x = stats.anchor + select(folded, p.position - stats.anchor, open_axes(params));
+            let anchor = partials[result_slot()].anchor;
+            let folded = periodic_offset(params, p.position, anchor);
+            let x = anchor + select(folded, p.position - anchor, open_axes(params));
             value.position_sum = x;
             value.flame_count = 1u;
             value.min = x;
@@ -124,21 +135,21 @@ fn reduce_flame(
     }
 }
 
-// Folds the partials of the last pass into `stats`; `keep_anchor` keeps the anchor found by
+// Folds the partials of the last pass into the result; `keep_anchor` keeps the anchor found by
 // the hottest pass when folding the flame pass.
 fn finish(lane: u32, keep_anchor: bool) {
-    let blocks = (params.particle_count + STATS_WORKGROUP - 1u) / STATS_WORKGROUP;
     var value = empty();
-    for (var b = lane; b < blocks; b += STATS_WORKGROUP) {
+    for (var b = lane; b < blocks(); b += STATS_WORKGROUP) {
         value = merge(value, partials[b]);
     }
     var total = reduce_workgroup(lane, value);
     if lane == 0u {
+        let result = result_slot();
         if keep_anchor {
-            total.anchor = stats.anchor;
-            total.max_temperature = stats.max_temperature;
+            total.anchor = partials[result].anchor;
+            total.max_temperature = partials[result].max_temperature;
         }
-        stats = total;
+        partials[result] = total;
     }
 }
 

@@ -10,6 +10,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::WgpuLimits;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::render::pipelines::CELLS_PER_SUPPORT;
+use bevy_sph_fire::render::simulation::NeighborTable;
 use bevy_sph_fire::render::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
 use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
@@ -81,21 +82,25 @@ fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
     check_one_step_term_by_term(|settings, _| create_gpu_app(settings));
 }
 
-/// The same step on a device whose storage bindings hold neighbour lists of only 56 entries
-/// a particle, against about 57 neighbours on the stirred lattice, so that part of the
-/// particles read their lists and the rest search their cells again (`sph.wgsl`): both ways
-/// give the CPU's step.
+/// The same step on a device whose storage bindings hold neighbour lists of only 55 entries
+/// a particle, split over the table's two pages, against about 57 neighbours on the stirred
+/// lattice, so that part of the particles read their lists (from both pages) and the rest
+/// search their cells again (`sph.wgsl`): both ways give the CPU's step.
 #[test]
 fn a_gpu_step_whose_neighbour_lists_overflow_still_matches_the_cpu_solver() {
-    const CAPACITY: u64 = 56;
+    // Pages of 28 rows: the counts and 27 entries in the first, 28 entries in the second.
+    const PAGE_ROWS: u64 = 28;
     check_one_step_term_by_term(|settings, particles| {
         let limits = WgpuLimits {
-            max_storage_buffer_binding_size: (CAPACITY + 1) * 4 * particles as u64,
+            max_storage_buffer_binding_size: PAGE_ROWS * 4 * particles as u64,
             ..WgpuLimits::default()
         };
         assert_eq!(
-            bevy_sph_fire::render::simulation::neighbor_capacity(particles as u32, &limits),
-            CAPACITY as u32
+            NeighborTable::new(particles as u32, &limits),
+            NeighborTable {
+                capacity: 2 * PAGE_ROWS as u32 - 1,
+                first_page_rows: PAGE_ROWS as u32
+            }
         );
         constrained_gpu_app(settings, limits)
     });
