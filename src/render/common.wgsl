@@ -103,8 +103,8 @@ const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
-const NEIGHBOR_REACH: i32 = 1;
-const NEIGHBOR_ROWS: u32 = 9u;
+const NEIGHBOR_REACH: i32 = 2;
+const NEIGHBOR_ROWS: u32 = 25u;
 
 // Where the `n`th neighbour of particle `i` is in the neighbour table, as a page (0 or 1)
 // and an index into it. Row 0 of the table holds every particle's neighbour count, row 1
@@ -191,13 +191,16 @@ fn cell_index(p: GpuSimParams, c: vec3<i32>) -> u32 {
     return u32(w.x + n.x * (w.y + n.y * w.z));
 }
 
-// The `row`th (0..NEIGHBOR_ROWS) row of x-adjacent cells around `base`, as at most two runs
-// of consecutive cell indices, [r.x, r.y) and [r.z, r.w): cells are numbered x fastest, so a
-// row is one run unless it wraps around a periodic x face, and a pass reads each run's
-// particles as one range of the sorted array. Along an axis with fewer cells than a row
-// spans, the axis is scanned whole from cell 0, so no cell is visited twice; the rows past it
-// are empty.
-fn neighbor_row(p: GpuSimParams, base: vec3<i32>, row: u32) -> vec4<u32> {
+// The `row`th (0..NEIGHBOR_ROWS) row of x-adjacent cells around `base`, the cell of x, as at
+// most two runs of consecutive cell indices, [r.x, r.y) and [r.z, r.w): cells are numbered x
+// fastest, so a row is one run unless it wraps around a periodic x face, and a pass reads each
+// run's particles as one range of the sorted array. The row is cut to the cells the kernel's
+// support reaches from x: none where the row's band of cells is farther than the support
+// across y and z, and along x only the cells within what is left of it (each bound widened by
+// a thousandth of a cell, so rounding never cuts off a neighbour). Along an axis with fewer
+// cells than a row spans, the axis is scanned whole from cell 0, so no cell is visited twice;
+// the rows past it are empty.
+fn neighbor_row(p: GpuSimParams, x: vec3<f32>, base: vec3<i32>, row: u32) -> vec4<u32> {
     let n = vec3<i32>(p.cells);
     let span = 2 * NEIGHBOR_REACH + 1;
     let offset = vec2<i32>(i32(row % u32(span)), i32(row / u32(span))) - vec2<i32>(NEIGHBOR_REACH);
@@ -207,12 +210,23 @@ fn neighbor_row(p: GpuSimParams, base: vec3<i32>, row: u32) -> vec4<u32> {
     if !all(wide | (narrow < n.yz)) {
         return vec4<u32>(0u);
     }
+    let half = p.domain_size * 0.5;
+    let margin = 1e-3 * p.cell_size;
+    // The band's near edge from x on y and z; 0 on a narrow axis, which is scanned whole.
+    let low_edge = vec2<f32>(base.yz + offset) * p.cell_size.yz - half.yz - margin.yz;
+    let high_edge = low_edge + p.cell_size.yz + 2.0 * margin.yz;
+    let gap = select(vec2<f32>(0.0), max(max(low_edge - x.yz, x.yz - high_edge), vec2<f32>(0.0)), wide);
+    let reach2 = 4.0 * p.smoothing_length * p.smoothing_length - dot(gap, gap);
+    if reach2 <= 0.0 {
+        return vec4<u32>(0u);
+    }
     let line = cell_index(p, vec3<i32>(0, select(narrow, base.yz + offset, wide)));
     if n.x < span {
         return vec4<u32>(line, line + u32(n.x), 0u, 0u);
     }
-    let lo = base.x - NEIGHBOR_REACH;
-    let hi = base.x + NEIGHBOR_REACH + 1;
+    let reach = sqrt(reach2) + margin.x;
+    let lo = max(base.x - NEIGHBOR_REACH, i32(floor((x.x - reach + half.x) / p.cell_size.x)));
+    let hi = min(base.x + NEIGHBOR_REACH + 1, i32(floor((x.x + reach + half.x) / p.cell_size.x)) + 1);
     if lo < 0 {
         return vec4<u32>(line, line + u32(hi), line + u32(n.x + lo), line + u32(n.x));
     }

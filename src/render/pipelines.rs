@@ -11,14 +11,14 @@ use bevy::shader::ShaderCacheError;
 use std::borrow::Cow;
 
 /// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL): a particle's
-/// candidate neighbours are the `(2c + 1)³` cells around its own. Cells half the support wide
-/// (`c = 2`, 125 s³ of candidates against 216 s³, so 27 % of them neighbours instead of 15 %)
-/// measured 5 % slower per substep on lavapipe at 28,000 particles than support-wide cells:
-/// the rows of cells are contiguous runs either way, and the distance test of a candidate
-/// costs less than the extra rows. Since only the density pass visits the candidates (the
-/// others read its neighbour lists), the two measure the same: 111 and 114 ms a substep at
-/// 30,000 particles against 111 and 112.
-pub const CELLS_PER_SUPPORT: u32 = 1;
+/// candidate neighbours are in the `(2c + 1)²` rows of `2c + 1` x-adjacent cells around its
+/// own, each row cut to the cells the support reaches from the particle (`neighbor_row`).
+/// Half-support cells (`c = 2`) let that cut follow the support's sphere more closely. At
+/// 30,000 particles on lavapipe, alternated, the density pass (the one pass that visits the
+/// candidates) took 108 and 122 ms a substep with them, 146 and 157 with support-wide cells
+/// cut the same way, and 169 and 180 with support-wide cells uncut. Half-support cells
+/// without the cut had measured 5 % slower than support-wide ones.
+pub const CELLS_PER_SUPPORT: u32 = 2;
 
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
 pub const PARTICLE_WORKGROUP: u32 = 64;

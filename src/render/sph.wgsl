@@ -10,7 +10,7 @@
 //
 // The density pass, which visits every candidate anyway, lists each particle's neighbours in
 // the neighbour table (`neighbor_slot`), and the vorticity and force passes read the list
-// instead of the candidates, of which about 15 % are neighbours. A particle with more
+// instead of the candidates, most of which are not neighbours. A particle with more
 // neighbours than the list holds searches its cells again, in the same order.
 #import bevy_sph_fire::common::{
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
@@ -31,11 +31,11 @@
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 @group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
-// The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours around cell `base`, as a range of
-// `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`). `section` is 0
-// for the volume's particles, cell_count + 1 for its boundary particles.
-fn candidate_run(base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
-    let cells = neighbor_row(params, base, k / 2u);
+// The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours of x, in cell `base`, as a range
+// of `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`). `section`
+// is 0 for the volume's particles, cell_count + 1 for its boundary particles.
+fn candidate_run(x: vec3<f32>, base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
+    let cells = neighbor_row(params, x, base, k / 2u);
     let run = select(cells.xy, cells.zw, (k & 1u) == 1u) + vec2<u32>(section);
     return vec2<u32>(cell_start[run.x], cell_start[run.y]);
 }
@@ -73,7 +73,7 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var section = 0u; section < sections(); section++) {
         let offset = section * (params.cell_count + 1u);
         for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(base, k, offset);
+            let run = candidate_run(x, base, k, offset);
             for (var j = run.x; j < run.y; j++) {
                 let d = periodic_offset(params, x, sorted[j].position);
                 let r2 = dot(d, d);
@@ -149,7 +149,7 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
         let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
         let base = cell_coord(params, x);
         for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(base, k, 0u);
+            let run = candidate_run(x, base, k, 0u);
             for (var j = run.x; j < run.y; j++) {
                 let d = periodic_offset(params, x, sorted[j].position);
                 if dot(d, d) < support2 {
@@ -227,7 +227,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     } else {
         for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(base, k, 0u);
+            let run = candidate_run(me.position, base, k, 0u);
             for (var j = run.x; j < run.y; j++) {
                 // Only the position before the distance test: most candidates are not
                 // neighbours.
@@ -245,7 +245,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
         let section = params.cell_count + 1u;
         let volume = params.mass / me.density;
         for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(base, k, section);
+            let run = candidate_run(me.position, base, k, section);
             for (var j = run.x; j < run.y; j++) {
                 let d = periodic_offset(params, me.position, sorted[j].position);
                 let r2 = dot(d, d);
