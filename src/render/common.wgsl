@@ -212,10 +212,12 @@ fn neighbor_row(p: GpuSimParams, x: vec3<f32>, base: vec3<i32>, row: u32) -> vec
     }
     let half = p.domain_size * 0.5;
     let margin = 1e-3 * p.cell_size;
-    // The band's near edge from x on y and z; 0 on a narrow axis, which is scanned whole.
+    // The row's band of cells on y and z, widened by the margin, and how far x is from it
+    // (0 on a narrow axis, which is scanned whole).
     let low_edge = vec2<f32>(base.yz + offset) * p.cell_size.yz - half.yz - margin.yz;
     let high_edge = low_edge + p.cell_size.yz + 2.0 * margin.yz;
-    let gap = select(vec2<f32>(0.0), max(max(low_edge - x.yz, x.yz - high_edge), vec2<f32>(0.0)), wide);
+    let outside = max(max(low_edge - x.yz, x.yz - high_edge), vec2<f32>(0.0));
+    let gap = select(vec2<f32>(0.0), outside, wide);
     let reach2 = 4.0 * p.smoothing_length * p.smoothing_length - dot(gap, gap);
     if reach2 <= 0.0 {
         return vec4<u32>(0u);
@@ -226,7 +228,10 @@ fn neighbor_row(p: GpuSimParams, x: vec3<f32>, base: vec3<i32>, row: u32) -> vec
     }
     let reach = sqrt(reach2) + margin.x;
     let lo = max(base.x - NEIGHBOR_REACH, i32(floor((x.x - reach + half.x) / p.cell_size.x)));
-    let hi = min(base.x + NEIGHBOR_REACH + 1, i32(floor((x.x + reach + half.x) / p.cell_size.x)) + 1);
+    let hi = min(
+        base.x + NEIGHBOR_REACH + 1,
+        i32(floor((x.x + reach + half.x) / p.cell_size.x)) + 1,
+    );
     if lo < 0 {
         return vec4<u32>(line, line + u32(hi), line + u32(n.x + lo), line + u32(n.x));
     }

@@ -103,8 +103,8 @@ fn is_finite_particle(p: GpuParticle) -> bool {
         && is_finite_f32(p.temperature);
 }
 
-// Flame particles relative to the hottest pass's anchor, and every particle's neighbour count, per
-// workgroup. Only finite particles are counted, so a count short of the volume's tells the
+// Flame particles relative to the hottest pass's anchor, and every particle's neighbour
+// count, per workgroup. Only finite particles are counted, so a count short of the volume's tells the
 // CPU that one has gone bad.
 @compute @workgroup_size(STATS_WORKGROUP)
 fn reduce_flame(
