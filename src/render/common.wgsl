@@ -103,8 +103,8 @@ const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
-const NEIGHBOR_REACH: i32 = 1;
-const NEIGHBOR_ROWS: u32 = 9u;
+const NEIGHBOR_REACH: i32 = 2;
+const NEIGHBOR_ROWS: u32 = 25u;
 
 // Where the `n`th neighbour of particle `i` is in the neighbour table, as a page (0 or 1)
 // and an index into it. Row 0 of the table holds every particle's neighbour count, row 1

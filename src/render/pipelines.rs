@@ -13,13 +13,13 @@ use std::borrow::Cow;
 /// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL): a particle's
 /// candidate neighbours are in the `(2c + 1)²` rows of `2c + 1` x-adjacent cells around its
 /// own, each row cut to the cells the support reaches from the particle (`neighbor_row`).
-/// At 30,000 particles on lavapipe, alternated, the density pass (the one pass that visits
-/// the candidates) took 146 and 157 ms a substep with the rows cut, against 169 and 180 uncut.
-/// Half-support cells (`c = 2`), with which the cut follows the support's sphere more closely,
-/// took 108 and 122 ms; they are not used because a volume's solids are sampled into boundary
-/// particles on the CPU solver's support-wide grid (`SolidBoundary::grid`), whose cells the
-/// GPU's must match, and re-sorting them into a finer GPU grid is not built yet.
-pub const CELLS_PER_SUPPORT: u32 = 1;
+/// Half-support cells (`c = 2`) let that cut follow the support's sphere more closely. At
+/// 30,000 particles on lavapipe, alternated, the density pass (the one pass that visits the
+/// candidates) took 108 and 122 ms a substep with them, 146 and 157 with support-wide cells
+/// cut the same way, and 169 and 180 with support-wide cells uncut. The solids' boundary
+/// particles, sampled on the CPU solver's support-wide grid, are sorted into these cells when
+/// they are written (`SolidBoundary::sorted_into`).
+pub const CELLS_PER_SUPPORT: u32 = 2;
 
 /// Invocations per workgroup of the per-particle passes (`PARTICLE_WORKGROUP` in WGSL).
 pub const PARTICLE_WORKGROUP: u32 = 64;

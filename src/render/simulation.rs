@@ -460,9 +460,11 @@ fn stats_result_index(particle_count: u64) -> u64 {
     particle_count.div_ceil(STATS_WORKGROUP as u64)
 }
 
-fn grid_cells(settings: &FireSettings, size: Vec3) -> UVec3 {
+/// The grid a volume of `size` is sorted into on the GPU: cells a
+/// [`CELLS_PER_SUPPORT`]th of the kernel's support wide (the CPU solver's are a whole support).
+fn gpu_grid(settings: &FireSettings, size: Vec3) -> UniformGrid {
     let cell = settings.kernel_support() / CELLS_PER_SUPPORT as f32;
-    UniformGrid::new(Domain::periodic(size), cell).cells()
+    UniformGrid::new(Domain::periodic(size), cell)
 }
 
 /// The most neighbours a particle's list holds (the rest search their cells again). A
@@ -688,10 +690,10 @@ pub fn prepare_fire_buffers(
             .and_then(|()| extracted.volume.validate(settings))
             .map_err(|e| e.to_string())
             .and_then(|()| {
-                let cells = grid_cells(settings, extracted.volume.size);
-                check_volume_fits(count, cells, &limits).map(|()| cells)
+                let grid = gpu_grid(settings, extracted.volume.size);
+                check_volume_fits(count, grid.cells(), &limits).map(|()| grid)
             })
-            .and_then(|cells| match &extracted.upload {
+            .and_then(|grid| match &extracted.upload {
                 Some(upload) if stale => {
                     let refused_before = rejected
                         .get(&entity)
@@ -700,13 +702,13 @@ pub fn prepare_fire_buffers(
                     if refused_before {
                         Err(rejected[&entity].reason.clone())
                     } else {
-                        FireParticleUpload::check(upload).map(|()| cells)
+                        FireParticleUpload::check(upload).map(|()| grid)
                     }
                 }
-                _ => Ok(cells),
+                _ => Ok(grid),
             });
-        let cells = match checked {
-            Ok(cells) => cells,
+        let grid = match checked {
+            Ok(grid) => grid,
             Err(reason) => {
                 volumes.remove(&entity);
                 if rejected.get(&entity).is_none_or(|r| r.reason != reason) {
@@ -723,6 +725,7 @@ pub fn prepare_fire_buffers(
             }
         };
         rejected.remove(&entity);
+        let cells = grid.cells();
         if stale {
             volumes.insert(
                 entity,
@@ -739,7 +742,7 @@ pub fn prepare_fire_buffers(
             volume.simulation_bind_group = None;
         }
         if volume.written_revision != Some(extracted.revision) {
-            write_inputs(&alloc, &queue, volume, extracted, cells);
+            write_inputs(&alloc, &queue, volume, extracted, grid);
         }
         // The step fits the frame, so its length changes with the frame time: only it is
         // rewritten, and only when it changed.
@@ -795,14 +798,10 @@ fn write_inputs(
     queue: &RenderQueue,
     volume: &mut GpuFireVolume,
     extracted: &ExtractedFireVolume,
-    cells: UVec3,
+    grid: UniformGrid,
 ) {
-    // Sampled on the grid the volume's settings give, so on this one unless the settings
-    // changed in between; then the next frame brings solids for the new grid.
-    let solids = extracted
-        .solids
-        .as_deref()
-        .filter(|b| !b.is_empty() && b.grid().cells() == cells);
+    let cells = grid.cells();
+    let solids = extracted.solids.as_deref().filter(|b| !b.is_empty());
     let collider_count = solids.map_or(0, |b| b.colliders.len() as u32);
     let params = extracted.params.for_buffers(
         volume.particle_count,
@@ -820,7 +819,7 @@ fn write_inputs(
         _ => false,
     };
     if let (Some(solids), false) = (solids, unchanged) {
-        write_boundary(alloc, queue, volume, solids, cells);
+        write_boundary(alloc, queue, volume, solids, grid);
         volume.written_solids = extracted.solids.clone();
     }
     volume.written_step_length = params.time_step;
@@ -837,14 +836,19 @@ fn write_inputs(
 
 /// Writes a volume's solids: the colliders' uniform, the boundary particles after the
 /// volume's own in the sorted buffer (regrown, to the next power of two, when they outgrow
-/// it) and their cells' starts after the volume's own in the cell-start buffer.
+/// it) and their cells' starts in the volume's `grid` after the volume's own in the
+/// cell-start buffer. The solids come sorted into the CPU solver's grid, whose cells are a
+/// support wide, so they are sorted into the GPU's finer cells first; that is done only
+/// when they change, as this is.
 fn write_boundary(
     alloc: &Allocator,
     queue: &RenderQueue,
     volume: &mut GpuFireVolume,
     solids: &SolidBoundary,
-    cells: UVec3,
+    grid: UniformGrid,
 ) {
+    let cells = grid.cells();
+    let solids = solids.sorted_into(grid);
     queue.write_buffer(
         &volume.colliders,
         0,
@@ -863,7 +867,7 @@ fn write_boundary(
     queue.write_buffer(
         &volume.sorted,
         (own * particle_size) as u64,
-        bytemuck::cast_slice(&boundary_particles(solids)),
+        bytemuck::cast_slice(&boundary_particles(&solids)),
     );
     let starts: Vec<u32> = solids
         .grid()

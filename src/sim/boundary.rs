@@ -140,6 +140,11 @@ impl SolidCollider {
     }
 }
 
+/// `values` taken in `order`.
+fn in_order<T: Copy>(values: &[T], order: &[u32]) -> Vec<T> {
+    order.iter().map(|&i| values[i as usize]).collect()
+}
+
 /// Signed distance from `p` to a box of `half_extents` centred on the origin, rounded out by
 /// `radius`.
 pub fn rounded_box_distance(p: Vec3, half_extents: Vec3, radius: f32) -> f32 {
@@ -235,28 +240,47 @@ impl SolidBoundary {
                 }
             }
         }
-        // Sorted into cell order, then gridded again: the grid's ranges now index the
-        // particles themselves, as the GPU reads them.
-        let mut grid = UniformGrid::new(domain, support);
-        grid.build(&positions);
-        let order: Vec<usize> = grid.sorted_indices().iter().map(|&i| i as usize).collect();
-        let positions: Vec<Vec3> = order.iter().map(|&i| positions[i]).collect();
-        let owners: Vec<&SolidCollider> = order.iter().map(|&i| &colliders[owners[i]]).collect();
-        grid.build(&positions);
-        Self {
+        let unsorted = Self {
             colliders: colliders.to_vec(),
             velocities: positions
                 .iter()
                 .zip(&owners)
-                .map(|(&p, c)| c.velocity_at(p))
+                .map(|(&p, &k)| colliders[k].velocity_at(p))
                 .collect(),
             temperatures: owners
                 .iter()
-                .map(|c| c.temperature.unwrap_or(ambient_temperature))
+                .map(|&k| colliders[k].temperature.unwrap_or(ambient_temperature))
                 .collect(),
-            conducts: owners.iter().map(|c| c.temperature.is_some()).collect(),
+            conducts: owners
+                .iter()
+                .map(|&k| colliders[k].temperature.is_some())
+                .collect(),
             positions,
             skipped,
+            grid: UniformGrid::new(domain, support),
+        };
+        unsorted.sorted_into(unsorted.grid.clone())
+    }
+
+    /// The same boundary particles sorted into the cells of `grid` instead, for a solver whose
+    /// grid is not the one they were sampled on (the GPU's cells are half a support wide).
+    pub fn sorted_into(&self, mut grid: UniformGrid) -> Self {
+        // Sorted into cell order, then gridded again: the grid's ranges now index the
+        // particles themselves, as the GPU reads them.
+        grid.build(&self.positions);
+        let order = grid.sorted_indices();
+        let positions = in_order(&self.positions, order);
+        let velocities = in_order(&self.velocities, order);
+        let temperatures = in_order(&self.temperatures, order);
+        let conducts = in_order(&self.conducts, order);
+        grid.build(&positions);
+        Self {
+            colliders: self.colliders.clone(),
+            positions,
+            velocities,
+            temperatures,
+            conducts,
+            skipped: self.skipped,
             grid,
         }
     }
@@ -374,13 +398,33 @@ mod tests {
         // The same slab twice is sampled once.
         let twice = SolidBoundary::sample(domain, support, spacing, &[floor, floor], 25.0, 1 << 20);
         assert_eq!(twice.len(), one.len());
-        // Sorted by cell, and each cell's range holds exactly its particles.
-        let grid = one.grid();
-        for c in 0..grid.cells().element_product() {
-            for &i in grid.cell_particles(c) {
-                assert_eq!(grid.cell_of(one.positions[i as usize]), c);
-            }
-        }
+        // Sorted by cell, and each cell's range holds exactly its particles: on the grid they
+        // were sampled on, and sorted again into one of cells half as wide.
+        let in_cell_order = |boundary: &SolidBoundary| {
+            let grid = boundary.grid();
+            (0..grid.cells().element_product()).all(|c| {
+                grid.cell_particles(c)
+                    .iter()
+                    .all(|&i| grid.cell_of(boundary.positions[i as usize]) == c)
+            })
+        };
+        assert!(in_cell_order(&one));
+        let finer = one.sorted_into(UniformGrid::new(domain, 0.5 * support));
+        assert_eq!(finer.grid().cells(), 2 * one.grid().cells());
+        assert!(in_cell_order(&finer));
+        assert_ne!(finer.positions, one.positions, "the order changed");
+        // Each particle keeps its own velocity: a spinning slab's varies from one to the next.
+        let mut spinning = floor;
+        spinning.angular_velocity = Vec3::Y * 2.0;
+        spinning.temperature = Some(300.0);
+        let spun = SolidBoundary::sample(domain, support, spacing, &[spinning], 25.0, 1 << 20)
+            .sorted_into(UniformGrid::new(domain, 0.5 * support));
+        assert_eq!(spun.len(), one.len());
+        assert!((0..spun.len()).all(|i| {
+            spun.velocities[i] == spinning.velocity_at(spun.positions[i])
+                && spun.temperatures[i] == 300.0
+                && spun.conducts[i]
+        }));
         assert!(one.conducts.iter().all(|c| !c));
         // Past the particle limit the collider is left out, and counted.
         let capped = SolidBoundary::sample(domain, support, spacing, &[floor], 25.0, 1000);
