@@ -179,25 +179,27 @@ fn add_neighbor_forces(
     j: u32,
     d: vec3<f32>,
 ) {
-    let other = sorted[j];
+    // Field by field, the vorticity only where confinement reads it: a neighbour's fields are
+    // most of the pass's memory traffic.
     let r2 = dot(d, d);
     let r = sqrt(r2);
     let eta2 = LAPLACIAN_SOFTENING * params.smoothing_length * params.smoothing_length;
     // One derivative and one reciprocal density serve every term.
     let dw = kernel_derivative(params, r);
-    let inv_density = 1.0 / other.density;
+    let inv_density = 1.0 / sorted[j].density;
     let volume = params.mass * inv_density;
     let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
     // A neighbour across an open face stands in for the room's air beyond it.
-    let across_open_face = any((d != me.position - other.position) & open_axes(params));
-    let t_j = select(other.temperature, params.ambient_temperature, across_open_face);
+    let across_open_face = any((d != me.position - sorted[j].position) & open_axes(params));
+    let t_j = select(sorted[j].temperature, params.ambient_temperature, across_open_face);
     (*sums).temperature_laplacian += c * (t_j - me.temperature);
-    (*sums).velocity_laplacian += c * (other.velocity - me.velocity);
+    (*sums).velocity_laplacian += c * (sorted[j].velocity - me.velocity);
     let gradient = gradient_from_derivative(params, d, r, dw);
-    (*sums).pressure += (own_pressure + other.pressure * inv_density * inv_density) * gradient;
+    (*sums).pressure +=
+        (own_pressure + sorted[j].pressure * inv_density * inv_density) * gradient;
     if params.vorticity_confinement > 0.0 {
         (*sums).vorticity_gradient +=
-            volume * (length(other.acceleration) - length(own_vorticity)) * gradient;
+            volume * (length(sorted[j].acceleration) - length(own_vorticity)) * gradient;
     }
 }
 
@@ -252,13 +254,12 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
                 if r2 >= support2 {
                     continue;
                 }
-                let solid = sorted[j];
                 let r = sqrt(r2);
                 let dw = kernel_derivative(params, r);
                 let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
-                sums.velocity_laplacian += c * (solid.velocity - me.velocity);
+                sums.velocity_laplacian += c * (sorted[j].velocity - me.velocity);
                 sums.temperature_laplacian +=
-                    solid.pressure * c * (solid.temperature - me.temperature);
+                    sorted[j].pressure * c * (sorted[j].temperature - me.temperature);
                 sums.pressure += 2.0 * own_pressure * gradient_from_derivative(params, d, r, dw);
             }
         }

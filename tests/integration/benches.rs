@@ -98,7 +98,10 @@ fn bench_1_is_too_slow_to_form_a_flame_column_where_bench_2_forms_one() {
 /// Raising bench 2's stiffness shows where this solver's own limit is: the noise stays within
 /// 2× of bench 2's up to `k = 160` and jumps about 500-fold by `k = 240` (an RMS second
 /// difference of 3.4 m/s against the 5.3 m/s CFL clamp) while the flame still stands: the
-/// paper's "jitter rapidly", at three times its stiffness.
+/// paper's "jitter rapidly", at three times its stiffness. Nor is it the background pressure
+/// this mapping adds (`k ρ_0 / 2`, which grows with `k`): with none, as eq. (9) prints it, bench
+/// 4's noise was 2.0 times bench 2's (0.0067 against 0.0033 m/s from 3 s to 4.5 s), but bench
+/// 2's flame was half as tall (0.98 wick sizes against 2.13) and half as many particles.
 #[test]
 #[ignore = "the paper's bench 4 jitter is not reproduced (1.3× bench 2's velocity noise)"]
 fn bench_4_jitters_far_more_than_bench_2() {
