@@ -584,7 +584,8 @@ mod tests {
     #[test]
     fn wgsl_constants_are_the_rust_ones() {
         use crate::render::pipelines::{
-            CELLS_PER_SUPPORT, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
+            CELLS_PER_SUPPORT, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_PARTICLES_PER_LANE,
+            STATS_WORKGROUP,
         };
         use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
         use crate::sim::kernel::LAPLACIAN_SOFTENING;
@@ -620,6 +621,10 @@ mod tests {
         assert_eq!(
             wgsl_constant(stats, "STATS_WORKGROUP"),
             STATS_WORKGROUP as f64
+        );
+        assert_eq!(
+            wgsl_constant(stats, "STATS_PARTICLES_PER_LANE"),
+            STATS_PARTICLES_PER_LANE as f64
         );
     }
 

@@ -28,6 +28,12 @@ pub const PARTICLE_WORKGROUP: u32 = 64;
 pub const SCAN_BLOCK: u32 = 256;
 /// Invocations per workgroup of the stats reduction (`STATS_WORKGROUP` in WGSL).
 pub const STATS_WORKGROUP: u32 = 256;
+/// Particles each invocation of the stats reduction folds in before its workgroup's tree
+/// (`STATS_PARTICLES_PER_LANE` in WGSL): on lavapipe the tree's barriers were most of the
+/// reduction's cost.
+pub const STATS_PARTICLES_PER_LANE: u32 = 8;
+/// Particles one workgroup of the stats reduction covers.
+pub const STATS_BLOCK: u32 = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
 
 /// Every compute pipeline of one substep and of the stats reduction.
 #[derive(Resource)]

@@ -14,7 +14,7 @@ use super::gpu_types::{
     GpuWindZones, boundary_particles,
 };
 use super::pipelines::{
-    CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP,
+    CELLS_PER_SUPPORT, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_BLOCK,
 };
 use super::{
     FireParticleUpload, FireParticlesReadback, GpuFireOutbox, GpuMemoryCounter, GpuStatsReport,
@@ -457,7 +457,7 @@ struct Rejection {
 /// Where in the partials buffer the stats reduction of `particle_count` particles leaves its
 /// result: after one partial per workgroup (`result_slot` in `stats.wgsl`).
 fn stats_result_index(particle_count: u64) -> u64 {
-    particle_count.div_ceil(STATS_WORKGROUP as u64)
+    particle_count.div_ceil(STATS_BLOCK as u64)
 }
 
 /// The grid a volume of `size` is sorted into on the GPU: cells a
@@ -1031,9 +1031,9 @@ pub fn simulate_fire(
             }
             if steps > 0 || volume.steps == 0 {
                 in_span(&mut pass, diagnostics, FIRE_GPU_STAGES[6], |pass| {
-                    dispatch(pass, passes.reduce_hottest, n, STATS_WORKGROUP);
+                    dispatch(pass, passes.reduce_hottest, n, STATS_BLOCK);
                     dispatch(pass, passes.finish_hottest, 1, 1);
-                    dispatch(pass, passes.reduce_flame, n, STATS_WORKGROUP);
+                    dispatch(pass, passes.reduce_flame, n, STATS_BLOCK);
                     dispatch(pass, passes.finish_flame, 1, 1);
                 });
             }

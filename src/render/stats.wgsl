@@ -17,6 +17,10 @@ struct GpuFlameStats {
 }
 
 const STATS_WORKGROUP: u32 = 256u;
+// Particles each invocation of a partials pass folds in before its workgroup's tree reduction,
+// which costs a barrier a level: eight times fewer workgroups and trees than one particle an
+// invocation.
+const STATS_PARTICLES_PER_LANE: u32 = 8u;
 const BIG: f32 = 3.4e38;
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -51,7 +55,14 @@ fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
 
 // Workgroups a pass over the particles takes.
 fn blocks() -> u32 {
-    return (params.particle_count + STATS_WORKGROUP - 1u) / STATS_WORKGROUP;
+    let per_block = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
+    return (params.particle_count + per_block - 1u) / per_block;
+}
+
+// The `k`th particle that invocation `lane` of workgroup `block` folds in: at each k the
+// workgroup's invocations read adjacent particles, as a GPU's memory coalesces best.
+fn lane_particle(block: u32, lane: u32, k: u32) -> u32 {
+    return (block * STATS_PARTICLES_PER_LANE + k) * STATS_WORKGROUP + lane;
 }
 
 // Where the result is: after every workgroup's partial.
@@ -80,9 +91,12 @@ fn reduce_hottest(
     @builtin(workgroup_id) block: vec3<u32>,
 ) {
     var value = empty();
-    if id.x < params.particle_count {
-        value.anchor = particles[id.x].position;
-        value.max_temperature = particles[id.x].temperature;
+    for (var k = 0u; k < STATS_PARTICLES_PER_LANE; k++) {
+        let i = lane_particle(block.x, lane, k);
+        if i < params.particle_count && particles[i].temperature > value.max_temperature {
+            value.anchor = particles[i].position;
+            value.max_temperature = particles[i].temperature;
+        }
     }
     let total = reduce_workgroup(lane, value);
     if lane == 0u {
@@ -104,8 +118,8 @@ fn is_finite_particle(p: GpuParticle) -> bool {
 }
 
 // Flame particles relative to the hottest pass's anchor, and every particle's neighbour
-// count, per workgroup. Only finite particles are counted, so a count short of the volume's tells the
-// CPU that one has gone bad.
+// count, per workgroup. Only finite particles are counted, so a count short of the volume's
+// tells the CPU that one has gone bad.
 @compute @workgroup_size(STATS_WORKGROUP)
 fn reduce_flame(
     @builtin(global_invocation_id) id: vec3<u32>,
@@ -113,20 +127,24 @@ fn reduce_flame(
     @builtin(workgroup_id) block: vec3<u32>,
 ) {
     var value = empty();
-    if id.x < params.particle_count {
-        let p = particles[id.x];
+    let anchor = partials[result_slot()].anchor;
+    for (var k = 0u; k < STATS_PARTICLES_PER_LANE; k++) {
+        let i = lane_particle(block.x, lane, k);
+        if i >= params.particle_count {
+            continue;
+        }
+        let p = particles[i];
         let finite = is_finite_particle(p);
-        value.neighbor_total = neighbors[id.x];
-        value.particle_count = select(0u, 1u, finite);
+        value.neighbor_total += neighbors[i];
+        value.particle_count += select(0u, 1u, finite);
         if finite && p.temperature > params.flame_threshold {
             // Never across an open face: the room's air is beyond it, not the other side.
-            let anchor = partials[result_slot()].anchor;
             let folded = periodic_offset(params, p.position, anchor);
             let x = anchor + select(folded, p.position - anchor, open_axes(params));
-            value.position_sum = x;
-            value.flame_count = 1u;
-            value.min = x;
-            value.max = x;
+            value.position_sum += x;
+            value.flame_count += 1u;
+            value.min = min(value.min, x);
+            value.max = max(value.max, x);
         }
     }
     let total = reduce_workgroup(lane, value);
