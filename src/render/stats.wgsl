@@ -86,7 +86,6 @@ fn reduce_workgroup(lane: u32, value: GpuFlameStats) -> GpuFlameStats {
 // The hottest particle's temperature and position, per workgroup.
 @compute @workgroup_size(STATS_WORKGROUP)
 fn reduce_hottest(
-    @builtin(global_invocation_id) id: vec3<u32>,
     @builtin(local_invocation_index) lane: u32,
     @builtin(workgroup_id) block: vec3<u32>,
 ) {
@@ -122,7 +121,6 @@ fn is_finite_particle(p: GpuParticle) -> bool {
 // tells the CPU that one has gone bad.
 @compute @workgroup_size(STATS_WORKGROUP)
 fn reduce_flame(
-    @builtin(global_invocation_id) id: vec3<u32>,
     @builtin(local_invocation_index) lane: u32,
     @builtin(workgroup_id) block: vec3<u32>,
 ) {
