@@ -335,9 +335,9 @@ impl UniformGrid {
     }
 
     /// The neighbours in this grid of every point of `positions`, found in `order` (a
-    /// permutation of their indices) on `threads` threads, each finding the rows of a
-    /// contiguous run of `order` into its own part of `out`: the same rows, entry for entry,
-    /// as one thread finds.
+    /// permutation of their indices) on `threads` threads, which share out the contiguous runs
+    /// of `order`, each run's rows found into its own part of `out`: the same rows, entry for
+    /// entry, as one thread finds.
     pub fn neighbors_parallel(
         &self,
         positions: &[Vec3],
@@ -352,11 +352,11 @@ impl UniformGrid {
         if parts.len() == 1 {
             return self.rows_of(positions, order, support, &mut parts[0]);
         }
-        std::thread::scope(|scope| {
-            for (part, queries) in parts.iter_mut().zip(order.chunks(chunk)) {
-                scope.spawn(move || self.rows_of(positions, queries, support, part));
-            }
-        });
+        super::share_out(
+            threads,
+            parts.iter_mut().zip(order.chunks(chunk)),
+            |(part, queries)| self.rows_of(positions, queries, support, part),
+        );
     }
 
     /// The rows of the points `positions[i]` for `i` in `queries`, in order, into `out`

@@ -584,26 +584,53 @@ impl FireSolver {
     }
 }
 
-/// How many of `len` items each of `threads` threads takes: an equal share, but never so few
-/// that starting a thread costs more than the work.
+/// How many of `len` items one run of work holds: with several threads, a quarter of an equal
+/// share, so that a thread the machine slows down (another tenant, on a shared host) leaves
+/// its later runs to the others ([`share_out`]) instead of holding up the step; but never so
+/// few that taking a run costs more than the work. With one thread, all of them.
 pub(crate) fn chunk_size(threads: usize, len: usize) -> usize {
     const MIN_CHUNK: usize = 256;
-    len.div_ceil(threads.max(1)).max(MIN_CHUNK)
+    const RUNS_PER_THREAD: usize = 4;
+    if threads <= 1 {
+        return len.max(1);
+    }
+    len.div_ceil(threads * RUNS_PER_THREAD).max(MIN_CHUNK)
+}
+
+/// `f(item)` for every item of `work`, on `threads` scoped threads that each take the next
+/// item when they finish one.
+pub(crate) fn share_out<W: Send>(
+    threads: usize,
+    work: impl Iterator<Item = W> + Send,
+    f: impl Fn(W) + Sync,
+) {
+    let work = std::sync::Mutex::new(work);
+    let next = || {
+        work.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .next()
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                while let Some(item) = next() {
+                    f(item);
+                }
+            });
+        }
+    });
 }
 
 /// `f(start, chunk)` for `items` cut into [`chunk_size`] runs (`start` is a run's first index),
-/// each on a scoped thread of its own; on this thread when there is one run. Every item is
+/// shared out among `threads` threads; on this thread when there is one run. Every item is
 /// written by exactly one call, so the result does not depend on the thread count.
 fn for_each_chunk<T: Send>(threads: usize, items: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
     let chunk = chunk_size(threads, items.len());
     if chunk >= items.len() {
         return f(0, items);
     }
-    std::thread::scope(|scope| {
-        let f = &f;
-        for (k, part) in items.chunks_mut(chunk).enumerate() {
-            scope.spawn(move || f(k * chunk, part));
-        }
+    share_out(threads, items.chunks_mut(chunk).enumerate(), |(k, part)| {
+        f(k * chunk, part)
     });
 }
 
