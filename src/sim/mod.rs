@@ -597,13 +597,14 @@ pub(crate) fn chunk_size(threads: usize, len: usize) -> usize {
     len.div_ceil(threads * RUNS_PER_THREAD).max(MIN_CHUNK)
 }
 
-/// `f(item)` for every item of `work`, on `threads` scoped threads that each take the next
-/// item when they finish one.
+/// `f(item)` for every item of `work`, on `threads` scoped threads (no more than there are
+/// items) that each take the next item when they finish one.
 pub(crate) fn share_out<W: Send>(
     threads: usize,
-    work: impl Iterator<Item = W> + Send,
+    work: impl ExactSizeIterator<Item = W> + Send,
     f: impl Fn(W) + Sync,
 ) {
+    let threads = threads.min(work.len());
     let work = std::sync::Mutex::new(work);
     let next = || {
         work.lock()
