@@ -801,6 +801,8 @@ fn write_inputs(
     grid: UniformGrid,
 ) {
     let cells = grid.cells();
+    // Solids sampled for settings that changed since are still sorted into this grid and
+    // used: their skin is one frame out of date, and the next frame brings new ones.
     let solids = extracted.solids.as_deref().filter(|b| !b.is_empty());
     let collider_count = solids.map_or(0, |b| b.colliders.len() as u32);
     let params = extracted.params.for_buffers(
