@@ -36,7 +36,11 @@
 // is 0 for the volume's particles, cell_count + 1 for its boundary particles.
 fn candidate_run(x: vec3<f32>, base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
     let cells = neighbor_row(params, x, base, k / 2u);
-    let run = select(cells.xy, cells.zw, (k & 1u) == 1u) + vec2<u32>(section);
+    let cells_run = select(cells.xy, cells.zw, (k & 1u) == 1u);
+    if cells_run.x == cells_run.y {
+        return vec2<u32>(0u);
+    }
+    let run = cells_run + vec2<u32>(section);
     return vec2<u32>(cell_start[run.x], cell_start[run.y]);
 }
 
