@@ -10,8 +10,9 @@
 //!
 //! The fire's resolution is the quality the plugin picks for the device ([`FireQuality`]:
 //! low on a software renderer such as lavapipe, high on a discrete GPU), or `--quality
-//! low|medium|high`. `--backend cpu` simulates it on the CPU instead of the GPU; on lavapipe,
-//! whose "GPU" is the same two cores, that is the faster of the two.
+//! low|medium|high`. The fire is simulated where the plugin chooses (the CPU solver on a
+//! software renderer such as lavapipe, whose "GPU" is the same cores, the GPU elsewhere), or
+//! `--backend cpu|gpu`.
 //!
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into `--out`
 //! for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window, the window's
@@ -72,8 +73,8 @@ struct Options {
     apng_crop: Option<UVec2>,
     reuse_frames: bool,
     quality: Option<FireQuality>,
-    /// `--backend cpu|gpu`: where the fire is simulated (the plugin's choice, the GPU where
-    /// the device can, unless given).
+    /// `--backend cpu|gpu`: where the fire is simulated (the plugin's choice unless given:
+    /// the CPU solver on a software renderer, the GPU elsewhere).
     backend: Option<FireBackend>,
     report_fps: bool,
 }

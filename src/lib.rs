@@ -103,12 +103,13 @@
 //!   particles cross to it when they change, and [`FireStats`] come back asynchronously. Add `FirePlugin` after
 //!   `DefaultPlugins`, so that the device exists when it looks for it.
 //! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
-//!   need) the reference solver of [`sim`] runs in the main world.
+//!   need, and a software renderer such as lavapipe unless the game asks for the GPU with
+//!   [`FirePlugin::with_backend`]) the reference solver of [`sim`] runs in the main world.
 //!
 //! Both run the same equations; the GPU tests step one scene on each and compare. Whenever
 //! there is a renderer, the particles are drawn as temperature-coloured billboards in the
 //! transparent 3D phase ([`render::billboard`], styled by [`FireAppearance`]): from the GPU
-//! buffers directly, or uploaded from the CPU solver each frame.
+//! buffers directly, or uploaded from the CPU solver on each frame that stepped.
 
 #![warn(missing_docs)]
 
@@ -178,7 +179,9 @@ pub enum FireSystems {
 pub struct FirePlugin {
     settings: FireSettings,
     schedule: InternedScheduleLabel,
-    backend: FireBackend,
+    /// The backend asked for with [`with_backend`](Self::with_backend); `None` chooses it from
+    /// the device.
+    backend: Option<FireBackend>,
 }
 
 impl Default for FirePlugin {
@@ -186,7 +189,7 @@ impl Default for FirePlugin {
         Self {
             settings: FireSettings::default(),
             schedule: PostUpdate.intern(),
-            backend: FireBackend::Gpu,
+            backend: None,
         }
     }
 }
@@ -199,11 +202,16 @@ impl FirePlugin {
         self
     }
 
-    /// Chooses the backend: [`FireBackend::Gpu`] (the default) runs on the GPU whenever the
-    /// app has a renderer whose device can, and on the CPU otherwise; [`FireBackend::Cpu`]
-    /// always runs the CPU solver (the particles are still drawn when there is a renderer).
+    /// Chooses the backend: [`FireBackend::Gpu`] runs on the GPU whenever the app has a
+    /// renderer whose device can, and on the CPU otherwise; [`FireBackend::Cpu`] always runs
+    /// the CPU solver (the particles are still drawn when there is a renderer).
+    ///
+    /// Without this call the plugin chooses: the GPU, unless the device is a software
+    /// renderer (Mesa's lavapipe, SwiftShader, WARP), whose compute shaders run on the same
+    /// CPU cores as the CPU solver but slower (on lavapipe, below one CPU thread's rate), so
+    /// there the CPU solver runs and the GPU only draws.
     pub fn with_backend(mut self, backend: FireBackend) -> Self {
-        self.backend = backend;
+        self.backend = Some(backend);
         self
     }
 
@@ -302,12 +310,23 @@ impl Plugin for FirePlugin {
     }
 
     fn finish(&self, app: &mut App) {
-        let quality = app
-            .world()
-            .resource::<FireQuality>()
-            .resolve(render::device_class(app));
+        let class = render::device_class(app);
+        let quality = app.world().resource::<FireQuality>().resolve(class);
         app.insert_resource(ActiveFireQuality(quality));
-        let backend = render::setup_render(app, self.backend);
+        let preferred = self
+            .backend
+            .unwrap_or_else(|| FireBackend::for_device(class));
+        if self.backend.is_none()
+            && preferred == FireBackend::Cpu
+            && app.get_sub_app(bevy::render::RenderApp).is_some()
+        {
+            info!(
+                "the render device is a software renderer, so the fire runs on the CPU solver, \
+                 which is faster on the same cores; FirePlugin::with_backend(FireBackend::Gpu) \
+                 runs it in compute shaders anyway"
+            );
+        }
+        let backend = render::setup_render(app, preferred);
         app.insert_resource(backend)
             .insert_resource(render::ActiveFireBackend(backend));
     }

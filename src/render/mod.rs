@@ -1,8 +1,9 @@
 //! The GPU backend: the SPH fire in compute shaders on storage buffers owned by the render
 //! world, one set per [`FireVolume`](crate::FireVolume).
 //!
-//! When the app has a render sub-app and its device can run the shaders,
-//! [`FirePlugin`](crate::FirePlugin) selects [`FireBackend::Gpu`] and every volume is stepped
+//! When the app has a render sub-app whose device can run the shaders and is not a software
+//! renderer (or the game asks for the GPU), [`FirePlugin`](crate::FirePlugin) selects
+//! [`FireBackend::Gpu`] and every volume is stepped
 //! in `RenderGraph` systems ordered before the camera driver. Per substep: heat sources, a
 //! uniform-grid counting sort (atomic cell counts, a multi-level exclusive prefix sum, a
 //! scatter that copies the particles into cell order), density and pressure, then forces,
@@ -34,6 +35,7 @@ pub use gpu_types::{
 };
 pub use palette::FirePalette;
 
+use crate::quality::DeviceClass;
 use crate::volume::{FireStats, simulation_frame};
 use bevy::asset::embedded_asset;
 use bevy::camera::visibility::VisibilitySystems;
@@ -60,12 +62,25 @@ use std::sync::{Arc, Mutex};
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Resource, Debug, PartialEq)]
 pub enum FireBackend {
-    /// The reference solver in the main world ([`crate::cpu`]): no render sub-app, or a device
-    /// that cannot run the shaders.
+    /// The reference solver in the main world ([`crate::cpu`]): no render sub-app, a device
+    /// that cannot run the shaders, or a software renderer (see [`FireBackend::for_device`]).
     #[default]
     Cpu,
     /// Compute shaders in the render world.
     Gpu,
+}
+
+impl FireBackend {
+    /// The backend the plugin chooses for a device of `class` when the game does not
+    /// ([`FirePlugin::with_backend`](crate::FirePlugin::with_backend)): the CPU solver on a
+    /// software renderer, whose "GPU" is the same CPU cores running the shaders slower, the
+    /// GPU on any other.
+    pub fn for_device(class: DeviceClass) -> FireBackend {
+        match class {
+            DeviceClass::Software => FireBackend::Cpu,
+            DeviceClass::Discrete | DeviceClass::Other => FireBackend::Gpu,
+        }
+    }
 }
 
 /// The backend the app was built with, which [`FireBackend`] reports.
@@ -325,8 +340,7 @@ pub(crate) fn check_billboard_support(
 
 /// The class of the app's render device, for [`FireQuality::Auto`](crate::FireQuality::Auto):
 /// software without one. wgpu's device type is read by name, as Bevy does not re-export it.
-pub(crate) fn device_class(app: &App) -> crate::quality::DeviceClass {
-    use crate::quality::DeviceClass;
+pub(crate) fn device_class(app: &App) -> DeviceClass {
     let Some(info) = app
         .get_sub_app(RenderApp)
         .and_then(|render| render.world().get_resource::<RenderAdapterInfo>())

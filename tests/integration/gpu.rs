@@ -666,7 +666,9 @@ fn constrained_gpu_app(settings: FireSettings, limits: WgpuLimits) -> Option<App
         ..synchronous_render_plugin()
     };
     let time_step = settings.time_step;
-    let plugin = FirePlugin::default().with_settings(settings);
+    let plugin = FirePlugin::default()
+        .with_settings(settings)
+        .with_backend(FireBackend::Gpu);
     gpu_or_skip(headless_app_on(render, plugin, time_step))
 }
 
@@ -1019,4 +1021,44 @@ fn auto_quality_is_low_on_a_software_renderer_and_a_chosen_level_is_kept() {
         chosen.world().resource::<ActiveFireQuality>().0,
         FireQuality::High
     );
+}
+
+/// Left to choose, the plugin runs the fire on the CPU solver on a software renderer (lavapipe,
+/// whose compute shaders run on the same cores, slower) and in compute shaders on any other
+/// device; asked for the GPU, it runs there on any device that can. Either way the fire burns.
+#[test]
+fn the_automatic_backend_is_the_cpu_on_a_software_renderer_and_the_gpu_elsewhere() {
+    use bevy::render::RenderApp;
+    use bevy::render::renderer::RenderAdapterInfo;
+    let bench = TestBench::Bench2;
+    let settings = bench.settings();
+    let automatic = FirePlugin::default().with_settings(settings.clone());
+    let Some(app) = gpu_or_skip(headless_app_on(
+        synchronous_render_plugin(),
+        automatic,
+        settings.time_step,
+    )) else {
+        return;
+    };
+    let software = format!(
+        "{:?}",
+        app.sub_app(RenderApp)
+            .world()
+            .resource::<RenderAdapterInfo>()
+            .device_type
+    ) == "Cpu";
+    let expected = if software {
+        FireBackend::Cpu
+    } else {
+        FireBackend::Gpu
+    };
+    assert_eq!(*app.world().resource::<FireBackend>(), expected);
+    let mut scene = bench_scene_in(app, bench);
+    scene.run_seconds(1.5);
+    assert!(scene.stats().is_lit(), "{:?}", scene.stats());
+
+    let Some(asked) = create_gpu_app(settings) else {
+        return;
+    };
+    assert_eq!(*asked.world().resource::<FireBackend>(), FireBackend::Gpu);
 }

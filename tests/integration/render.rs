@@ -580,7 +580,9 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         .apply(&candle_settings())
         .expect("the low quality candle is valid");
     let frame_time = 1.0 / 30.0;
-    let plugin = FirePlugin::default().with_settings(settings);
+    let plugin = FirePlugin::default()
+        .with_settings(settings)
+        .with_backend(FireBackend::Gpu);
     let Some(mut app) = gpu_or_skip(headless_app(plugin, frame_time)) else {
         return;
     };

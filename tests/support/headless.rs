@@ -29,14 +29,12 @@ pub fn cpu_app(settings: FireSettings) -> App {
     app
 }
 
-/// The app with the fire on the GPU backend, finished and ready to pump with `update()`, each
+/// The app with the fire on the GPU backend (asked for: see [`gpu_plugin`]), finished and
+/// ready to pump with `update()`, each
 /// of which advances time by `frame_time` seconds. Fails with the reason when no adapter is
 /// found or the device cannot run the fire's shaders.
 pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
-    gpu_app_checked(headless_app(
-        FirePlugin::default().with_settings(settings),
-        frame_time,
-    )?)
+    gpu_app_checked(headless_app(gpu_plugin(settings), frame_time)?)
 }
 
 /// [`headless_gpu_app`] with pipelined rendering on, as games run: the render world steps on
@@ -44,7 +42,7 @@ pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
 pub fn pipelined_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
     gpu_app_checked(build_headless_app(
         synchronous_render_plugin(),
-        FirePlugin::default().with_settings(settings),
+        gpu_plugin(settings),
         frame_time,
         true,
         |_| {},
@@ -57,7 +55,7 @@ pub fn pipelined_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App,
 pub fn profiled_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
     gpu_app_checked(build_headless_app(
         synchronous_render_plugin(),
-        FirePlugin::default().with_settings(settings),
+        gpu_plugin(settings),
         frame_time,
         false,
         |app| {
@@ -70,6 +68,14 @@ pub fn profiled_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
 /// (`bevy_sph_fire::render::simulation::FIRE_GPU_STAGES`).
 pub fn gpu_stage_path(stage: &str) -> bevy::diagnostic::DiagnosticPath {
     bevy::diagnostic::DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"))
+}
+
+/// The fire plugin on `settings`, asked for the GPU backend, which a software renderer such as
+/// lavapipe would otherwise not get.
+fn gpu_plugin(settings: FireSettings) -> FirePlugin {
+    FirePlugin::default()
+        .with_settings(settings)
+        .with_backend(FireBackend::Gpu)
 }
 
 fn gpu_app_checked(app: App) -> Result<App, String> {
