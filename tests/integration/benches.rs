@@ -101,7 +101,11 @@ fn bench_1_is_too_slow_to_form_a_flame_column_where_bench_2_forms_one() {
 /// paper's "jitter rapidly", at three times its stiffness. Nor is it the background pressure
 /// this mapping adds (`k ρ_0 / 2`, which grows with `k`): with none, as eq. (9) prints it, bench
 /// 4's noise was 2.0 times bench 2's (0.0067 against 0.0033 m/s from 3 s to 4.5 s), but bench
-/// 2's flame was half as tall (0.98 wick sizes against 2.13) and half as many particles.
+/// 2's flame was half as tall (0.98 wick sizes against 2.13) and half as many particles. Nor is
+/// it eq. (3) as printed, whose inner branch `3q(−1 + 3q/2)` turns the pressure gradient
+/// attractive for `2/3 < q < 1`: with it every bench jitters, bench 2 as well (1.8 m/s, bench
+/// 4 5.3 m/s, from 3 s to 4.5 s), and bench 2's flame shrinks to 1.7 wick sizes and 18
+/// particles, so it is not what the paper ran either.
 #[test]
 #[ignore = "the paper's bench 4 jitter is not reproduced (1.3× bench 2's velocity noise)"]
 fn bench_4_jitters_far_more_than_bench_2() {
