@@ -8,8 +8,8 @@ use bevy_sph_fire::prelude::*;
 #[path = "../support/headless.rs"]
 mod headless;
 pub use headless::{
-    cpu_app as create_app, headless_app, headless_app_on, headless_gpu_app, pipelined_gpu_app,
-    read_particles, set_frame_time, settle, synchronous_render_plugin,
+    cpu_app as create_app, gpu_plugin, headless_app, headless_app_on, headless_gpu_app,
+    pipelined_gpu_app, read_particles, set_frame_time, settle, synchronous_render_plugin,
 };
 
 /// A headless app with a real render device (`DefaultPlugins`, no window), the fire plugin on

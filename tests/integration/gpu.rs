@@ -3,7 +3,7 @@
 
 use crate::common::{
     Scene, bench_scene, bench_scene_in, create_gpu_app, create_pipelined_gpu_app, gpu_bench_scene,
-    gpu_or_skip, headless_app_on, mean, read_particles, set_frame_time, settle,
+    gpu_or_skip, gpu_plugin, headless_app_on, mean, read_particles, set_frame_time, settle,
     synchronous_render_plugin,
 };
 use bevy::prelude::*;
@@ -666,10 +666,7 @@ fn constrained_gpu_app(settings: FireSettings, limits: WgpuLimits) -> Option<App
         ..synchronous_render_plugin()
     };
     let time_step = settings.time_step;
-    let plugin = FirePlugin::default()
-        .with_settings(settings)
-        .with_backend(FireBackend::Gpu);
-    gpu_or_skip(headless_app_on(render, plugin, time_step))
+    gpu_or_skip(headless_app_on(render, gpu_plugin(settings), time_step))
 }
 
 #[test]

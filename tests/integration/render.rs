@@ -2,7 +2,7 @@
 //! nowhere else, move downwind in a gust, and are hidden by a wall; the CPU backend draws
 //! through the same pipeline.
 
-use crate::common::{Scene, bench_scene_in, gpu_or_skip, headless_app, mean};
+use crate::common::{Scene, bench_scene_in, gpu_or_skip, gpu_plugin, headless_app, mean};
 use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
@@ -580,10 +580,7 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         .apply(&candle_settings())
         .expect("the low quality candle is valid");
     let frame_time = 1.0 / 30.0;
-    let plugin = FirePlugin::default()
-        .with_settings(settings)
-        .with_backend(FireBackend::Gpu);
-    let Some(mut app) = gpu_or_skip(headless_app(plugin, frame_time)) else {
+    let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(settings), frame_time)) else {
         return;
     };
     let world = app.world_mut();

@@ -72,7 +72,7 @@ pub fn gpu_stage_path(stage: &str) -> bevy::diagnostic::DiagnosticPath {
 
 /// The fire plugin on `settings`, asked for the GPU backend, which a software renderer such as
 /// lavapipe would otherwise not get.
-fn gpu_plugin(settings: FireSettings) -> FirePlugin {
+pub fn gpu_plugin(settings: FireSettings) -> FirePlugin {
     FirePlugin::default()
         .with_settings(settings)
         .with_backend(FireBackend::Gpu)
