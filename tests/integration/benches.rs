@@ -105,7 +105,13 @@ fn bench_1_is_too_slow_to_form_a_flame_column_where_bench_2_forms_one() {
 /// it eq. (3) as printed, whose inner branch `3q(−1 + 3q/2)` turns the pressure gradient
 /// attractive for `2/3 < q < 1`: with it every bench jitters, bench 2 as well (1.8 m/s, bench
 /// 4 5.3 m/s, from 3 s to 4.5 s), and bench 2's flame shrinks to 1.7 wick sizes and 18
-/// particles, so it is not what the paper ran either.
+/// particles, so it is not what the paper ran either. What does reproduce it is a smoothing
+/// length, which Table 1 does not give, below this solver's acoustic limit for `k = 80`: at
+/// `s = 0.75` spacings (`c Δt / s ≈ 0.9`, about 18 neighbours) bench 4's noise is 124 times
+/// bench 2's (2.71 against 0.022 m/s) and benches 1 to 3 still do what §4 says, while at 0.9
+/// and 1.0 spacings it is 1.7 times. At 0.75 bench 5's test fails its bound on bench 2 (flame
+/// speed 0.85 of the limit, against under 0.8), and every preset, built from bench 2, would
+/// change with it.
 #[test]
 #[ignore = "the paper's bench 4 jitter is not reproduced (1.3× bench 2's velocity noise)"]
 fn bench_4_jitters_far_more_than_bench_2() {
