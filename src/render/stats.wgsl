@@ -21,6 +21,8 @@ const STATS_WORKGROUP: u32 = 256u;
 // which costs a barrier a level: eight times fewer workgroups and trees than one particle an
 // invocation.
 const STATS_PARTICLES_PER_LANE: u32 = 8u;
+// Particles one workgroup covers (`STATS_BLOCK` in Rust, which dispatches by it).
+const STATS_BLOCK: u32 = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
 const BIG: f32 = 3.4e38;
 
 @group(0) @binding(0) var<uniform> params: GpuSimParams;
@@ -55,8 +57,7 @@ fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
 
 // Workgroups a pass over the particles takes.
 fn blocks() -> u32 {
-    let per_block = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
-    return (params.particle_count + per_block - 1u) / per_block;
+    return (params.particle_count + STATS_BLOCK - 1u) / STATS_BLOCK;
 }
 
 // The `k`th particle that invocation `lane` of workgroup `block` folds in: at each k the

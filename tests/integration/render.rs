@@ -568,8 +568,8 @@ fn measure_drawn_flame(
 /// way up. Motion stretch (on by default) is what makes it so: with round billboards the same
 /// flame draws less tall for its width. Its colours are the palette's: a yellow-white core, an
 /// orange-red tip, and a blue base (the heat source's reaction zone) in its bottom quarter
-/// (95 % of its pixels). Each look is measured on five frames a sixth of a second apart, once the flame has
-/// formed (2 s).
+/// (95 % of its pixels). Each look is measured on five frames a sixth of a second apart, once
+/// the flame has formed (2 s).
 #[test]
 fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     use crate::candle::candle_fire::{
