@@ -1,4 +1,5 @@
-//! Throughput benchmark on bench 2's scene, scaled from 1,000 particles up: the paper's
+//! Throughput benchmark on bench 2's scene (its box and wick, burning the default fire,
+//! [`FireSettings::default`]), scaled from 1,000 particles up: the paper's
 //! all-pairs loop, the CPU grid solver on one thread and on every core, and the GPU path
 //! (compute shaders in a headless Bevy app), in one run. For each path and size it prints the
 //! particles, mean neighbours per particle, seconds per step, particle-steps per second and
@@ -326,7 +327,7 @@ fn main() {
     };
     let settings = FireSettings {
         max_substeps: 8,
-        ..TestBench::Bench2.settings()
+        ..FireSettings::default()
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut app = if gpu {

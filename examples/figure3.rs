@@ -8,7 +8,8 @@
 //! cargo run --example figure3 -- --out figure3-out --max 20000
 //! ```
 //!
-//! One frame is one solver step of bench 2's `Δt`, as in the paper, in a headless app: the
+//! One frame is one solver step of bench 2's `Δt`, as in the paper, in a headless app (bench
+//! 2's box and wick burning the default fire, [`FireSettings::default`]): the
 //! GPU is waited on at the end of every frame, so a frame's time is the simulation's whole
 //! cost, Bevy's per-frame work included; nothing is drawn (no camera), so the figures are the
 //! simulation's, not the paper's simulation-plus-billboards.
@@ -105,7 +106,7 @@ fn main() {
     let max: usize = value("--max")
         .and_then(|m| m.parse().ok())
         .unwrap_or(usize::MAX);
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let mut app = match headless_gpu_app(settings.clone(), settings.time_step) {
         Ok(app) => app,
         Err(reason) => {

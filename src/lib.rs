@@ -18,7 +18,8 @@
 //! volume's rotation turns them into its frame while its scale only sizes the box. The same
 //! fire at a finer spacing is [`FireSettings::with_spacing`]; the same fire at another size
 //! is [`FireSettings::at_length_scale`]. The paper's Table 1 benches ([`TestBench`]) map onto
-//! this description line by line.
+//! this description line by line; the default fire is bench 2's row with a wider kernel than
+//! the benches' (see [`settings::TABLE_1_SMOOTHING_PER_SPACING`]).
 //!
 //! A game designer need not set those terms: a [`FireDescription`] says what the designer
 //! knows (the heat source's size and temperature, the air's temperature, viscosity and

@@ -22,6 +22,16 @@ pub const MAX_ACCELERATION: f32 = 1.0e6;
 /// usual SPH choice, and a lattice density within a few per cent of `ρ_0`.
 pub const SMOOTHING_PER_SPACING: f32 = 1.2;
 
+/// The smoothing length `s` in rest spacings of the paper's Table 1 benches ([`TestBench`]),
+/// which the paper does not state: 0.75, about 18 neighbours in the support. It is the
+/// spacing at which bench 4's stiffness `k = 80` outruns the step, as §4.3 says it does (its
+/// speed of sound `√80` crosses `s` in 1.1 `Δt`), while bench 2's `√10` crosses it in 3.1 and
+/// every other bench does what §4 says; at 0.9 spacings and above this solver resolves bench
+/// 4's pressure and it does not jitter. So narrow a kernel over-counts a lattice at the rest
+/// spacing by 9 % (1.2 spacings: within 2 %), so the benches start slightly compressed. The
+/// plugin's own fires use [`SMOOTHING_PER_SPACING`].
+pub const TABLE_1_SMOOTHING_PER_SPACING: f32 = 0.75;
+
 /// Most solver steps one `Δt` is split into (see [`FireSettings::substeps`]); settings that
 /// would need more are refused.
 pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
@@ -53,7 +63,10 @@ pub const MAX_STEPS_PER_FRAME: u32 = 256;
 ///
 /// [`with_spacing`](Self::with_spacing) is the same fire at another resolution and
 /// [`at_length_scale`](Self::at_length_scale) the same fire at another size. The default is
-/// [`TestBench::Bench2`], the paper's best-looking parameters.
+/// bench 2's row of Table 1, the paper's best-looking parameters, smoothed over
+/// [`SMOOTHING_PER_SPACING`] instead of the benches' [`TABLE_1_SMOOTHING_PER_SPACING`]
+/// ([`TestBench::settings_smoothed_over`]): the same flame with three times the neighbours,
+/// whose pressure the step resolves at any stiffness up to about twice Table 1's highest.
 #[derive(Resource, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Resource, Default, Debug, PartialEq)]
 pub struct FireSettings {
@@ -121,7 +134,7 @@ pub struct FireSettings {
 
 impl Default for FireSettings {
     fn default() -> Self {
-        TestBench::Bench2.settings()
+        TestBench::Bench2.settings_smoothed_over(SMOOTHING_PER_SPACING)
     }
 }
 
@@ -529,10 +542,11 @@ impl FireSettings {
 ///   by the mass, which the physical description does not, so this keeps the paper's force.
 /// - `ν` → [`viscosity`](FireSettings::viscosity) `= ν / (1 + Δt ν W)`, `W ≈ 5.9/s²` the
 ///   Laplacian weight sum ([`FireSettings::laplacian_weight_sum`]). An explicit eq. (11) at
-///   Table 1's `ν` and `Δt` is 50–100× past its stability limit, so the paper's flame cannot
+///   Table 1's `ν` and `Δt` is 15–160× past its stability limit, so the paper's flame cannot
 ///   have felt that viscosity; this is the viscosity its flame did feel under the
 ///   unconditionally stable (point-implicit) step the first version of this crate tuned the
-///   benches with, ≈ 1.27 m²/s for bench 2 and ≈ 2.1 for bench 1. It is now honoured exactly.
+///   benches with: ≈ 0.51 m²/s for bench 2 and ≈ 0.91 for bench 1 (≈ 1.27 and 2.1 at the
+///   default fire's wider kernel). It is now honoured exactly.
 /// - `k` → [`pressure_stiffness`](FireSettings::pressure_stiffness), as given (the speed of
 ///   sound is `√k`).
 /// - `ρ_0` → [`rest_density`](FireSettings::rest_density), as given.
@@ -549,7 +563,8 @@ impl FireSettings {
 ///
 /// And what the paper leaves unstated, the same for every bench:
 ///
-/// - `s` = [`SMOOTHING_PER_SPACING`] (1.2) × the rest spacing.
+/// - `s` = [`TABLE_1_SMOOTHING_PER_SPACING`] (0.75) × the rest spacing, whose docs say why
+///   ([`settings_smoothed_over`](TestBench::settings_smoothed_over) takes another).
 /// - heat source 2000 °C and flame threshold 800 °C, as in §4; gravity `(0, −9.81, 0)`.
 /// - background pressure `k ρ_0 / 2`, cooling 1/s and air drag 1.5/s (not in the paper; see
 ///   the fields' docs).
@@ -581,6 +596,12 @@ impl TestBench {
 
     /// Table 1's row for this bench, completed as the type's docs describe.
     pub fn settings(self) -> FireSettings {
+        self.settings_smoothed_over(TABLE_1_SMOOTHING_PER_SPACING)
+    }
+
+    /// Table 1's row for this bench with the smoothing length `per_spacing` rest spacings. The
+    /// viscosity and diffusivity follow, as their mapping depends on the kernel's width.
+    pub fn settings_smoothed_over(self, per_spacing: f32) -> FireSettings {
         // (N, m, ν, k, ρ0, T0, α, Δt) from Table 1.
         let (n, m, nu, k, rho0, t0, alpha, dt): (u32, f32, f32, f32, f32, f32, f32, f32) =
             match self {
@@ -591,7 +612,7 @@ impl TestBench {
                 TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
             };
         let spacing: f32 = (m / rho0).cbrt();
-        let smoothing_length = SMOOTHING_PER_SPACING * spacing;
+        let smoothing_length = per_spacing * spacing;
         let kernel = CubicSpline::new(smoothing_length);
         let weight_sum = kernel.laplacian_weight_sum();
         FireSettings {
@@ -641,7 +662,8 @@ impl TestBench {
 }
 
 /// Fires of everyday sizes, in metres, for a volume's [`VolumeFireSettings`] (several can burn
-/// in one scene): each is the paper's bench 2 flame made geometrically similar at its size
+/// in one scene): each is the default fire ([`FireSettings::default`], bench 2's parameters
+/// at the plugin's smoothing length) in bench 2's box, made geometrically similar at its size
 /// under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers faster,
 /// as small flames do; the campfire adds vorticity confinement.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
@@ -673,9 +695,7 @@ impl FirePreset {
 
     /// Its settings.
     pub fn settings(self) -> FireSettings {
-        TestBench::Bench2
-            .settings()
-            .at_length_scale(self.length_scale())
+        FireSettings::default().at_length_scale(self.length_scale())
     }
 
     /// Its volume's full extents, m.
@@ -846,14 +866,40 @@ mod tests {
         assert_eq!(TestBench::Bench3.settings().particle_mass, 0.02);
         assert_eq!(TestBench::Bench4.settings().pressure_stiffness, 80.0);
         assert_eq!(TestBench::Bench5.settings().rest_density, 80.0);
-        assert_eq!(FireSettings::default(), b2);
-        // By hand: s = 1.2 (0.5/8)^(1/3) = 0.47622; α = 0.1 per Δt = 0.03 is
-        // κ = 0.1 · 0.9 s² / (6 · 0.03) = 0.11339 m²/s.
-        assert!((b2.thermal_diffusivity / 0.11339 - 1.0).abs() < 1e-3);
-        // ν = 80 / (1 + 0.03 · 80 · W) with W s² ≈ 5.8: between 1.1 and 1.3 m²/s, and within
-        // the explicit limit at Table 1's Δt, so bench 2 takes one solver step per Δt.
-        assert!(b2.viscosity > 1.1 && b2.viscosity < 1.3, "{}", b2.viscosity);
+        // By hand: s = 0.75 (0.5/8)^(1/3) = 0.29764; α = 0.1 per Δt = 0.03 is
+        // κ = 0.1 · 0.9 s² / (6 · 0.03) = 0.044295 m²/s.
+        assert!((b2.smoothing_length / 0.29764 - 1.0).abs() < 1e-4);
+        assert!((b2.thermal_diffusivity / 0.044295 - 1.0).abs() < 1e-3);
+        // ν = 80 / (1 + 0.03 · 80 · W) with W s² ≈ 5.8, W ≈ 65.5/m²: between 0.45 and 0.55
+        // m²/s, and within the explicit limit at Table 1's Δt, so bench 2 takes one solver
+        // step per Δt.
+        assert!(
+            b2.viscosity > 0.45 && b2.viscosity < 0.55,
+            "{}",
+            b2.viscosity
+        );
         assert_eq!(b2.substeps(), 1);
+        // The default fire is bench 2's row at the plugin's smoothing length: s = 1.2 (0.5/8)^(1/3)
+        // = 0.47622, κ = 0.1 · 0.9 s² / (6 · 0.03) = 0.11339 m²/s, ν between 1.1 and 1.3.
+        let default = FireSettings::default();
+        assert_eq!(
+            default,
+            TestBench::Bench2.settings_smoothed_over(SMOOTHING_PER_SPACING)
+        );
+        assert_eq!(
+            FireSettings {
+                smoothing_length: b2.smoothing_length,
+                viscosity: b2.viscosity,
+                thermal_diffusivity: b2.thermal_diffusivity,
+                ..default.clone()
+            },
+            b2,
+            "only the kernel's width and what follows from it differ"
+        );
+        assert!((default.smoothing_length / 0.47622 - 1.0).abs() < 1e-4);
+        assert!((default.thermal_diffusivity / 0.11339 - 1.0).abs() < 1e-3);
+        assert!(default.viscosity > 1.1 && default.viscosity < 1.3);
+        assert_eq!(default.substeps(), 1);
     }
 
     #[test]
@@ -990,8 +1036,11 @@ mod tests {
         use crate::sim::grid::{Domain, NeighborList, UniformGrid};
         use crate::sim::kernel::SmoothingKernel;
         use crate::sim::{equations::density, lattice_fill};
-        for bench in TestBench::ALL {
-            let s = bench.settings();
+        // Table 1's narrow kernel over-counts a lattice at the rest spacing by 9 % (measured,
+        // 8.75 for bench 1's 8); the default fire's wider one sums it to within 2 %.
+        let benches = TestBench::ALL.map(|bench| (bench, bench.settings(), 0.1));
+        let default = (TestBench::Bench2, FireSettings::default(), 0.02);
+        for (bench, s, tolerance) in benches.into_iter().chain([default]) {
             let domain = Domain::periodic(bench.volume_size());
             let (positions, spacing) =
                 lattice_fill(&domain, s.rest_spacing(), s.particle_count as usize);
@@ -1009,8 +1058,9 @@ mod tests {
                 .sum::<f32>()
                 / n;
             assert!(
-                (mean / s.rest_density - 1.0).abs() < 0.02,
-                "{bench:?}: filled at {mean}, rest density {}",
+                (mean / s.rest_density - 1.0).abs() < tolerance,
+                "{bench:?}, s = {}: filled at {mean}, rest density {}",
+                s.smoothing_length,
                 s.rest_density
             );
         }

@@ -436,7 +436,7 @@ mod tests {
     fn boundary_particles_give_the_air_beside_a_solid_the_density_it_lacks() {
         use crate::sim::kernel::SmoothingKernel;
         use crate::sim::{FireSolver, Particles, lattice_fill};
-        let settings = crate::TestBench::Bench2.settings();
+        let settings = crate::FireSettings::default();
         let kernel = settings.kernel();
         let params = settings.sph_params(Vec3::ZERO, Vec3::ZERO);
         let domain = Domain::periodic(Vec3::splat(6.0));

@@ -721,7 +721,7 @@ mod tests {
 
     #[test]
     fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
-        let settings = crate::TestBench::Bench2.settings();
+        let settings = crate::FireSettings::default();
         let size = Vec3::splat(4.0);
         let params = SphParams {
             gravity: Vec3::ZERO,
@@ -755,7 +755,7 @@ mod tests {
 
     #[test]
     fn a_step_is_the_same_bit_for_bit_on_any_number_of_threads() {
-        let settings = crate::TestBench::Bench2.settings();
+        let settings = crate::FireSettings::default();
         let bench = crate::TestBench::Bench2;
         let domain = Domain::periodic(bench.volume_size());
         let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 3000);

@@ -24,7 +24,7 @@ fn scene(app: App, boundary: VolumeBoundary) -> Scene {
 /// that has just come in through the bottom face (or round from the top, in a periodic box).
 fn inflow_temperature(positions_and_temperatures: impl Iterator<Item = (Vec3, f32)>) -> (f32, f32) {
     let bench = TestBench::Bench2;
-    let floor = -0.5 * bench.volume_size().y + bench.settings().rest_spacing();
+    let floor = -0.5 * bench.volume_size().y + FireSettings::default().rest_spacing();
     let inflow: Vec<f32> = positions_and_temperatures
         .filter(|(x, _)| x.y < floor)
         .map(|(_, t)| t)
@@ -38,7 +38,7 @@ fn inflow_temperature(positions_and_temperatures: impl Iterator<Item = (Vec3, f3
 /// The mean and hottest inflow temperature over 2 s after 6 s of burning, sampled every 0.3 s
 /// on the CPU, and the particle count at the end.
 fn cpu_inflow(boundary: VolumeBoundary) -> ((f32, f32), u32) {
-    let mut scene = scene(create_app(TestBench::Bench2.settings()), boundary);
+    let mut scene = scene(create_app(FireSettings::default()), boundary);
     scene.run_seconds(6.0);
     let mut temperatures = Vec::new();
     for _ in 0..7 {
@@ -80,7 +80,7 @@ fn check_inflow(open: (f32, f32), ambient: f32) {
 
 #[test]
 fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_cpu() {
-    let ambient = TestBench::Bench2.settings().ambient_temperature;
+    let ambient = FireSettings::default().ambient_temperature;
     let (periodic, _) = cpu_inflow(VolumeBoundary::Periodic);
     let (open, count) = cpu_inflow(VolumeBoundary::Open);
     println!(
@@ -99,7 +99,7 @@ fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_cpu() {
 
 #[test]
 fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_gpu() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let ambient = settings.ambient_temperature;
     let dt = settings.time_step;
     let Some(app) = create_gpu_app(settings) else {
@@ -138,7 +138,7 @@ fn air_entering_an_open_volume_is_ambient_while_the_flame_burns_on_the_gpu() {
 fn face_densities(positions_and_densities: &[(Vec3, f32)]) -> (f32, f32, f32) {
     let bench = TestBench::Bench2;
     let half = 0.5 * bench.volume_size();
-    let spacing = bench.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let near = |v: f32, h: f32| v.abs() > h - spacing;
     let of = |keep: &dyn Fn(Vec3) -> bool| {
         mean(
@@ -172,7 +172,7 @@ fn check_face_densities(backend: &str, (x_face, y_face, inside): (f32, f32, f32)
 /// one has the density of the air inside it.
 #[test]
 fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_both_backends() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let boundary = VolumeBoundary::OpenAlong(BVec3::new(false, true, false));
     let mut cpu = create_app(settings.clone());
     let volume = cpu
@@ -200,7 +200,7 @@ fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_both_bac
         .spawn(FireVolume::for_bench(TestBench::Bench2).with_boundary(boundary))
         .id();
     crate::common::settle(&mut gpu, 3);
-    crate::common::set_frame_time(&mut gpu, TestBench::Bench2.settings().time_step);
+    crate::common::set_frame_time(&mut gpu, FireSettings::default().time_step);
     gpu.update();
     let readback = read_particles(&mut gpu, volume, 1);
     // The sorted copy holds the densities of the step's start, the rest state.

@@ -84,7 +84,7 @@ fn air_state(app: &mut App, volume: Entity) -> Vec<Air> {
 /// surface) and of the air more than three spacings from them, and the deepest any particle
 /// is inside one (negative: none is).
 fn density_profile(solids: &SolidBoundary, air: &[(Vec3, f32)]) -> (f32, f32, f32) {
-    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let distance = |p: Vec3| {
         solids
             .colliders
@@ -134,7 +134,7 @@ const GPU_SETTLE_STEPS: u32 = 100;
 #[test]
 fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_cpu() {
     for (name, collider, placed) in shapes() {
-        let mut app = create_app(TestBench::Bench2.settings());
+        let mut app = create_app(FireSettings::default());
         app.world_mut().spawn((collider, placed));
         let volume = app.world_mut().spawn(still_box()).id();
         for _ in 0..SETTLE_STEPS {
@@ -151,13 +151,13 @@ fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_cpu
 #[test]
 fn air_beside_each_collider_shape_has_the_density_of_air_away_from_it_on_the_gpu() {
     for (name, collider, placed) in shapes() {
-        let Some(mut app) = create_gpu_app(TestBench::Bench2.settings()) else {
+        let Some(mut app) = create_gpu_app(FireSettings::default()) else {
             return;
         };
         app.world_mut().spawn((collider, placed));
         let volume = app.world_mut().spawn(still_box()).id();
         settle(&mut app, 3);
-        set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
+        set_frame_time(&mut app, FireSettings::default().time_step);
         for _ in 0..GPU_SETTLE_STEPS {
             app.update();
         }
@@ -193,7 +193,7 @@ fn sweep_direction(t: f32, speed: f32) -> f32 {
 /// mean x velocity, along the sweep's `direction`, of the air within a spacing of its leading
 /// side and of the air more than 1.6 m from it.
 fn sweep_check(air: &[(Vec3, Vec3)], solids: &SolidBoundary, direction: f32) -> (f32, f32, f32) {
-    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let solid = solids.colliders[0];
     let centre = solid.centre();
     let deepest = air
@@ -248,7 +248,7 @@ const GPU_SWEEP_STEPS: u64 = 240;
 /// `collider`, turned, swept through the still box at the speed limit for `steps` steps on
 /// the CPU: the deepest any air got inside it and the sweep's samples.
 fn sweep_on_the_cpu(collider: FireCollider, turn: Quat, steps: u32) -> (f32, Vec<(f32, f32)>) {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let (dt, speed) = (settings.time_step, settings.max_speed());
     let mut app = create_app(settings);
     let solid = app
@@ -284,7 +284,7 @@ fn sweep_on_the_cpu(collider: FireCollider, turn: Quat, steps: u32) -> (f32, Vec
 /// of the air gets inside it, and the air ahead of it is pushed along.
 #[test]
 fn no_air_gets_inside_any_shape_swept_at_the_speed_limit_and_each_pushes_the_air_on_the_cpu() {
-    let speed = TestBench::Bench2.settings().max_speed();
+    let speed = FireSettings::default().max_speed();
     let turn = Quat::from_euler(EulerRot::XYZ, 0.3, 0.4, 0.7);
     for (name, collider) in [
         ("sphere", FireCollider::sphere(SWEEP_RADIUS)),
@@ -299,7 +299,7 @@ fn no_air_gets_inside_any_shape_swept_at_the_speed_limit_and_each_pushes_the_air
 
 #[test]
 fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on_the_gpu() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let (dt, speed) = (settings.time_step, settings.max_speed());
     let Some(mut app) = create_gpu_app(settings) else {
         return;
@@ -354,7 +354,7 @@ fn no_air_gets_inside_a_sphere_swept_at_the_speed_limit_and_it_pushes_the_air_on
 /// underside is or would be.
 fn flame_under(app: App, ceiling: Option<f32>, band: f32) -> (f32, f32) {
     let bench = TestBench::Bench2;
-    let settings = bench.settings();
+    let settings = FireSettings::default();
     let spacing = settings.rest_spacing();
     let mut scene = crate::common::bench_scene_in(app, bench);
     scene
@@ -401,7 +401,7 @@ fn flame_under(app: App, ceiling: Option<f32>, band: f32) -> (f32, f32) {
 }
 
 fn cpu() -> App {
-    create_app(TestBench::Bench2.settings())
+    create_app(FireSettings::default())
 }
 
 /// The free flame on the CPU: the height of a ceiling at 40 % of its height above the wick's
@@ -417,7 +417,7 @@ fn free_flame_on_the_cpu() -> (f32, f32, f32) {
 #[test]
 fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through_on_the_gpu() {
     let (height, _, free_spread) = free_flame_on_the_cpu();
-    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let (top, spread) = flame_under(app, Some(height), height);
@@ -455,7 +455,7 @@ fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through() {
 #[test]
 fn a_flame_in_a_walled_box_keeps_out_of_the_walls_and_its_hot_air_under_the_top() {
     let bench = TestBench::Bench2;
-    let settings = bench.settings();
+    let settings = FireSettings::default();
     let mut scene = crate::common::bench_scene_in(create_app(settings.clone()), bench);
     let walled = VolumeBoundary::PerAxis {
         x: FaceKind::Wall,
@@ -522,8 +522,7 @@ fn deepest_inside(app: &App, volume: Entity) -> f32 {
 /// wherever it is, and once it is gone the volume holds no solid.
 #[test]
 fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volume() {
-    let bench = TestBench::Bench2;
-    let mut scene = crate::common::bench_scene(bench);
+    let mut scene = crate::common::default_scene();
     scene.run_seconds(1.0);
     let count = scene.stats().particles;
     let generation = |scene: &crate::common::Scene| scene.simulation().solver().particles().len();
@@ -581,14 +580,14 @@ fn beside_cold_wall(mut app: App, conducts: bool) -> Vec<(Vec3, f32)> {
         wall
     });
     let volume = app.world_mut().spawn(still_box()).id();
-    let steps = (2.0 / TestBench::Bench2.settings().time_step) as u64;
+    let steps = (2.0 / FireSettings::default().time_step) as u64;
     if app
         .world()
         .contains_resource::<bevy::render::renderer::RenderDevice>()
     {
         // On the GPU: ready the pipelines without stepping, then read the particles back.
         settle(&mut app, 3);
-        set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
+        set_frame_time(&mut app, FireSettings::default().time_step);
         for _ in 1..steps {
             app.update();
         }
@@ -620,9 +619,9 @@ fn mean_within(air: &[(Vec3, f32)], reach: f32) -> f32 {
 
 #[test]
 fn a_cold_wall_that_conducts_cools_the_air_beside_it_and_an_insulating_one_does_not() {
-    let spacing = TestBench::Bench2.settings().rest_spacing();
-    let conducting = beside_cold_wall(create_app(TestBench::Bench2.settings()), true);
-    let insulating = beside_cold_wall(create_app(TestBench::Bench2.settings()), false);
+    let spacing = FireSettings::default().rest_spacing();
+    let conducting = beside_cold_wall(create_app(FireSettings::default()), true);
+    let insulating = beside_cold_wall(create_app(FireSettings::default()), false);
     let (cooled, farther) = (
         mean_within(&conducting, spacing),
         mean_within(&conducting, 4.0 * spacing),
@@ -648,12 +647,12 @@ fn a_cold_wall_that_conducts_cools_the_air_beside_it_and_an_insulating_one_does_
 
 #[test]
 fn a_cold_wall_cools_the_air_beside_it_on_the_gpu_as_on_the_cpu() {
-    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let cpu = mean_within(
-        &beside_cold_wall(create_app(TestBench::Bench2.settings()), true),
+        &beside_cold_wall(create_app(FireSettings::default()), true),
         spacing,
     );
-    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let gpu = mean_within(&beside_cold_wall(app, true), spacing);

@@ -63,13 +63,20 @@ pub struct Scene {
     pub wick: Vec3,
 }
 
+/// A bench of Table 1 ([`TestBench::settings`]) in its own volume with its heat source.
 pub fn bench_scene(bench: TestBench) -> Scene {
     bench_scene_in(create_app(bench.settings()), bench)
 }
 
-/// The bench scene on the GPU backend, if there is a device (see [`create_gpu_app`]).
-pub fn gpu_bench_scene(bench: TestBench) -> Option<Scene> {
-    create_gpu_app(bench.settings()).map(|app| bench_scene_in(app, bench))
+/// The scene most tests use: the default fire ([`FireSettings::default`], bench 2's parameters
+/// at the plugin's smoothing length) in bench 2's volume with its heat source.
+pub fn default_scene() -> Scene {
+    bench_scene_in(create_app(FireSettings::default()), TestBench::Bench2)
+}
+
+/// The default scene on the GPU backend, if there is a device (see [`create_gpu_app`]).
+pub fn gpu_default_scene() -> Option<Scene> {
+    create_gpu_app(FireSettings::default()).map(|app| bench_scene_in(app, TestBench::Bench2))
 }
 
 pub fn bench_scene_in(app: App, bench: TestBench) -> Scene {

@@ -64,7 +64,7 @@ fn check(inside: f32, outside: f32, backend: &str) {
 
 #[test]
 fn air_in_a_wind_zone_moves_downwind_and_air_far_outside_does_not_on_the_cpu() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let dt = settings.time_step;
     let mut app = create_app(settings);
     let volume = spawn_zone_scene(&mut app);
@@ -89,7 +89,7 @@ fn air_in_a_wind_zone_moves_downwind_and_air_far_outside_does_not_on_the_cpu() {
 
 #[test]
 fn air_in_a_wind_zone_moves_downwind_and_air_far_outside_does_not_on_the_gpu() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let dt = settings.time_step;
     let Some(mut app) = create_gpu_app(settings) else {
         return;
@@ -114,7 +114,7 @@ fn air_in_a_wind_zone_moves_downwind_and_air_far_outside_does_not_on_the_gpu() {
 
 #[test]
 fn a_gust_sent_to_a_zone_blows_there_alone() {
-    let mut app = create_app(TestBench::Bench2.settings());
+    let mut app = create_app(FireSettings::default());
     let zone = app
         .world_mut()
         .spawn((

@@ -1,7 +1,7 @@
 //! The ECS surface under `MinimalPlugins` with the CPU backend: heat, wind, messages,
 //! despawns, bad settings.
 
-use crate::common::{Scene, bench_scene, create_app, mean};
+use crate::common::{Scene, create_app, default_scene, mean};
 use bevy::prelude::*;
 use bevy_sph_fire::cpu::CpuSimulation;
 use bevy_sph_fire::prelude::*;
@@ -9,7 +9,7 @@ use bevy_sph_fire::{ActiveFireSettings, ConfigProblem, FireClock};
 
 #[test]
 fn a_heat_source_heats_the_air_and_the_hot_air_rises_above_it() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.app.update();
     let start = scene.stats();
     assert_eq!(start.flame_particles as usize, 0);
@@ -41,7 +41,7 @@ fn a_heat_source_heats_the_air_and_the_hot_air_rises_above_it() {
 
 #[test]
 fn a_sideways_gust_bends_the_flame_downwind_and_it_straightens_after() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     let (settled, bent) = scene.blow_gust();
     let before = mean(settled.iter().map(|s| s.centroid.x));
     scene.run_seconds(3.0);
@@ -92,7 +92,7 @@ fn a_wind_gust_message_changes_wind_with_its_envelope() {
 
 #[test]
 fn without_its_heat_source_the_flame_dies_out() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.run_seconds(2.0);
     assert!(scene.stats().is_lit());
     scene.app.world_mut().despawn(scene.source);
@@ -104,7 +104,7 @@ fn without_its_heat_source_the_flame_dies_out() {
 
 #[test]
 fn a_disabled_heat_source_heats_nothing() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene
         .app
         .world_mut()
@@ -117,7 +117,7 @@ fn a_disabled_heat_source_heats_nothing() {
 
 #[test]
 fn despawning_or_removing_a_volume_frees_its_particles_and_volumes_do_not_interact() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     // A second volume far away, with no heat source of its own.
     let other = scene
         .app
@@ -157,7 +157,7 @@ fn despawning_or_removing_a_volume_frees_its_particles_and_volumes_do_not_intera
 
 #[test]
 fn invalid_settings_are_rejected_and_the_simulation_keeps_running_on_the_previous_ones() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.run_seconds(1.5);
     for (change, field) in [
         (
@@ -181,7 +181,7 @@ fn invalid_settings_are_rejected_and_the_simulation_keeps_running_on_the_previou
         assert_eq!(error.field, field);
         assert_eq!(
             active.settings(),
-            &TestBench::Bench2.settings(),
+            &FireSettings::default(),
             "previous settings kept"
         );
         // Game time still advances the simulation at the old Δt.
@@ -189,7 +189,7 @@ fn invalid_settings_are_rejected_and_the_simulation_keeps_running_on_the_previou
             scene.app.update();
         }
         assert!(scene.stats().is_lit() && scene.all_finite());
-        *scene.app.world_mut().resource_mut::<FireSettings>() = TestBench::Bench2.settings();
+        *scene.app.world_mut().resource_mut::<FireSettings>() = FireSettings::default();
         scene.app.update();
     }
     // A valid change is taken up.
@@ -224,7 +224,7 @@ fn a_volume_too_small_for_the_kernel_is_refused_without_panicking() {
 
 #[test]
 fn a_heat_source_follows_its_entity() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     let moved = scene.wick + Vec3::new(1.2, 0.0, 0.0);
     scene
         .app
@@ -250,14 +250,14 @@ fn twin_small_flames(
 ) -> Option<(App, [(Entity, Vec3); 2])> {
     let scale = 0.05;
     let bench = TestBench::Bench2;
-    let mut app = create(bench.settings().at_length_scale(scale))?;
+    let mut app = create(FireSettings::default().at_length_scale(scale))?;
     let size = FireVolume::for_bench(bench).size;
     let (wick, wick_size) = bench.heat_source();
     let small_centre = Vec3::new(-1.0, 0.0, 0.0);
     let small = app
         .world_mut()
         .spawn((
-            FireVolume::new(size * scale, bench.settings().particle_count),
+            FireVolume::new(size * scale, FireSettings::default().particle_count),
             Transform::from_translation(small_centre),
         ))
         .id();
@@ -274,7 +274,7 @@ fn twin_small_flames(
         .spawn((
             FireVolume::new(
                 Vec3::new(size.x, size.z, size.y),
-                bench.settings().particle_count,
+                FireSettings::default().particle_count,
             ),
             Transform::from_translation(turned_centre)
                 .with_rotation(rotation)
@@ -356,7 +356,7 @@ fn check_twin_small_flames(create: fn(FireSettings) -> Option<App>, warm_up: f32
 
 #[test]
 fn overlapping_heat_sources_with_their_own_temperatures_heat_what_they_cover() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     // A cooler source beside the wick, overlapping it, and a third far from both.
     let (_, wick_size) = TestBench::Bench2.heat_source();
     let beside = scene.wick + Vec3::X * 0.5 * wick_size.x;
@@ -408,7 +408,7 @@ fn overlapping_heat_sources_with_their_own_temperatures_heat_what_they_cover() {
 #[test]
 fn the_simulation_runs_in_the_schedule_it_is_given() {
     use bevy::time::TimeUpdateStrategy;
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -454,7 +454,7 @@ fn the_simulation_runs_in_the_schedule_it_is_given() {
 
 #[test]
 fn fire_backend_reports_where_the_fire_runs_and_a_write_to_it_is_undone() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.run_seconds(1.0);
     *scene.app.world_mut().resource_mut::<FireBackend>() = FireBackend::Gpu;
     scene.run_seconds(1.0);
@@ -479,7 +479,7 @@ fn fire_backend_reports_where_the_fire_runs_and_a_write_to_it_is_undone() {
 
 #[test]
 fn non_finite_and_absurd_values_written_into_public_fields_never_reach_the_particles() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.run_seconds(1.0);
     let world = scene.app.world_mut();
     world.resource_mut::<Wind>().base = Vec3::new(f32::NAN, 0.0, 0.0);
@@ -506,7 +506,7 @@ fn non_finite_and_absurd_values_written_into_public_fields_never_reach_the_parti
     // Valid values again: it burns as before.
     let world = scene.app.world_mut();
     *world.resource_mut::<Wind>() = Wind::default();
-    *world.resource_mut::<FireSettings>() = TestBench::Bench2.settings();
+    *world.resource_mut::<FireSettings>() = FireSettings::default();
     *world.get_mut::<HeatSource>(scene.source).unwrap() =
         HeatSource::new(TestBench::Bench2.heat_source().1);
     world.get_mut::<Transform>(scene.source).unwrap().scale = Vec3::ONE;
@@ -521,7 +521,7 @@ fn non_finite_and_absurd_values_written_into_public_fields_never_reach_the_parti
 
 #[test]
 fn a_particle_gone_bad_on_the_cpu_is_detected_and_the_volume_refilled() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     scene.run_seconds(1.0);
     let n = scene.stats().particles;
     scene
@@ -543,7 +543,7 @@ fn a_particle_gone_bad_on_the_cpu_is_detected_and_the_volume_refilled() {
 
 #[test]
 fn a_settings_change_that_makes_one_volume_too_small_refuses_it_and_the_other_keeps_burning() {
-    let mut scene = bench_scene(TestBench::Bench2);
+    let mut scene = default_scene();
     // A second volume just over two kernel supports wide (4 s = 1.9 m at s = 0.476).
     let narrow = scene
         .app

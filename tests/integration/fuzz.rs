@@ -243,7 +243,7 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
 
 /// Where the collider stands while values are valid: a ball beside the flame.
 fn collider_at(wick: Vec3) -> (FireCollider, Transform) {
-    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     (
         FireCollider::sphere(spacing),
         Transform::from_translation(wick + Vec3::new(2.5, 3.0, 0.0) * spacing),
@@ -263,13 +263,13 @@ fn restore(world: &mut World, fire: &SmallFire) {
     *world.get_mut::<FireCollider>(collider).unwrap() = ball;
     *world.get_mut::<Transform>(collider).unwrap() = at;
     let bench = TestBench::Bench2;
-    *world.resource_mut::<FireSettings>() = bench.settings();
+    *world.resource_mut::<FireSettings>() = FireSettings::default();
     *world.resource_mut::<Wind>() = Wind::default();
     if let Some(mut look) = world.get_resource_mut::<FireAppearance>() {
         *look = FireAppearance::default();
     }
     *world.get_mut::<FireVolume>(volume).unwrap() =
-        FireVolume::new(volume_size, bench.settings().particle_count);
+        FireVolume::new(volume_size, FireSettings::default().particle_count);
     *world.get_mut::<Transform>(volume).unwrap() = Transform::IDENTITY;
     *world.get_mut::<HeatSource>(source).unwrap() = HeatSource::new(bench.heat_source().1);
     *world.get_mut::<Transform>(source).unwrap() = Transform::from_translation(wick);
@@ -289,12 +289,15 @@ struct SmallFire {
 /// steps a frame stay quick), with a collider beside the flame.
 fn small_fire(mut app: App) -> (App, SmallFire) {
     let bench = TestBench::Bench2;
-    let spacing = bench.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let size = Vec3::new(7.0, 14.0, 7.0) * spacing;
     let wick = Vec3::new(0.0, -0.3 * size.y, 0.0);
     let volume = app
         .world_mut()
-        .spawn(FireVolume::new(size, bench.settings().particle_count))
+        .spawn(FireVolume::new(
+            size,
+            FireSettings::default().particle_count,
+        ))
         .id();
     let source = app
         .world_mut()
@@ -316,7 +319,7 @@ fn small_fire(mut app: App) -> (App, SmallFire) {
 
 #[test]
 fn random_values_in_every_public_field_never_break_the_cpu_fire() {
-    let (mut app, fire) = small_fire(create_app(TestBench::Bench2.settings()));
+    let (mut app, fire) = small_fire(create_app(FireSettings::default()));
     let (volume, wick) = (fire.volume, fire.wick);
     let mut rng = Rng::new(0x5eed_f1e5, &fire);
     let mut cases = 0;
@@ -361,13 +364,13 @@ fn random_values_in_every_public_field_never_break_the_cpu_fire() {
 
 #[test]
 fn random_values_in_every_public_field_never_break_the_gpu_fire() {
-    let Some(app) = create_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let (mut app, fire) = small_fire(app);
     let (volume, wick) = (fire.volume, fire.wick);
     settle(&mut app, 3);
-    crate::common::set_frame_time(&mut app, TestBench::Bench2.settings().time_step);
+    crate::common::set_frame_time(&mut app, FireSettings::default().time_step);
     let mut rng = Rng::new(0x0dd_ba11, &fire);
     let mut cases = 0;
     for _ in 0..120 {

@@ -2,9 +2,9 @@
 //! grid sort on uneven distributions, whole-scene behaviour, and buffer lifecycle.
 
 use crate::common::{
-    Scene, bench_scene, bench_scene_in, create_gpu_app, create_pipelined_gpu_app, gpu_bench_scene,
-    gpu_or_skip, gpu_plugin, headless_app_on, mean, read_particles, set_frame_time, settle,
-    synchronous_render_plugin,
+    Scene, bench_scene_in, create_gpu_app, create_pipelined_gpu_app, default_scene,
+    gpu_default_scene, gpu_or_skip, gpu_plugin, headless_app_on, mean, read_particles,
+    set_frame_time, settle, synchronous_render_plugin,
 };
 use bevy::prelude::*;
 use bevy::render::render_resource::WgpuLimits;
@@ -111,7 +111,7 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
     // No cooling, so that a particle's temperature change in the step is its diffusion.
     let full = FireSettings {
         cooling_rate: 0.0,
-        ..bench.settings()
+        ..FireSettings::default()
     };
     let volume = FireVolume::for_bench(bench);
     let domain = Domain::periodic(volume.size);
@@ -255,11 +255,10 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
 
 #[test]
 fn gpu_and_cpu_flames_agree_after_three_hundred_steps() {
-    let bench = TestBench::Bench2;
-    let Some(mut gpu) = gpu_bench_scene(bench) else {
+    let Some(mut gpu) = gpu_default_scene() else {
         return;
     };
-    let mut cpu = bench_scene(bench);
+    let mut cpu = default_scene();
     let summary = |scene: &mut Scene| {
         for _ in 0..200 {
             scene.app.update();
@@ -317,7 +316,7 @@ fn check_grid_sort_in(
 ) {
     let settings = FireSettings {
         smoothing_length: 0.25,
-        ..TestBench::Bench2.settings()
+        ..FireSettings::default()
     };
     let Some(mut app) = create(settings.clone()) else {
         return;
@@ -459,7 +458,7 @@ fn the_gpu_grid_sort_handles_more_cells_than_two_scan_levels() {
 
 #[test]
 fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
-    let Some(scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(scene) = gpu_default_scene() else {
         return;
     };
     check_flame_forms_and_bends(scene);
@@ -467,7 +466,7 @@ fn a_headless_gpu_app_forms_a_flame_above_the_source_and_a_gust_bends_it() {
 
 #[test]
 fn with_pipelined_rendering_the_gpu_flame_forms_and_bends_too() {
-    let Some(app) = create_pipelined_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(app) = create_pipelined_gpu_app(FireSettings::default()) else {
         return;
     };
     check_flame_forms_and_bends(bench_scene_in(app, TestBench::Bench2));
@@ -490,14 +489,14 @@ fn check_flame_forms_and_bends(mut scene: Scene) {
 
 #[test]
 fn spawning_and_despawning_gpu_volumes_frees_their_buffers() {
-    if let Some(app) = create_gpu_app(TestBench::Bench2.settings()) {
+    if let Some(app) = create_gpu_app(FireSettings::default()) {
         check_buffer_lifecycle(app);
     }
 }
 
 #[test]
 fn with_pipelined_rendering_gpu_volumes_free_their_buffers_too() {
-    if let Some(app) = create_pipelined_gpu_app(TestBench::Bench2.settings()) {
+    if let Some(app) = create_pipelined_gpu_app(FireSettings::default()) {
         check_buffer_lifecycle(app);
     }
 }
@@ -567,7 +566,7 @@ fn check_buffer_lifecycle(mut app: App) {
 
 #[test]
 fn a_settings_change_reaches_the_gpu_without_a_restart() {
-    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     scene.run_seconds(0.5);
@@ -595,7 +594,7 @@ fn a_settings_change_reaches_the_gpu_without_a_restart() {
 #[test]
 fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_grids() {
     let bench = TestBench::Bench2;
-    let Some(mut app) = create_gpu_app(bench.settings()) else {
+    let Some(mut app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let (wick, wick_size) = bench.heat_source();
@@ -675,7 +674,7 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
     let bench = TestBench::Bench2;
     // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
     let Some(app) = constrained_gpu_app(
-        bench.settings(),
+        FireSettings::default(),
         WgpuLimits {
             max_compute_invocations_per_workgroup: 128,
             max_compute_workgroup_size_x: 128,
@@ -706,7 +705,7 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
 fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame() {
     use bevy::render::RenderApp;
     use bevy_sph_fire::render::simulation::ExtractedFireFrame;
-    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     let revision = |scene: &Scene| {
@@ -746,7 +745,7 @@ fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame
 
 #[test]
 fn gpu_stats_of_a_flame_bent_across_a_periodic_face_match_the_cpu_summary() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let Some(mut app) = create_gpu_app(settings.clone()) else {
         return;
     };
@@ -792,7 +791,7 @@ fn gpu_stats_of_a_flame_bent_across_a_periodic_face_match_the_cpu_summary() {
 
 #[test]
 fn a_volume_of_over_a_hundred_thousand_particles_runs_on_the_gpu() {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let Some(mut app) = create_gpu_app(settings.clone()) else {
         return;
     };
@@ -837,7 +836,7 @@ fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
     let bench = TestBench::Bench2;
     // Storage bindings of 2 MiB at most: 43,690 particles of 48 bytes.
     let Some(app) = constrained_gpu_app(
-        bench.settings(),
+        FireSettings::default(),
         WgpuLimits {
             max_storage_buffer_binding_size: 2 << 20,
             ..WgpuLimits::default()
@@ -847,7 +846,7 @@ fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
     };
     assert_eq!(*app.world().resource::<FireBackend>(), FireBackend::Gpu);
     let mut scene = bench_scene_in(app, bench);
-    let spacing = bench.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let big = scene
         .app
         .world_mut()
@@ -873,7 +872,7 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
     use bevy::render::RenderApp;
     use bevy::render::renderer::RenderQueue;
     use bevy_sph_fire::render::simulation::GpuFireVolumes;
-    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     scene.run_seconds(2.0);
@@ -918,7 +917,7 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
 fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone() {
     use bevy::render::RenderApp;
     use bevy_sph_fire::render::simulation::GpuFireVolumes;
-    let Some(mut scene) = gpu_bench_scene(TestBench::Bench2) else {
+    let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     let narrow = scene
@@ -967,7 +966,7 @@ fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone
 
 #[test]
 fn an_empty_volume_reports_the_same_stats_on_both_backends() {
-    let Some(mut app) = create_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(mut app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let volume = app
@@ -996,12 +995,12 @@ fn an_empty_volume_reports_the_same_stats_on_both_backends() {
 /// renderer; a level the game sets is kept.
 #[test]
 fn auto_quality_is_low_on_a_software_renderer_and_a_chosen_level_is_kept() {
-    let cpu = crate::common::create_app(TestBench::Bench2.settings());
+    let cpu = crate::common::create_app(FireSettings::default());
     assert_eq!(
         cpu.world().resource::<ActiveFireQuality>().0,
         FireQuality::Low
     );
-    let Some(gpu) = crate::common::create_gpu_app(TestBench::Bench2.settings()) else {
+    let Some(gpu) = crate::common::create_gpu_app(FireSettings::default()) else {
         return;
     };
     assert_eq!(
@@ -1028,7 +1027,7 @@ fn the_automatic_backend_is_the_cpu_on_a_software_renderer_and_the_gpu_elsewhere
     use bevy::render::RenderApp;
     use bevy::render::renderer::RenderAdapterInfo;
     let bench = TestBench::Bench2;
-    let settings = bench.settings();
+    let settings = FireSettings::default();
     let automatic = FirePlugin::default().with_settings(settings.clone());
     let Some(app) = gpu_or_skip(headless_app_on(
         synchronous_render_plugin(),

@@ -17,7 +17,7 @@ const VIEW: Vec2 = Vec2::new(6.0, 10.0);
 /// Bench 2's scene in a rendering app, with an orthographic camera looking along −z at the
 /// volume and drawing into an image.
 fn rendered_scene(backend: FireBackend) -> Option<(Scene, Handle<Image>)> {
-    let settings = TestBench::Bench2.settings();
+    let settings = FireSettings::default();
     let dt = settings.time_step;
     let plugin = FirePlugin::default()
         .with_settings(settings)
@@ -155,7 +155,7 @@ fn check_upright_flame(scene: &Scene, image: &Image, label: &str) -> FlamePixels
     let wick = scene.wick;
     // Flame particles lie within the source (0.6 across each way from the wick) or above it;
     // their billboards reach half a billboard further.
-    let spacing = TestBench::Bench2.settings().rest_spacing();
+    let spacing = FireSettings::default().rest_spacing();
     let reach = 0.5 * FireAppearance::default().billboard_spacings * spacing + 0.1;
     let pixels = flame_pixels(
         image,
