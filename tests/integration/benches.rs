@@ -20,8 +20,6 @@ struct Outcome {
     /// RMS over every particle of the second difference of its velocity over two steps,
     /// `u(t+2Δt) − 2u(t+Δt) + u(t)`, m/s: motion that flips direction from step to step.
     jitter: f32,
-    /// Mean speed of the flame particles over the bench's CFL speed limit.
-    flame_speed: f32,
     /// Mean fraction of the flame particles held at the speed limit (within 1 % of it).
     pinned: f32,
 }
@@ -59,17 +57,15 @@ fn outcome(bench: TestBench, warm_up: f32, window: f32) -> Outcome {
             s.size().y / wick,
             s.flame_particles as f32,
             jitter(&mut scene),
-            mean(speeds.iter().copied()),
             mean(speeds.iter().map(|&u| if u > 0.99 { 1.0 } else { 0.0 })),
         ));
     }
-    let of = |f: fn(&(f32, f32, f32, f32, f32)) -> f32| mean(samples.iter().map(f));
+    let of = |f: fn(&(f32, f32, f32, f32)) -> f32| mean(samples.iter().map(f));
     let outcome = Outcome {
         height: of(|s| s.0),
         flame: of(|s| s.1),
         jitter: of(|s| s.2),
-        flame_speed: of(|s| s.3),
-        pinned: of(|s| s.4),
+        pinned: of(|s| s.3),
     };
     println!(
         "{bench:?} from {warm_up} s to {} s: {outcome:?}",

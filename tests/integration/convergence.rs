@@ -2,7 +2,8 @@
 //! ([`FireSettings::with_spacing`]) under one steady cross-wind: its mean height, width and
 //! tilt, in metres and degrees, and what a step costs. Minutes of work at the finest spacing
 //! (most of an hour on lavapipe), so ignored by default:
-//! `cargo test --test integration convergence -- --ignored --nocapture --test-threads 1`.
+//! `cargo test --test integration convergence -- --ignored --nocapture --test-threads 1`. The
+//! CI-sized variant compares the two coarser resolutions (2× in count) on the CPU.
 
 use crate::common::{create_app, create_gpu_app, mean};
 use bevy::prelude::*;
@@ -70,10 +71,15 @@ fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
     })
 }
 
-fn check_convergence(on_gpu: bool) {
+/// The candle's spacing at each resolution, over the preset's: 1×, 2× and 8× its particles.
+const SPACING_RATIOS: [f32; 3] = [1.0, 0.79, 0.5];
+
+/// Burns the candle at each of `ratios` times its spacing (the coarsest first) and checks that
+/// each finer flame's height, width and tilt are within 15 % of the coarsest's.
+fn check_convergence(on_gpu: bool, ratios: &[f32]) {
     let backend = if on_gpu { "GPU" } else { "CPU" };
     let mut rows: Vec<Flame> = Vec::new();
-    for ratio in [1.0, 0.79, 0.5] {
+    for &ratio in ratios {
         let Some(row) = candle_flame(ratio, on_gpu) else {
             return;
         };
@@ -108,11 +114,16 @@ fn check_convergence(on_gpu: bool) {
 #[test]
 #[ignore = "minutes at the finest spacing; run with --ignored"]
 fn the_candle_burns_the_same_flame_at_three_resolutions_on_the_cpu() {
-    check_convergence(false);
+    check_convergence(false, &SPACING_RATIOS);
+}
+
+#[test]
+fn the_candle_burns_the_same_flame_at_twice_the_particles_on_the_cpu() {
+    check_convergence(false, &SPACING_RATIOS[..2]);
 }
 
 #[test]
 #[ignore = "most of an hour on lavapipe; run with --ignored"]
 fn the_candle_burns_the_same_flame_at_three_resolutions_on_the_gpu() {
-    check_convergence(true);
+    check_convergence(true, &SPACING_RATIOS);
 }
