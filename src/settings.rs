@@ -23,13 +23,13 @@ pub const MAX_ACCELERATION: f32 = 1.0e6;
 pub const SMOOTHING_PER_SPACING: f32 = 1.2;
 
 /// The smoothing length `s` in rest spacings of the paper's Table 1 benches ([`TestBench`]),
-/// which the paper does not state: 0.75, about 18 neighbours in the support. It is the
-/// spacing at which bench 4's stiffness `k = 80` outruns the step, as §4.3 says it does (its
-/// speed of sound `√80` crosses `s` in 1.1 `Δt`), while bench 2's `√10` crosses it in 3.1 and
-/// every other bench does what §4 says; at 0.9 spacings and above this solver resolves bench
-/// 4's pressure and it does not jitter. So narrow a kernel over-counts a lattice at the rest
-/// spacing by 9 % (1.2 spacings: within 2 %), so the benches start slightly compressed. The
-/// plugin's own fires use [`SMOOTHING_PER_SPACING`].
+/// which the paper does not state: 0.75, 18 lattice neighbours in the support. Of the ratios
+/// measured (0.75, 0.9, 1.0, 1.2) it is the only one at which bench 4's stiffness `k = 80`
+/// outruns the step and the particles jitter, as §4.3 says they do: its speed of sound `√80`
+/// crosses `s` in 1.1 `Δt`, while bench 2's `√10` takes 3.1, and every other bench still does
+/// what §4 says. A kernel this narrow over-counts a lattice at the rest spacing by 9 % (at 1.2
+/// spacings, within 2 %), so the benches start slightly compressed. The plugin's own fires use
+/// [`SMOOTHING_PER_SPACING`].
 pub const TABLE_1_SMOOTHING_PER_SPACING: f32 = 0.75;
 
 /// Most solver steps one `Δt` is split into (see [`FireSettings::substeps`]); settings that

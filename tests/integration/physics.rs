@@ -43,7 +43,7 @@ fn settings(spacing: f32, time_step: f32) -> FireSettings {
         external_acceleration: Vec3::ZERO,
         gravity: Vec3::new(0.0, -9.81, 0.0),
         buoyancy_scale: 0.0,
-        smoothing_length: 1.2 * spacing,
+        smoothing_length: bevy_sph_fire::settings::SMOOTHING_PER_SPACING * spacing,
         time_step,
         max_substeps: 4,
         heat_source_temperature: 2000.0,
