@@ -456,7 +456,7 @@ fn a_flame_under_a_ceiling_spreads_along_it_and_does_not_pass_through() {
 fn a_flame_in_a_walled_box_keeps_out_of_the_walls_and_its_hot_air_under_the_top() {
     let bench = TestBench::Bench2;
     let settings = FireSettings::default();
-    let mut scene = crate::common::bench_scene_in(create_app(settings.clone()), bench);
+    let mut scene = crate::common::default_scene();
     let walled = VolumeBoundary::PerAxis {
         x: FaceKind::Wall,
         y: FaceKind::Wall,

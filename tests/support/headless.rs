@@ -30,8 +30,8 @@ pub fn cpu_app(settings: FireSettings) -> App {
 }
 
 /// The app with the fire on the GPU backend (asked for: see [`gpu_plugin`]), finished and
-/// ready to pump with `update()`, each of which advances time by `frame_time` seconds. Fails with the reason when no adapter is
-/// found or the device cannot run the fire's shaders.
+/// ready to pump with `update()`, each of which advances time by `frame_time` seconds. Fails
+/// with the reason when no adapter is found or the device cannot run the fire's shaders.
 pub fn headless_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, String> {
     gpu_app_checked(headless_app(gpu_plugin(settings), frame_time)?)
 }
