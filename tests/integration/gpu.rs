@@ -654,8 +654,16 @@ fn two_gpu_volumes_burn_side_by_side_and_a_new_smoothing_length_rebuilds_their_g
     }
 }
 
-/// A headless app on `settings` whose device is held to `limits`.
+/// A headless app on `settings` whose device is held to `limits`, except for binding arrays,
+/// which stay at the adapter's: Bevy's materials go bindless wherever the adapter has the
+/// feature (Mesa 25's lavapipe has it), whatever the limits, and `WgpuLimits::default()`
+/// allows none.
 fn constrained_gpu_app(settings: FireSettings, limits: WgpuLimits) -> Option<App> {
+    let limits = WgpuLimits {
+        max_binding_array_elements_per_shader_stage: u32::MAX,
+        max_binding_array_sampler_elements_per_shader_stage: u32::MAX,
+        ..limits
+    };
     let render = bevy::render::RenderPlugin {
         render_creation: bevy::render::settings::WgpuSettings {
             constrained_limits: Some(limits),
