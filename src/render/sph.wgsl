@@ -31,17 +31,41 @@
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 @group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
-// The `k`th (0..2 NEIGHBOR_ROWS) run of candidate neighbours of x, in cell `base`, as a range
-// of `sorted`: the first or second run of cells of row k / 2 (see `neighbor_row`). `section`
-// is 0 for the volume's particles, cell_count + 1 for its boundary particles.
-fn candidate_run(x: vec3<f32>, base: vec3<i32>, k: u32, section: u32) -> vec2<u32> {
-    let cells = neighbor_row(params, x, base, k / 2u);
-    let cells_run = select(cells.xy, cells.zw, (k & 1u) == 1u);
-    if cells_run.x == cells_run.y {
-        return vec2<u32>(0u);
+// Row `row` (0..NEIGHBOR_ROWS) of the candidate neighbours of x, in cell `base`: the particles
+// of the row's one or two runs of cells (see `neighbor_row`), `count` of them, the first
+// `first_count` from `first` on in `sorted` and the rest from `second` on (`candidate`).
+// `section` is 0 for the volume's particles, cell_count + 1 for its boundary particles. The
+// row is cut once for both its runs, and a pass reads both in one loop: the row's cut is
+// most of a candidate's cost where most cells hold one or two particles.
+struct CandidateRow {
+    first: u32,
+    first_count: u32,
+    second: u32,
+    count: u32,
+}
+
+fn candidate_row(x: vec3<f32>, base: vec3<i32>, row: u32, section: u32) -> CandidateRow {
+    let cells = neighbor_row(params, x, base, row) + vec4<u32>(section);
+    var candidates = CandidateRow(0u, 0u, 0u, 0u);
+    if cells.x != cells.y {
+        candidates.first = cell_start[cells.x];
+        candidates.first_count = cell_start[cells.y] - candidates.first;
     }
-    let run = cells_run + vec2<u32>(section);
-    return vec2<u32>(cell_start[run.x], cell_start[run.y]);
+    candidates.count = candidates.first_count;
+    if cells.z != cells.w {
+        candidates.second = cell_start[cells.z];
+        candidates.count += cell_start[cells.w] - candidates.second;
+    }
+    return candidates;
+}
+
+// The `t`th (0..count) candidate of a row, as an index of `sorted`.
+fn candidate(candidates: CandidateRow, t: u32) -> u32 {
+    return select(
+        candidates.first + t,
+        candidates.second + t - candidates.first_count,
+        t >= candidates.first_count,
+    );
 }
 
 // Air at x moving at u after every solid of the volume (`SolidBoundary::resolve`).
@@ -76,9 +100,10 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     // air's own spacing), so they add to the same sum; only the air's are counted.
     for (var section = 0u; section < sections(); section++) {
         let offset = section * (params.cell_count + 1u);
-        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(x, base, k, offset);
-            for (var j = run.x; j < run.y; j++) {
+        for (var row = 0u; row < NEIGHBOR_ROWS; row++) {
+            let candidates = candidate_row(x, base, row, offset);
+            for (var t = 0u; t < candidates.count; t++) {
+                let j = candidate(candidates, t);
                 let d = periodic_offset(params, x, sorted[j].position);
                 let r2 = dot(d, d);
                 if r2 < support2 {
@@ -152,9 +177,10 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
     } else {
         let support2 = 4.0 * params.smoothing_length * params.smoothing_length;
         let base = cell_coord(params, x);
-        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(x, base, k, 0u);
-            for (var j = run.x; j < run.y; j++) {
+        for (var row = 0u; row < NEIGHBOR_ROWS; row++) {
+            let candidates = candidate_row(x, base, row, 0u);
+            for (var t = 0u; t < candidates.count; t++) {
+                let j = candidate(candidates, t);
                 let d = periodic_offset(params, x, sorted[j].position);
                 if dot(d, d) < support2 {
                     curl += curl_term(u, j, d);
@@ -232,9 +258,10 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             add_neighbor_forces(&sums, me, own_pressure, own_vorticity, j, d);
         }
     } else {
-        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(me.position, base, k, 0u);
-            for (var j = run.x; j < run.y; j++) {
+        for (var row = 0u; row < NEIGHBOR_ROWS; row++) {
+            let candidates = candidate_row(me.position, base, row, 0u);
+            for (var t = 0u; t < candidates.count; t++) {
+                let j = candidate(candidates, t);
                 // Only the position before the distance test: most candidates are not
                 // neighbours.
                 let d = periodic_offset(params, me.position, sorted[j].position);
@@ -250,9 +277,10 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     if params.collider_count > 0u {
         let section = params.cell_count + 1u;
         let volume = params.mass / me.density;
-        for (var k = 0u; k < 2u * NEIGHBOR_ROWS; k++) {
-            let run = candidate_run(me.position, base, k, section);
-            for (var j = run.x; j < run.y; j++) {
+        for (var row = 0u; row < NEIGHBOR_ROWS; row++) {
+            let candidates = candidate_row(me.position, base, row, section);
+            for (var t = 0u; t < candidates.count; t++) {
+                let j = candidate(candidates, t);
                 let d = periodic_offset(params, me.position, sorted[j].position);
                 let r2 = dot(d, d);
                 if r2 >= support2 {
