@@ -184,10 +184,13 @@ fn cell_coord(p: GpuSimParams, x: vec3<f32>) -> vec3<i32> {
     return clamp(c, vec3<i32>(0), vec3<i32>(p.cells) - vec3<i32>(1));
 }
 
-// Cell coordinates wrap around the periodic faces.
+// Cell coordinates wrap around the periodic faces; c is at most one period outside the grid
+// on each axis. A compare, not a remainder: integer division is a loop over the lanes on a
+// CPU's vector unit, and this runs once a row of candidate cells.
 fn cell_index(p: GpuSimParams, c: vec3<i32>) -> u32 {
     let n = vec3<i32>(p.cells);
-    let w = ((c % n) + n) % n;
+    var w = select(c, c + n, c < vec3<i32>(0));
+    w = select(w, w - n, w >= n);
     return u32(w.x + n.x * (w.y + n.y * w.z));
 }
 
