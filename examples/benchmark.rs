@@ -616,6 +616,8 @@ fn write_outputs(
             x_label: "particles",
             y_label: "particle-steps per second",
             log_log: true,
+            // The fastest paths' lines run along the top right at a million particles.
+            legend: plot::SeriesLabelPosition::LowerRight,
         },
         &series,
     )

@@ -166,6 +166,7 @@ fn main() {
                     x_label: "particles",
                     y_label: "frames per second",
                     log_log: false,
+                    legend: plot::SeriesLabelPosition::UpperRight,
                 },
                 &series,
             )

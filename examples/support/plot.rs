@@ -4,6 +4,7 @@
 // Each includer uses only some of these helpers.
 #![allow(dead_code)]
 
+pub use plotters::chart::SeriesLabelPosition;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::error::Error;
@@ -22,6 +23,8 @@ pub struct PlotSpec<'a> {
     pub y_label: &'a str,
     /// Logarithmic axes on both x and y.
     pub log_log: bool,
+    /// The corner of the legend, chosen where the lines leave room.
+    pub legend: SeriesLabelPosition,
 }
 
 /// Writes `header` and `rows` to `path` as CSV (no field may hold a comma).
@@ -110,7 +113,7 @@ where
         .label_font(("sans-serif", 20))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
+        .position(spec.legend.clone())
         .draw()?;
     Ok(())
 }
