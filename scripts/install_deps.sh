@@ -4,8 +4,8 @@
 # loader, pkg-config, and the X11 client libraries winit opens a window with.
 #
 # On Debian 12 lavapipe comes from bookworm-backports (Mesa 25): bookworm's own Mesa 22.3 runs
-# the fire's compute shaders about three times slower (README, Performance), and its
-# storage-buffer loads are what the GPU path's figures measured there, not the shaders.
+# the fire's compute shaders about four times slower (README, Performance), so the GPU
+# figures measured on it say more about its code generation than about the shaders.
 set -euo pipefail
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"

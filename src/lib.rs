@@ -209,8 +209,9 @@ impl FirePlugin {
     ///
     /// Without this call the plugin chooses: the GPU, unless the device is a software
     /// renderer (Mesa's lavapipe, SwiftShader, WARP), whose compute shaders run on the same
-    /// CPU cores as the CPU solver but slower (on lavapipe, below one CPU thread's rate), so
-    /// there the CPU solver runs and the GPU only draws.
+    /// CPU cores as the CPU solver, which also draw the scene, and no faster (on Mesa 22.3's
+    /// lavapipe below one CPU thread's rate, on Mesa 25's about two threads'), so there the
+    /// CPU solver runs and the GPU only draws.
     pub fn with_backend(mut self, backend: FireBackend) -> Self {
         self.backend = Some(backend);
         self
@@ -323,7 +324,7 @@ impl Plugin for FirePlugin {
         {
             info!(
                 "the render device is a software renderer, so the fire runs on the CPU solver, \
-                 which is faster on the same cores; FirePlugin::with_backend(FireBackend::Gpu) \
+                 which is as fast or faster on the same cores; FirePlugin::with_backend(FireBackend::Gpu) \
                  runs it in compute shaders anyway"
             );
         }

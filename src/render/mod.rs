@@ -73,8 +73,8 @@ pub enum FireBackend {
 impl FireBackend {
     /// The backend the plugin chooses for a device of `class` when the game does not
     /// ([`FirePlugin::with_backend`](crate::FirePlugin::with_backend)): the CPU solver on a
-    /// software renderer, whose "GPU" is the same CPU cores running the shaders slower, the
-    /// GPU on any other.
+    /// software renderer, whose "GPU" is the same CPU cores running the shaders no faster,
+    /// the GPU on any other.
     pub fn for_device(class: DeviceClass) -> FireBackend {
         match class {
             DeviceClass::Software => FireBackend::Cpu,
