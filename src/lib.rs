@@ -324,8 +324,8 @@ impl Plugin for FirePlugin {
         {
             info!(
                 "the render device is a software renderer, so the fire runs on the CPU solver, \
-                 which is as fast or faster on the same cores; FirePlugin::with_backend(FireBackend::Gpu) \
-                 runs it in compute shaders anyway"
+                 which is as fast or faster on the same cores; \
+                 FirePlugin::with_backend(FireBackend::Gpu) runs it in compute shaders anyway"
             );
         }
         let backend = render::setup_render(app, preferred);

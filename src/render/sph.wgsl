@@ -31,12 +31,9 @@
 @group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
 @group(0) @binding(10) var<uniform> colliders: GpuColliders;
 
-// Row `row` (0..NEIGHBOR_ROWS) of the candidate neighbours of x, in cell `base`: the particles
-// of the row's one or two runs of cells (see `neighbor_row`), `count` of them, the first
-// `first_count` from `first` on in `sorted` and the rest from `second` on (`candidate`).
-// `section` is 0 for the volume's particles, cell_count + 1 for its boundary particles. The
-// row is cut once for both its runs, and a pass reads both in one loop: the row's cut is
-// most of a candidate's cost where most cells hold one or two particles.
+// One row of candidate neighbours: the particles of its one or two runs of cells (see
+// `neighbor_row`), `count` of them, the first `first_count` from `first` on in `sorted` and the
+// rest from `second` on (`candidate`).
 struct CandidateRow {
     first: u32,
     first_count: u32,
@@ -44,6 +41,10 @@ struct CandidateRow {
     count: u32,
 }
 
+// Row `row` (0..NEIGHBOR_ROWS) of the candidate neighbours of x, in cell `base`; `section` is
+// 0 for the volume's particles, cell_count + 1 for its boundary particles. A row is cut once
+// for both its runs, which a pass reads in one loop: the cut costs as much as several of the
+// row's candidates (7 of the density pass's 32 ms at 30,000 particles on lavapipe).
 fn candidate_row(x: vec3<f32>, base: vec3<i32>, row: u32, section: u32) -> CandidateRow {
     let cells = neighbor_row(params, x, base, row) + vec4<u32>(section);
     var candidates = CandidateRow(0u, 0u, 0u, 0u);
