@@ -1,7 +1,8 @@
 //! The candle preset at three resolutions spanning 8× in particle count
 //! ([`FireSettings::with_spacing`]) under one steady cross-wind: its mean height, width and
 //! tilt, in metres and degrees, and what a step costs. Minutes of work at the finest spacing
-//! (most of an hour on lavapipe), so ignored by default:
+//! (the GPU test took 35 minutes on Mesa 22.3's lavapipe, 10 on Mesa 25's), so ignored by
+//! default:
 //! `cargo test --test integration convergence -- --ignored --nocapture --test-threads 1`. The
 //! CI-sized variant compares the two coarser resolutions (2× in count) on the CPU.
 
