@@ -124,7 +124,7 @@ fn the_candle_burns_the_same_flame_at_twice_the_particles_on_the_cpu() {
 }
 
 #[test]
-#[ignore = "most of an hour on lavapipe; run with --ignored"]
+#[ignore = "10 minutes on Mesa 25's lavapipe, 35 on Mesa 22.3's; run with --ignored"]
 fn the_candle_burns_the_same_flame_at_three_resolutions_on_the_gpu() {
     check_convergence(true, &SPACING_RATIOS);
 }
