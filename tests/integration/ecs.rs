@@ -250,14 +250,15 @@ fn twin_small_flames(
 ) -> Option<(App, [(Entity, Vec3); 2])> {
     let scale = 0.05;
     let bench = TestBench::Bench2;
-    let mut app = create(FireSettings::default().at_length_scale(scale))?;
+    let settings = FireSettings::default();
+    let mut app = create(settings.at_length_scale(scale))?;
     let size = FireVolume::for_bench(bench).size;
     let (wick, wick_size) = bench.heat_source();
     let small_centre = Vec3::new(-1.0, 0.0, 0.0);
     let small = app
         .world_mut()
         .spawn((
-            FireVolume::new(size * scale, FireSettings::default().particle_count),
+            FireVolume::new(size * scale, settings.particle_count),
             Transform::from_translation(small_centre),
         ))
         .id();
@@ -272,10 +273,7 @@ fn twin_small_flames(
     let turned = app
         .world_mut()
         .spawn((
-            FireVolume::new(
-                Vec3::new(size.x, size.z, size.y),
-                FireSettings::default().particle_count,
-            ),
+            FireVolume::new(Vec3::new(size.x, size.z, size.y), settings.particle_count),
             Transform::from_translation(turned_centre)
                 .with_rotation(rotation)
                 .with_scale(Vec3::splat(scale)),

@@ -263,13 +263,14 @@ fn restore(world: &mut World, fire: &SmallFire) {
     *world.get_mut::<FireCollider>(collider).unwrap() = ball;
     *world.get_mut::<Transform>(collider).unwrap() = at;
     let bench = TestBench::Bench2;
-    *world.resource_mut::<FireSettings>() = FireSettings::default();
+    let settings = FireSettings::default();
+    let particle_count = settings.particle_count;
+    *world.resource_mut::<FireSettings>() = settings;
     *world.resource_mut::<Wind>() = Wind::default();
     if let Some(mut look) = world.get_resource_mut::<FireAppearance>() {
         *look = FireAppearance::default();
     }
-    *world.get_mut::<FireVolume>(volume).unwrap() =
-        FireVolume::new(volume_size, FireSettings::default().particle_count);
+    *world.get_mut::<FireVolume>(volume).unwrap() = FireVolume::new(volume_size, particle_count);
     *world.get_mut::<Transform>(volume).unwrap() = Transform::IDENTITY;
     *world.get_mut::<HeatSource>(source).unwrap() = HeatSource::new(bench.heat_source().1);
     *world.get_mut::<Transform>(source).unwrap() = Transform::from_translation(wick);
@@ -289,15 +290,12 @@ struct SmallFire {
 /// steps a frame stay quick), with a collider beside the flame.
 fn small_fire(mut app: App) -> (App, SmallFire) {
     let bench = TestBench::Bench2;
-    let spacing = FireSettings::default().rest_spacing();
-    let size = Vec3::new(7.0, 14.0, 7.0) * spacing;
+    let settings = FireSettings::default();
+    let size = Vec3::new(7.0, 14.0, 7.0) * settings.rest_spacing();
     let wick = Vec3::new(0.0, -0.3 * size.y, 0.0);
     let volume = app
         .world_mut()
-        .spawn(FireVolume::new(
-            size,
-            FireSettings::default().particle_count,
-        ))
+        .spawn(FireVolume::new(size, settings.particle_count))
         .id();
     let source = app
         .world_mut()
