@@ -229,7 +229,11 @@ fn main() -> AppExit {
             .map_or_else(default, |size| WindowResolution::new(size.x, size.y));
         app.add_plugins(DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window {
-                title: "bevy_sph_fire: candle room".into(),
+                // The controls live in the title, which needs no text renderer (and no font stack to
+                // build) in the examples' dependencies.
+                title: "bevy_sph_fire: candle room  |  Space: open / close the window  |  H: pass \
+                        a hand over the candle  |  drag: orbit  |  scroll: zoom"
+                    .into(),
                 resolution,
                 ..default()
             }),
@@ -431,19 +435,6 @@ fn setup_camera(
         ));
         camera.insert(RenderTarget::from(target.clone()));
         commands.insert_resource(Offscreen(target));
-    } else {
-        commands.spawn((
-            Text::new(
-                "Space: open / close the window  |  H: pass a hand over the candle  |  drag: \
-                 orbit  |  scroll: zoom",
-            ),
-            Node {
-                position_type: PositionType::Absolute,
-                top: Val::Px(12.0),
-                left: Val::Px(12.0),
-                ..default()
-            },
-        ));
     }
 }
 

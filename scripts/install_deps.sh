@@ -23,7 +23,12 @@ fi
 codename="$(. /etc/os-release && echo "${VERSION_CODENAME:-}")"
 mesa="$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers)"
 if [ "$codename" = bookworm ] && dpkg --compare-versions "$mesa" lt 25; then
-  echo "deb http://deb.debian.org/debian bookworm-backports main" |
+  # Backports from the mirror this machine already takes bookworm from, so a local or
+  # corporate mirror keeps working; deb.debian.org only where apt names none.
+  mirror="$(apt-get indextargets --format '$(REPO_URI)' "Release: bookworm" \
+    "Identifier: Packages" 2>/dev/null | head -n 1)"
+  mirror="${mirror:-http://deb.debian.org/debian/}"
+  echo "deb ${mirror} bookworm-backports main" |
     $sudo tee /etc/apt/sources.list.d/bookworm-backports.list >/dev/null
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends -t bookworm-backports mesa-vulkan-drivers

@@ -22,4 +22,6 @@ cargo run --example candle_room -- --headless --frames 6 --open-at 3 \
   --out "$CARGO_TARGET_DIR/candle_room_frames"
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
+# With the examples, rustdoc resolves the dev-dependencies' features too, so it reuses the
+# check build clippy just made instead of checking Bevy again with the library's features.
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --examples

@@ -118,16 +118,16 @@ where
     Ok(())
 }
 
-/// Gives `plotters` Bevy's embedded font under the name the plots ask for, so no system font
-/// is needed.
+/// Gives `plotters` the crate's own copy of Fira Mono (`assets/fonts/`) under the name the
+/// plots ask for, so no system font is needed.
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        // Only fails on a font that does not parse, and this one is Bevy's own.
+        // Only fails on a font that does not parse, and this one is a copy of Bevy's own.
         let _ = plotters::style::register_font(
             "sans-serif",
             FontStyle::Normal,
-            bevy::text::DEFAULT_FONT_DATA,
+            include_bytes!("../../assets/fonts/FiraMono-subset.ttf"),
         );
     });
 }
