@@ -41,9 +41,9 @@ mod scaled_scene;
 
 use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
+use bevy_sph_fire::FIRE_GPU_STAGES;
 use bevy_sph_fire::GpuFireStatus;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
 use glam::Affine3A;
@@ -326,7 +326,7 @@ fn main() {
         }
     };
     let settings = FireSettings {
-        max_substeps: 8,
+        max_steps_per_frame: 8,
         ..FireSettings::default()
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

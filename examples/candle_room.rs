@@ -44,8 +44,8 @@ use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy::window::WindowResolution;
+use bevy_sph_fire::FIRE_GPU_STAGES;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::simulation::FIRE_GPU_STAGES;
 use candle_fire::{
     CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, Orbit,
     PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, ROOM_BLOCKS, Surface, WICK, WindowDraught,
@@ -227,18 +227,21 @@ fn main() -> AppExit {
         let resolution = options
             .size
             .map_or_else(default, |size| WindowResolution::new(size.x, size.y));
-        app.add_plugins(DefaultPlugins.set(WindowPlugin {
-            primary_window: Some(Window {
-                // The controls live in the title, which needs no text renderer (and no font stack to
-                // build) in the examples' dependencies.
-                title: "bevy_sph_fire: candle room  |  Space: open / close the window  |  H: pass \
+        app.add_plugins(
+            DefaultPlugins.set(WindowPlugin {
+                primary_window: Some(Window {
+                    // The controls live in the title, which needs no text renderer (and no font stack to
+                    // build) in the examples' dependencies.
+                    title:
+                        "bevy_sph_fire: candle room  |  Space: open / close the window  |  H: pass \
                         a hand over the candle  |  drag: orbit  |  scroll: zoom"
-                    .into(),
-                resolution,
+                            .into(),
+                    resolution,
+                    ..default()
+                }),
                 ..default()
             }),
-            ..default()
-        }));
+        );
         // A frame longer than this advances the world (and the fire) by this alone, as the
         // capture mode's frames do, so on a slow device the fire runs behind real time instead
         // of taking more steps per frame and slowing every frame after.
@@ -464,7 +467,7 @@ fn toggle_window(
     options: Res<Options>,
     time: Res<Time>,
     mut state: ResMut<WindowState>,
-    mut draughts: Query<(Entity, &mut WindZone), With<WindowDraught>>,
+    mut wind_zones: Query<(Entity, &mut WindZone), With<WindowDraught>>,
     mut gusts: MessageWriter<WindGust>,
 ) {
     let frame = state.frame;
@@ -480,11 +483,11 @@ fn toggle_window(
         return;
     }
     state.open = !state.open;
-    let Ok((zone, mut draught)) = draughts.single_mut() else {
+    let Ok((entity, mut zone)) = wind_zones.single_mut() else {
         return;
     };
-    let (strength, gust) = window_draught(state.open, zone);
-    draught.strength = strength;
+    let (strength, gust) = window_draught(state.open, entity);
+    zone.strength = strength;
     gusts.write(gust);
 }
 

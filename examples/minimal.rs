@@ -15,12 +15,13 @@ fn main() {
 }
 
 fn setup(mut commands: Commands) {
-    let bench = TestBench::Bench2;
-    let (wick, wick_size) = bench.heat_source();
-    commands.spawn(FireVolume::for_bench(bench));
+    // A torch-sized flame (about 14 cm tall) in its own box of air, 22 × 48 cm.
+    let torch = FirePreset::Torch;
+    let (wick, wick_size) = torch.heat_source();
+    commands.spawn((torch.volume(), VolumeFireSettings(torch.settings())));
     commands.spawn((
         HeatSource::new(wick_size),
         Transform::from_translation(wick),
     ));
-    commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, -1.5, 9.0)));
+    commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, -0.075, 0.45)));
 }

@@ -10,7 +10,7 @@ mod headless;
 #[path = "../tests/support/soak.rs"]
 mod soak;
 
-use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::paper::TestBench;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -28,7 +28,7 @@ fn main() {
         if !only_gpu {
             let report = soak::soak_cpu(bench, cpu_steps);
             println!("{report}");
-            failed |= !report.finite || report.particles.0 != report.particles.1;
+            failed |= !report.held();
         }
         if !only_cpu {
             match headless::headless_gpu_app(bench.settings(), bench.settings().time_step) {
@@ -37,7 +37,7 @@ fn main() {
                         headless::read_particles(app, volume, steps)
                     });
                     println!("{report}");
-                    failed |= !report.finite || report.particles.0 != report.particles.1;
+                    failed |= !report.held();
                 }
                 Err(reason) => {
                     println!("{bench:?} on the GPU: no usable adapter ({reason})");

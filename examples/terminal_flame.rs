@@ -12,7 +12,8 @@
 mod headless;
 
 use bevy::prelude::*;
-use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::CpuSimulation;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use std::time::Instant;
 

@@ -4,7 +4,7 @@
 # loader, pkg-config, and the X11 client libraries winit opens a window with.
 #
 # On Debian 12 lavapipe comes from bookworm-backports (Mesa 25): bookworm's own Mesa 22.3 runs
-# the fire's compute shaders about four times slower (README, Performance), so the GPU
+# the fire's compute shaders about four times slower (docs/performance.md), so the GPU
 # figures measured on it say more about its code generation than about the shaders.
 set -euo pipefail
 sudo=""

@@ -11,8 +11,8 @@ use bevy::prelude::*;
 /// [`FireSettings::solver_step`](crate::FireSettings::solver_step), the longest step the
 /// settings are stable at; steps that fit the frame were chosen over interpolating drawn
 /// positions because they need no second copy of the particles and no lag of a step. A frame
-/// that would need more than [`FireSettings::max_substeps`](crate::FireSettings::max_substeps)
-/// steps of `Δt` (each of [`substeps`](crate::FireSettings::substeps) solver steps) takes that
+/// that would need more than [`FireSettings::max_steps_per_frame`](crate::FireSettings::max_steps_per_frame)
+/// steps of `Δt` (each of [`solver_steps_per_step`](crate::FireSettings::solver_steps_per_step) solver steps) takes that
 /// many full steps and drops the rest of its time, so one slow frame cannot make the next one
 /// slower.
 ///
@@ -78,7 +78,7 @@ pub fn advance_fire_clocks(
         clock.advance(
             time.delta_secs(),
             settings.solver_step(),
-            settings.max_substeps * settings.substeps(),
+            settings.max_steps_per_frame * settings.solver_steps_per_step(),
         );
     }
 }

@@ -6,9 +6,12 @@
 //! skin is sampled with boundary particles that add to the density of the air beside it and
 //! push it away, and air never ends a step inside it.
 
-use crate::settings::{ActiveFireSettings, ConfigError, Rule, VolumeSettings, check, check_vec};
+use crate::settings::{
+    ActiveFireSettings, ConfigError, FireSettings, Rule, VolumeSettings, check, check_vec,
+};
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
-use crate::volume::{FireVolume, check_volume_transform, simulation_frame};
+use crate::status::FireVolumeStatus;
+use crate::volume::{FireVolume, simulation_frame};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 use std::sync::Arc;
@@ -143,8 +146,24 @@ pub struct ColliderMotion {
     previous: Option<(Quat, Vec3)>,
 }
 
+/// The fastest a [`FireCollider`] is taken to move, m/s: past it (or past a quarter turn in
+/// one frame) the frame's change of pose is a teleport, not motion, and pushes no air. Nothing
+/// a game carries through a fire moves so fast (a thrown torch, a swung sword: tens of m/s),
+/// while a jump across a room in one frame is hundreds.
+pub const MAX_COLLIDER_SPEED: f32 = 100.0;
+
+impl ColliderMotion {
+    /// Forgets the collider's previous pose, so that its next measured motion is zero: for a
+    /// game that moves a collider by a jump (a respawn, a door snapped shut) slower than
+    /// [`MAX_COLLIDER_SPEED`], which would otherwise push the air at the jump's speed.
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+}
+
 /// Measures each collider's [`ColliderMotion`] from how its transform changed since the last
-/// frame. A collider that does not move is not marked changed.
+/// frame; a change faster than [`MAX_COLLIDER_SPEED`] or past a quarter turn is a teleport
+/// and measures as rest. A collider that does not move is not marked changed.
 pub fn track_collider_motion(
     time: Res<Time>,
     mut colliders: Query<(&GlobalTransform, &mut ColliderMotion)>,
@@ -161,7 +180,15 @@ pub fn track_collider_motion(
                 } else {
                     angle
                 };
-                ((translation - previous_translation) / dt, axis * angle / dt)
+                let linear = (translation - previous_translation) / dt;
+                if linear.length() > MAX_COLLIDER_SPEED
+                    || angle.abs() > std::f32::consts::FRAC_PI_2
+                    || !linear.is_finite()
+                {
+                    (Vec3::ZERO, Vec3::ZERO)
+                } else {
+                    (linear, axis * angle / dt)
+                }
             }
             _ => (Vec3::ZERO, Vec3::ZERO),
         };
@@ -247,6 +274,50 @@ fn wall_slabs(walls: BVec3, size: Vec3, support: f32) -> Vec<SolidCollider> {
     slabs
 }
 
+/// The walls and colliders of the volume `entity` (`simulated`, its size in world units, at
+/// `world_from_sim`), sampled into boundary particles for `settings`; `None` where nothing
+/// solid reaches it.
+fn sample_solids(
+    entity: Entity,
+    simulated: &FireVolume,
+    world_from_sim: &Affine3A,
+    settings: &FireSettings,
+    colliders: &Query<(&FireCollider, &GlobalTransform, &ColliderMotion)>,
+) -> Option<Arc<SolidBoundary>> {
+    let support = settings.kernel_support();
+    let mut found = wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
+    let (others, reaching_others) =
+        solid_colliders(colliders.iter(), world_from_sim, simulated.size, support);
+    let reaching = found.len() + reaching_others;
+    found.extend(others);
+    found.truncate(MAX_FIRE_COLLIDERS);
+    if reaching > MAX_FIRE_COLLIDERS {
+        warn_once!(
+            "{reaching} FireColliders reach into {entity}; only the first \
+             {MAX_FIRE_COLLIDERS} are simulated"
+        );
+    }
+    (!found.is_empty()).then(|| {
+        let sampled = SolidBoundary::sample(
+            simulated.boundary.domain(simulated.size),
+            support,
+            settings.rest_spacing(),
+            &found,
+            settings.ambient_temperature,
+            MAX_BOUNDARY_PER_BUDGET * simulated.particle_budget.max(1) as usize,
+        );
+        if sampled.skipped > 0 {
+            warn_once!(
+                "{} FireColliders reaching into {entity} would need more than \
+                 {MAX_BOUNDARY_PER_BUDGET} boundary particles per particle of its budget; \
+                 they are ignored",
+                sampled.skipped
+            );
+        }
+        Arc::new(sampled)
+    })
+}
+
 /// Resamples the [`VolumeSolids`] of every volume whose colliders, transform or settings
 /// changed (`FireSystems::Configure`).
 #[allow(clippy::type_complexity)]
@@ -271,6 +342,7 @@ pub fn update_volume_solids(
         Ref<FireVolume>,
         Ref<GlobalTransform>,
         VolumeSettings,
+        Ref<FireVolumeStatus>,
         &mut VolumeSolids,
     )>,
 ) {
@@ -280,8 +352,13 @@ pub fn update_volume_solids(
         || removed.read().count() > 0
         || count != *known_count;
     *known_count = count;
-    for (entity, volume, transform, own, mut solids) in &mut volumes {
-        if !(everything || own.changed() || volume.is_changed() || transform.is_changed()) {
+    for (entity, volume, transform, own, status, mut solids) in &mut volumes {
+        if !(everything
+            || own.changed()
+            || volume.is_changed()
+            || transform.is_changed()
+            || status.is_changed())
+        {
             continue;
         }
         let Some(settings) = own.get(&global) else {
@@ -290,47 +367,13 @@ pub fn update_volume_solids(
         let world_from_sim = simulation_frame(&transform);
         let simulated = volume.in_world(&transform);
         // A volume that cannot be simulated holds no solids (and its grid could not be built).
-        if check_volume_transform(&transform)
-            .and_then(|()| simulated.validate(settings))
-            .is_err()
-        {
+        if status.config_refusal().is_some() {
             if solids.boundary.is_some() {
                 solids.boundary = None;
             }
             continue;
         }
-        let support = settings.kernel_support();
-        let mut found = wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
-        let (others, reaching_others) =
-            solid_colliders(colliders.iter(), &world_from_sim, simulated.size, support);
-        let reaching = found.len() + reaching_others;
-        found.extend(others);
-        found.truncate(MAX_FIRE_COLLIDERS);
-        if reaching > MAX_FIRE_COLLIDERS {
-            warn_once!(
-                "{reaching} FireColliders reach into {entity}; only the first \
-                 {MAX_FIRE_COLLIDERS} are simulated"
-            );
-        }
-        let boundary = (!found.is_empty()).then(|| {
-            let sampled = SolidBoundary::sample(
-                simulated.boundary.domain(simulated.size),
-                support,
-                settings.rest_spacing(),
-                &found,
-                settings.ambient_temperature,
-                MAX_BOUNDARY_PER_BUDGET * simulated.particle_budget.max(1) as usize,
-            );
-            if sampled.skipped > 0 {
-                warn_once!(
-                    "{} FireColliders reaching into {entity} would need more than \
-                     {MAX_BOUNDARY_PER_BUDGET} boundary particles per particle of its budget; \
-                     they are ignored",
-                    sampled.skipped
-                );
-            }
-            Arc::new(sampled)
-        });
+        let boundary = sample_solids(entity, &simulated, &world_from_sim, settings, &colliders);
         if boundary.is_some() || solids.boundary.is_some() {
             solids.boundary = boundary;
         }

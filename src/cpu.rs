@@ -1,26 +1,32 @@
 //! The CPU backend: runs the reference [`FireSolver`] for every [`FireVolume`] in the main
-//! world, for apps without a renderer (`MinimalPlugins`, servers, tests).
+//! world, for apps without a renderer (`MinimalPlugins`, servers, tests), following the
+//! lifecycle of [`crate::status`].
 
 use crate::clock::FireClock;
-use crate::collider::VolumeSolids;
-use crate::heat::HeatSource;
-use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
-use crate::sim::boundary::SolidBoundary;
-use crate::sim::grid::Domain;
-use crate::sim::{FireSolver, HeatBox, Particles, SphParams, lattice_fill, summarize_flame};
-use crate::volume::{
-    FireStats, FireVolume, VolumeBoundary, check_volume_transform, simulation_frame,
+use crate::inputs::FireVolumeInputs;
+use crate::render::{
+    FireParticleUpload, FireParticlesReadback, GpuParticle, ReadbackFireParticles,
 };
-use crate::wind::{Wind, WindZone, draught_zones};
-use bevy::math::Affine3A;
-use bevy::platform::collections::HashMap;
+use crate::settings::{ActiveFireSettings, VolumeSettings};
+use crate::sim::{FireSolver, Particles, fill_around_solids, summarize_flame};
+use crate::status::{
+    FireVolumeStatus, UploadError, VolumeRefusal, next_generation, set_backend_refusal,
+};
+use crate::volume::{FireStats, FireVolume};
 use bevy::prelude::*;
+use std::sync::Arc;
 
 /// The CPU solver state of one [`FireVolume`], on the volume's entity. Created when the volume
 /// is spawned or changed and removed with it.
 #[derive(Component, Clone, Debug)]
 pub struct CpuSimulation {
     solver: FireSolver,
+    /// The volume as filled (its size in world units): a different value refills it.
+    volume: FireVolume,
+    /// Solver steps of `Δt` run since it was filled.
+    steps: u64,
+    /// Which filling this is (see [`FireParticlesReadback::generation`]).
+    generation: u64,
 }
 
 impl CpuSimulation {
@@ -33,112 +39,105 @@ impl CpuSimulation {
     pub fn solver_mut(&mut self) -> &mut FireSolver {
         &mut self.solver
     }
+
+    /// Steps of `Δt` run since the volume was last filled.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
 }
 
-/// Fills every new or changed [`FireVolume`] with particles at rest, refills one whose
-/// transform's scale changed its size in world units, and re-checks every volume when the
-/// settings change: one they make invalid is refused (and freed) with an error, once per
-/// reason, while the others keep running.
+/// Fills every volume that is new, whose value changed (its size in world units included) or
+/// whose [`FireParticleUpload`] is new, and frees those [`check_fire_volumes`] refused: the
+/// same rule the GPU backend follows.
+///
+/// [`check_fire_volumes`]: crate::status::check_fire_volumes
 #[allow(clippy::type_complexity)]
 pub fn create_cpu_simulations(
     mut commands: Commands,
     global: Res<ActiveFireSettings>,
-    volumes: Query<(
-        Entity,
-        Ref<FireVolume>,
-        &GlobalTransform,
-        Option<&CpuSimulation>,
-        &VolumeSolids,
-        VolumeSettings,
-    )>,
-    mut refused: Local<HashMap<Entity, String>>,
+    mut volumes: Query<
+        (
+            Entity,
+            &FireVolumeInputs,
+            Option<&CpuSimulation>,
+            VolumeSettings,
+            Option<Ref<FireParticleUpload>>,
+            &mut FireVolumeStatus,
+        ),
+        With<FireVolume>,
+    >,
 ) {
-    refused.retain(|entity, _| volumes.contains(*entity));
-    for (entity, volume, transform, simulation, solids, own) in &volumes {
-        let settings_changed = global.is_changed() || own.changed();
-        let Some(settings) = own.get(&global) else {
-            // Its own settings have never been valid (and were reported as such).
-            if simulation.is_some() {
-                commands.entity(entity).remove::<CpuSimulation>();
-            }
-            continue;
-        };
-        let volume_in_world = volume.in_world(transform);
-        // Bitwise, so that a NaN size counts as unchanged once reported.
-        let resized = simulation.is_none_or(|s| {
-            s.solver.domain().size.to_array().map(f32::to_bits)
-                != volume_in_world.size.to_array().map(f32::to_bits)
-        });
-        if !volume.is_changed() && !resized && !settings_changed {
-            continue;
-        }
-        let checked =
-            check_volume_transform(transform).and_then(|()| volume_in_world.validate(settings));
-        if let Err(error) = checked {
-            let reason = error.to_string();
-            if refused.get(&entity) != Some(&reason) {
-                warn!("{reason} on {entity}; the volume is not simulated");
-                refused.insert(entity, reason);
-            }
+    for (entity, inputs, simulation, own, upload, mut status) in &mut volumes {
+        if own.get(&global).is_none() || status.config_refusal().is_some() {
             if simulation.is_some() {
                 commands.entity(entity).remove::<CpuSimulation>();
             }
             continue;
         }
-        refused.remove(&entity);
-        if simulation.is_some() && !volume.is_changed() && !resized {
+        let stale = simulation.is_none_or(|s| s.volume != inputs.volume)
+            || upload.as_ref().is_some_and(|u| u.is_changed());
+        if !stale {
             continue;
         }
-        commands.entity(entity).insert(CpuSimulation {
-            solver: fill_volume(entity, &volume_in_world, settings, solids),
-        });
+        match fill_volume(entity, inputs, upload.as_deref()) {
+            Ok(simulation) => {
+                set_backend_refusal(&mut status, entity, None);
+                commands.entity(entity).insert(simulation);
+            }
+            Err(error) => {
+                set_backend_refusal(&mut status, entity, Some(VolumeRefusal::Upload(error)));
+                if simulation.is_some() {
+                    commands.entity(entity).remove::<CpuSimulation>();
+                }
+            }
+        }
     }
 }
 
-/// A solver over `volume` (its size in world units) filled with particles at rest, none
-/// inside its solids.
+/// A solver over the volume of `inputs` filled from the game's upload, wrapped into the box,
+/// or else with particles at rest, none inside its solids.
 fn fill_volume(
     entity: Entity,
-    volume: &FireVolume,
-    settings: &FireSettings,
-    solids: &VolumeSolids,
-) -> FireSolver {
+    inputs: &FireVolumeInputs,
+    upload: Option<&FireParticleUpload>,
+) -> Result<CpuSimulation, UploadError> {
+    let (volume, settings) = (&inputs.volume, &inputs.settings);
     let domain = volume.boundary.domain(volume.size);
-    let spacing = settings.rest_spacing();
-    let (positions, used) = fill_around_solids(
-        &domain,
-        spacing,
-        volume.particle_budget,
-        solids.boundary().map(|b| &**b),
-    );
-    if used.max_element() > spacing * 1.05 {
-        warn!(
-            "FireVolume.particle_budget {} is too small to fill {entity} at rest density \
-             (spacing {spacing}); filled at spacing {used}, below rest density",
-            volume.particle_budget
-        );
-    }
-    let mut solver = FireSolver::new(
-        domain,
-        Particles::at_rest(positions, settings.ambient_temperature),
-    );
-    solver.set_boundary(solids.boundary().cloned());
-    solver
-}
-
-/// [`lattice_fill`] of `domain`, less the positions inside `solids`: what both backends start
-/// a volume from.
-pub(crate) fn fill_around_solids(
-    domain: &Domain,
-    spacing: f32,
-    budget: u32,
-    solids: Option<&SolidBoundary>,
-) -> (Vec<Vec3>, Vec3) {
-    let (mut positions, used) = lattice_fill(domain, spacing, budget as usize);
-    if let Some(boundary) = solids {
-        positions.retain(|&p| !boundary.covers(p));
-    }
-    (positions, used)
+    let particles = match upload {
+        Some(upload) => {
+            upload.validate()?;
+            let mut particles = GpuParticle::to_particles(&upload.particles);
+            for p in &mut particles.positions {
+                *p = domain.wrap_position(*p);
+            }
+            particles
+        }
+        None => {
+            let spacing = settings.rest_spacing();
+            let (positions, used) = fill_around_solids(
+                &domain,
+                spacing,
+                volume.particle_budget,
+                inputs.solids.as_deref(),
+            );
+            if used.max_element() > spacing * 1.05 {
+                warn!(
+                    "FireVolume.particle_budget {} is too small to fill {entity} at rest \
+                     density (spacing {spacing}); filled at spacing {used}, below rest density",
+                    volume.particle_budget
+                );
+            }
+            Particles::at_rest(positions, settings.ambient_temperature)
+        }
+    };
+    let mut solver = FireSolver::new(domain, particles);
+    solver.set_boundary(inputs.solids.clone());
+    Ok(CpuSimulation {
+        solver,
+        volume: volume.clone(),
+        steps: 0,
+        generation: next_generation(),
+    })
 }
 
 /// Frees the particles of entities that lost their [`FireVolume`].
@@ -150,107 +149,84 @@ pub fn remove_cpu_simulations(mut commands: Commands, mut removed: RemovedCompon
     }
 }
 
-/// The enabled, valid heat sources, as boxes in a volume's [`simulation_frame`]
-/// `world_from_sim`.
-pub(crate) fn heat_boxes<'a>(
-    sources: impl Iterator<Item = (&'a HeatSource, &'a GlobalTransform)>,
-    world_from_sim: &Affine3A,
-    default_temperature: f32,
-) -> Vec<HeatBox> {
-    sources
-        .filter(|(source, transform)| {
-            source.enabled
-                && source.validate().is_ok()
-                && transform.affine().is_finite()
-                && transform.affine().matrix3.determinant().is_normal()
-        })
-        .map(|(source, transform)| HeatBox {
-            volume_to_box: transform.affine().inverse() * *world_from_sim,
-            half_extents: source.size * 0.5,
-            temperature: source.temperature.unwrap_or(default_temperature),
-        })
-        .collect()
-}
-
-/// Steps every volume's solver [`FireClock::steps_this_frame`] times, with the settings it
-/// runs with.
+/// Steps every volume's solver [`FireClock::steps_this_frame`] times on its
+/// [`FireVolumeInputs`], and refills (counted in its [`FireVolumeStatus`]) one whose particles
+/// went non-finite.
 #[allow(clippy::type_complexity)]
 pub fn step_cpu_simulations(
-    global: Res<ActiveFireSettings>,
-    wind: Res<Wind>,
-    sources: Query<(&HeatSource, &GlobalTransform)>,
-    zones: Query<(&WindZone, &GlobalTransform)>,
     mut volumes: Query<(
         Entity,
-        &GlobalTransform,
         &FireClock,
-        VolumeSettings,
-        Ref<VolumeSolids>,
+        Ref<FireVolumeInputs>,
+        Option<&FireParticleUpload>,
         &mut CpuSimulation,
+        &mut FireVolumeStatus,
     )>,
 ) {
-    for (entity, transform, clock, own, solids, mut simulation) in &mut volumes {
-        let Some(settings) = own.get(&global) else {
-            continue;
+    for (entity, clock, inputs, upload, mut simulation, mut status) in &mut volumes {
+        let wanted = inputs.solids.as_ref().filter(|b| !b.colliders.is_empty());
+        let solids_changed = match (simulation.solver.boundary_arc(), wanted) {
+            (Some(a), Some(b)) => !Arc::ptr_eq(a, b),
+            (None, None) => false,
+            _ => true,
         };
-        if solids.is_changed() && !simulation.is_added() {
-            simulation.solver.set_boundary(solids.boundary().cloned());
+        if solids_changed {
+            simulation.solver.set_boundary(inputs.solids.clone());
         }
         if clock.steps_this_frame() == 0 {
             continue;
         }
-        let kernel = settings.kernel();
-        let world_from_sim = simulation_frame(transform);
-        let params = SphParams {
-            time_step: clock.step_length(),
-            ..settings.sph_params_in(&world_from_sim, wind.acceleration())
-        };
-        let heat = heat_boxes(
-            sources.iter(),
-            &world_from_sim,
-            settings.heat_source_temperature,
-        );
-        let draughts = draught_zones(zones.iter(), &world_from_sim);
+        let kernel = inputs.settings.kernel();
+        let params = inputs.params_for_step(clock.step_length());
         for _ in 0..clock.steps_this_frame() {
-            simulation.solver.step(&params, &kernel, &heat, &draughts);
+            simulation
+                .solver
+                .step(&params, &kernel, &inputs.heat, &inputs.wind_zones);
         }
+        simulation.steps += clock.steps_this_frame() as u64;
         // Every input is checked, so only a bug (or a cosmic ray) gets here: start the volume
         // afresh rather than let the NaN spread.
         if !simulation.solver.particles().is_finite() {
-            error!("a particle of {entity} became non-finite; the volume is refilled at rest");
-            let domain = *simulation.solver.domain();
-            let volume = FireVolume::new(domain.size, simulation.solver.particles().len() as u32)
-                .with_boundary(VolumeBoundary::OpenAlong(domain.open));
-            simulation.solver = fill_volume(entity, &volume, settings, &solids);
+            status.record_refill(entity, None);
+            // An upload that was good when it was applied is good now.
+            if let Ok(refilled) = fill_volume(entity, &inputs, upload) {
+                *simulation = refilled;
+            }
         }
     }
 }
 
 /// Writes each volume's [`FireStats`] from its particles.
-#[allow(clippy::type_complexity)]
-pub fn update_fire_stats(
-    global: Res<ActiveFireSettings>,
-    mut volumes: Query<(
-        &GlobalTransform,
-        &CpuSimulation,
-        VolumeSettings,
-        &mut FireStats,
-    )>,
-) {
-    for (transform, simulation, own, mut stats) in &mut volumes {
-        let Some(settings) = own.get(&global) else {
-            continue;
-        };
+pub fn update_fire_stats(mut volumes: Query<(&CpuSimulation, &FireVolumeInputs, &mut FireStats)>) {
+    for (simulation, inputs, mut stats) in &mut volumes {
         let particles = simulation.solver.particles();
         let summary = summarize_flame(
             particles,
             simulation.solver.domain(),
-            settings.flame_threshold,
+            inputs.settings.flame_threshold,
         );
-        *stats = FireStats::from_summary(
-            &summary,
-            particles.len() as u32,
-            &simulation_frame(transform),
-        );
+        *stats = FireStats::from_summary(&summary, particles.len() as u32, &inputs.world_from_sim);
+    }
+}
+
+/// Triggers [`FireParticlesReadback`] on each volume with [`ReadbackFireParticles`] whose
+/// particles changed this frame (it stepped or was filled), as the GPU backend does when its
+/// copy arrives. The CPU solver has no sorted copy or cell starts to give: those are empty.
+pub fn read_back_cpu_particles(
+    mut commands: Commands,
+    volumes: Query<(Entity, Ref<CpuSimulation>), With<ReadbackFireParticles>>,
+) {
+    for (entity, simulation) in &volumes {
+        if !simulation.is_changed() {
+            continue;
+        }
+        commands.trigger(FireParticlesReadback {
+            entity,
+            steps: simulation.steps,
+            generation: simulation.generation,
+            particles: GpuParticle::from_particles(simulation.solver.particles()),
+            sorted: Vec::new(),
+            cell_start: Vec::new(),
+        });
     }
 }

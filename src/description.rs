@@ -6,8 +6,8 @@ use bevy::prelude::*;
 
 use crate::heat::HeatSource;
 use crate::settings::{
-    ConfigError, ConfigProblem, FireSettings, MAX_STEPS_PER_FRAME, Rule, SMOOTHING_PER_SPACING,
-    check, check_vec,
+    ConfigError, ConfigProblem, FireSettings, MAX_SOLVER_STEPS_PER_FRAME, Rule,
+    SMOOTHING_PER_SPACING, check, check_vec,
 };
 use crate::sim::equations;
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
@@ -57,7 +57,7 @@ pub enum FireResolution {
 ///   - the force limit `0.25 √(h / a)`, `a = |g| (T_s − T_0)/T_s` the buoyancy of the hottest
 ///     air;
 ///   - the explicit limit of viscosity and diffusion, `1 / (max(ν, κ) W)` (see
-///     [`FireSettings::substeps`]), so each step is one solver step;
+///     [`FireSettings::solver_steps_per_step`]), so each step is one solver step;
 ///
 ///   and enough steps per frame to keep pace at [`DESCRIPTION_FRAME_TIME`].
 /// - **speed limit** (eq. 15's clamp): the speed of sound `c`, past which weakly compressible
@@ -68,7 +68,7 @@ pub enum FireResolution {
 /// the paper's benches.
 ///
 /// A fire costs in proportion to `c`: the default, a candle, takes about 1,900 steps per
-/// second of 3,500 particles. The paper's own parameters ([`TestBench`](crate::TestBench),
+/// second of 3,500 particles. The paper's own parameters ([`TestBench`](crate::paper::TestBench),
 /// [`FirePreset`](crate::FirePreset)) run at a speed of sound about equal to the flame's speed,
 /// a tenth of the cost and a far more compressible air.
 #[derive(Clone, Debug, PartialEq, Reflect)]
@@ -164,7 +164,7 @@ impl FireDescription {
             return Err(ConfigError {
                 owner: OWNER,
                 field: "heat_source_temperature",
-                value: self.heat_source_temperature,
+                value: self.heat_source_temperature.into(),
                 problem: ConfigProblem::OutOfRange {
                     min: self.ambient_temperature,
                     max: crate::settings::MAX_TEMPERATURE_CELSIUS,
@@ -249,7 +249,7 @@ impl FireDescription {
 
     /// The solver's settings, derived as the type's docs describe; or the first field that is
     /// wrong, including a resolution or flow speed that would need more steps per frame than
-    /// [`MAX_STEPS_PER_FRAME`].
+    /// [`MAX_SOLVER_STEPS_PER_FRAME`].
     pub fn settings(&self) -> Result<FireSettings, ConfigError> {
         self.validate()?;
         let h = self.spacing();
@@ -264,15 +264,15 @@ impl FireDescription {
         let diffusive = 1.0 / (self.viscosity.max(self.thermal_diffusivity) * weight_sum);
         let time_step = acoustic.min(force).min(diffusive);
         let steps_per_frame = (DESCRIPTION_FRAME_TIME / time_step).ceil();
-        if steps_per_frame > MAX_STEPS_PER_FRAME as f32 {
+        if steps_per_frame > MAX_SOLVER_STEPS_PER_FRAME as f32 {
             return Err(ConfigError {
                 owner: OWNER,
                 field: "resolution",
-                value: h,
+                value: h.into(),
                 problem: ConfigProblem::ExceedsLimit {
                     what: "solver steps per 1/30 s frame",
                     needed: steps_per_frame,
-                    limit: MAX_STEPS_PER_FRAME as f32,
+                    limit: MAX_SOLVER_STEPS_PER_FRAME as f32,
                 },
             });
         }
@@ -292,7 +292,7 @@ impl FireDescription {
             buoyancy_scale: 1.0,
             smoothing_length,
             time_step,
-            max_substeps: steps_per_frame as u32,
+            max_steps_per_frame: steps_per_frame as u32,
             heat_source_temperature: self.heat_source_temperature,
             flame_threshold: self.flame_threshold,
             cooling_rate: self.cooling_rate,
@@ -339,9 +339,9 @@ mod tests {
             "{}",
             s.time_step
         );
-        assert_eq!(s.substeps(), 1);
+        assert_eq!(s.solver_steps_per_step(), 1);
         // 1/30 s in steps of 5.33e-4 s: 62.5, so 63 per frame.
-        assert_eq!(s.max_substeps, 63);
+        assert_eq!(s.max_steps_per_frame, 63);
         // The speed limit is the speed of sound.
         assert!(close(s.max_speed(), 3.0, 1e-4), "{}", s.max_speed());
         assert_eq!(s.buoyancy_scale, 1.0);

@@ -1,6 +1,8 @@
 //! [`HeatSource`]: a box that keeps the air inside it hot, like a candle wick (paper §3.3).
 
 use crate::settings::{ConfigError, Rule, check};
+use crate::sim::HeatBox;
+use bevy::math::Affine3A;
 use bevy::prelude::*;
 
 /// A box heat source. Every step, particles of any [`FireVolume`](crate::FireVolume) that are
@@ -61,4 +63,27 @@ pub fn warn_invalid_heat_sources(sources: Query<(Entity, &HeatSource), Changed<H
             warn!("{error} on {entity}; the source heats nothing");
         }
     }
+}
+
+/// The enabled, valid heat sources, as boxes in a volume's
+/// [`simulation_frame`](crate::volume::simulation_frame) `world_from_sim`: what both backends
+/// heat the volume with.
+pub(crate) fn heat_boxes<'a>(
+    sources: impl Iterator<Item = (&'a HeatSource, &'a GlobalTransform)>,
+    world_from_sim: &Affine3A,
+    default_temperature: f32,
+) -> Vec<HeatBox> {
+    sources
+        .filter(|(source, transform)| {
+            source.enabled
+                && source.validate().is_ok()
+                && transform.affine().is_finite()
+                && transform.affine().matrix3.determinant().is_normal()
+        })
+        .map(|(source, transform)| HeatBox {
+            volume_to_box: transform.affine().inverse() * *world_from_sim,
+            half_extents: source.size * 0.5,
+            temperature: source.temperature.unwrap_or(default_temperature),
+        })
+        .collect()
 }

@@ -13,11 +13,11 @@
 //! Everything is in world units: metres, seconds, °C, and [`FireSettings`] says what each
 //! term means physically, at any time step and spacing. Viscosity `ν` and thermal
 //! diffusivity `κ` are in m²/s (a step past their explicit limit is split into
-//! [`substeps`](FireSettings::substeps)); buoyancy is the acceleration `g (T_0 − T)/T`,
+//! [`solver_steps_per_step`](FireSettings::solver_steps_per_step)); buoyancy is the acceleration `g (T_0 − T)/T`,
 //! independent of the particle mass; gravity and wind are in m/s², in world space, and a
 //! volume's rotation turns them into its frame while its scale only sizes the box. The same
 //! fire at a finer spacing is [`FireSettings::with_spacing`]; the same fire at another size
-//! is [`FireSettings::at_length_scale`]. The paper's Table 1 benches ([`TestBench`]) map onto
+//! is [`FireSettings::at_length_scale`]. The paper's Table 1 benches ([`paper::TestBench`]) map onto
 //! this description line by line; the default fire is bench 2's row with a wider kernel than
 //! the benches' (see [`settings::TABLE_1_SMOOTHING_PER_SPACING`]).
 //!
@@ -51,13 +51,14 @@
 //!
 //! let mut app = App::new();
 //! app.add_plugins((MinimalPlugins, TransformPlugin, FirePlugin::default()));
-//! let bench = TestBench::Bench2;
-//! let (wick, wick_size) = bench.heat_source();
-//! app.world_mut().spawn(FireVolume::for_bench(bench));
+//! let torch = FirePreset::Torch;
+//! let (wick, wick_size) = torch.heat_source();
+//! app.world_mut()
+//!     .spawn((torch.volume(), VolumeFireSettings(torch.settings())));
 //! app.world_mut().spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
 //! // A window opens: a gust to the right that builds over half a second.
 //! app.world_mut()
-//!     .write_message(WindGust::new(Vec3::X, 20.0).with_envelope(0.5, 1.0, 1.0));
+//!     .write_message(WindGust::new(Vec3::X, 5.0).with_envelope(0.5, 1.0, 1.0));
 //! app.update();
 //! ```
 //!
@@ -80,15 +81,17 @@
 //!
 //! let mut app = App::new();
 //! app.add_plugins((MinimalPlugins, TransformPlugin, FirePlugin::default()));
-//! let bench = TestBench::Bench2;
-//! let (wick, wick_size) = bench.heat_source();
-//! app.world_mut()
-//!     .spawn(FireVolume::for_bench(bench).with_boundary(VolumeBoundary::Open));
-//! app.world_mut().spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
-//! // A cold slab hanging over the flame: the hot air spreads along it.
+//! let torch = FirePreset::Torch;
+//! let (wick, wick_size) = torch.heat_source();
 //! app.world_mut().spawn((
-//!     FireCollider::cuboid(Vec3::new(3.0, 0.5, 3.0)).with_temperature(10.0),
-//!     Transform::from_translation(wick + Vec3::Y * 2.0),
+//!     torch.volume().with_boundary(VolumeBoundary::Open),
+//!     VolumeFireSettings(torch.settings()),
+//! ));
+//! app.world_mut().spawn((HeatSource::new(wick_size), Transform::from_translation(wick)));
+//! // A cold slab hanging 10 cm over the flame: the hot air spreads along it.
+//! app.world_mut().spawn((
+//!     FireCollider::cuboid(Vec3::new(0.15, 0.025, 0.15)).with_temperature(10.0),
+//!     Transform::from_translation(wick + Vec3::Y * 0.1),
 //! ));
 //! app.update();
 //! ```
@@ -98,44 +101,88 @@
 //! The simulation runs in the systems of [`FireSystems`], in `PostUpdate` after transform
 //! propagation by default, on one of two backends ([`FireBackend`]):
 //!
-//! - **GPU** ([`render`]): with a render sub-app (`DefaultPlugins`) whose device can run the
+//! - **GPU** ([`FireGpuSimulationPlugin`]): with a render sub-app (`DefaultPlugins`) whose device can run the
 //!   shaders, every volume is stepped in compute shaders on storage buffers owned by the
 //!   render world; only settings, heat sources, wind, wind zones and colliders' boundary
 //!   particles cross to it when they change, and [`FireStats`] come back asynchronously. Add `FirePlugin` after
 //!   `DefaultPlugins`, so that the device exists when it looks for it.
-//! - **CPU** ([`cpu`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
+//! - **CPU** ([`CpuSimulation`]): otherwise (`MinimalPlugins`, servers, a device without what the shaders
 //!   need, and a software renderer such as lavapipe unless the game asks for the GPU with
 //!   [`FirePlugin::with_backend`]) the reference solver of [`sim`] runs in the main world.
 //!
-//! Both run the same equations; the GPU tests step one scene on each and compare. Whenever
+//! Both read one set of inputs: each frame [`FireSystems::Configure`] checks every volume into
+//! its [`FireVolumeStatus`] (running, or refused with the reason, and how often it had to be
+//! refilled) and computes what its steps read (settings, step constants, heat boxes, wind
+//! zones, solids) into its [`FireVolumeInputs`], which the CPU step reads and the GPU extract
+//! copies when it changed. Both run the same equations; the GPU tests step one scene on each
+//! and compare. Whenever
 //! there is a renderer, the particles are drawn as temperature-coloured billboards in the
-//! transparent 3D phase ([`render::billboard`], styled by [`FireAppearance`]): from the GPU
+//! transparent 3D phase ([`FireBillboardPlugin`], styled by [`FireAppearance`]): from the GPU
 //! buffers directly, or uploaded from the CPU solver on each frame that stepped.
 
 #![warn(missing_docs)]
 
+// The README's code is compiled with the doctests, so its quick start cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 pub mod clock;
 pub mod collider;
-pub mod cpu;
+mod cpu;
 pub mod description;
 pub mod heat;
+pub mod inputs;
+pub mod paper;
+pub mod presets;
 pub mod quality;
-pub mod render;
+mod render;
 pub mod settings;
 pub mod sim;
+pub mod status;
+pub mod validation;
 pub mod volume;
 pub mod wind;
 
 pub use clock::FireClock;
-pub use collider::{ColliderMotion, ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
+pub use collider::{
+    ColliderMotion, ColliderShape, FireCollider, MAX_COLLIDER_SPEED, MAX_FIRE_COLLIDERS,
+    VolumeSolids,
+};
+pub use cpu::CpuSimulation;
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
+pub use inputs::FireVolumeInputs;
 pub use quality::{ActiveFireQuality, FireQuality};
-pub use render::{FireAppearance, FireBackend, FireGpuMemory, FirePalette, GpuFireStatus};
+pub use render::simulation::FIRE_GPU_STAGES;
+pub use render::{
+    FireAppearance, FireBackend, FireBillboardPlugin, FireGpuMemory, FireGpuSimulationPlugin,
+    FirePalette, FireParticleUpload, FireParticlesReadback, GpuFireStatus, GpuParticle,
+    ReadbackFireParticles,
+};
+
+/// The render world's side of the fire, for tools and tests that look into it: the GPU
+/// structs, what is extracted each frame, each volume's buffers, the billboards' draws.
+/// Nothing here is needed to use the plugin.
+pub mod render_world {
+    pub use crate::render::billboard::QueuedFireDraws;
+    pub use crate::render::gpu_types::*;
+    pub use crate::render::palette::EmissionTable;
+    pub use crate::render::pipelines::{
+        CELLS_PER_SUPPORT, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP, SimBinding,
+        fire_shader_defs,
+    };
+    pub use crate::render::simulation::{
+        ExtractedFireFrame, ExtractedFireVolume, GpuFireVolume, GpuFireVolumes, MAX_NEIGHBOR_LIST,
+        MIN_NEIGHBOR_LIST, NeighborTable,
+    };
+    pub use crate::render::{GpuFireOutbox, GpuMemoryCounter, GpuStatsReport, check_device_limits};
+}
 pub use settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,
-    FireSettings, TestBench, VolumeFireSettings,
+    FireSettings, VolumeFireSettings,
 };
+pub use status::{DeviceLimit, FireVolumeStatus, UploadError, VolumeRefusal};
 pub use volume::{FaceKind, FireStats, FireVolume, VolumeBoundary};
 pub use wind::{MAX_WIND_ZONES, Wind, WindGust, WindZone, ZoneShape};
 
@@ -149,8 +196,8 @@ pub mod prelude {
     pub use crate::{
         ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
         FireCollider, FireDescription, FirePalette, FirePlugin, FirePreset, FireQuality,
-        FireSettings, FireStats, FireSystems, FireVolume, HeatSource, TestBench, VolumeBoundary,
-        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus, HeatSource,
+        VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -160,8 +207,9 @@ pub mod prelude {
 /// [`FireStats`] after [`FireSystems::Stats`].
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FireSystems {
-    /// Validates changed [`FireSettings`], folds [`WindGust`]s into [`Wind`] and advances the
-    /// [`FireClock`].
+    /// Validates changed [`FireSettings`], checks every volume into its [`FireVolumeStatus`],
+    /// folds [`WindGust`]s into [`Wind`], samples colliders, computes each volume's
+    /// [`FireVolumeInputs`] and advances the [`FireClock`].
     Configure,
     /// Creates and frees volumes' particles and steps the simulation.
     Simulate,
@@ -174,7 +222,7 @@ pub enum FireSystems {
 /// ```
 /// # use bevy::prelude::*;
 /// # use bevy_sph_fire::prelude::*;
-/// let plugin = FirePlugin::default().with_settings(TestBench::Bench1.settings());
+/// let plugin = FirePlugin::default().with_settings(FirePreset::Torch.settings());
 /// ```
 #[derive(Clone, Debug)]
 pub struct FirePlugin {
@@ -227,23 +275,58 @@ impl FirePlugin {
 
 impl Plugin for FirePlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<FireSettings>()
-            .register_type::<FirePreset>()
-            .register_type::<VolumeFireSettings>()
-            .register_type::<FireVolume>()
-            .register_type::<FireStats>()
-            .register_type::<HeatSource>()
-            .register_type::<Wind>()
-            .register_type::<WindZone>()
-            .register_type::<FireQuality>()
-            .register_type::<ActiveFireQuality>()
-            .register_type::<FireCollider>()
-            .register_type::<FaceKind>()
-            .register_type::<ColliderMotion>()
-            .register_type::<FireBackend>()
-            .init_resource::<FireBackend>()
-            // The CPU until `finish` has looked at the render device (an app pumped with
-            // `update()` alone never finishes, and runs on the CPU).
+        app.add_plugins((
+            FireSimulationPlugin {
+                settings: self.settings.clone(),
+                schedule: self.schedule,
+            },
+            render::FireGpuSimulationPlugin {
+                backend: self.backend,
+            },
+            render::FireBillboardPlugin,
+        ));
+    }
+}
+
+/// The main-world half of the fire, usable alone (a server, a test): the reflected types and
+/// resources, and the systems of [`FireSystems`] that validate the settings, check every
+/// volume, compute its inputs and, on the CPU backend, step it. [`FirePlugin`] adds it with
+/// the GPU simulation and the billboards.
+#[derive(Clone, Debug)]
+pub struct FireSimulationPlugin {
+    settings: FireSettings,
+    schedule: InternedScheduleLabel,
+}
+
+impl Default for FireSimulationPlugin {
+    fn default() -> Self {
+        Self {
+            settings: FireSettings::default(),
+            schedule: PostUpdate.intern(),
+        }
+    }
+}
+
+impl FireSimulationPlugin {
+    /// Starts with these settings (see [`FirePlugin::with_settings`]).
+    pub fn with_settings(mut self, settings: FireSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Runs the simulation in another schedule (see [`FirePlugin::in_schedule`]).
+    pub fn in_schedule(mut self, schedule: impl ScheduleLabel) -> Self {
+        self.schedule = schedule.intern();
+        self
+    }
+}
+
+impl Plugin for FireSimulationPlugin {
+    fn build(&self, app: &mut App) {
+        register_fire_types(app);
+        app.init_resource::<FireBackend>()
+            // The CPU until the GPU plugin's `finish` has looked at the render device (an
+            // app pumped with `update()` alone never finishes, and runs on the CPU).
             .insert_resource(render::ActiveFireBackend(FireBackend::Cpu))
             .add_message::<WindGust>()
             .init_resource::<Wind>()
@@ -252,7 +335,7 @@ impl Plugin for FirePlugin {
             app.insert_resource(self.settings.clone());
         }
         // Without a renderer there is nothing to look at the device: resolved as for a
-        // software one, until `finish` finds a render device.
+        // software one, until the GPU plugin finds a render device.
         let quality = *app.world_mut().get_resource_or_init::<FireQuality>();
         app.insert_resource(ActiveFireQuality(
             quality.resolve(quality::DeviceClass::Software),
@@ -267,69 +350,118 @@ impl Plugin for FirePlugin {
                 .chain()
                 .after(TransformSystems::Propagate),
         )
-        .add_systems(
+        .configure_sets(
             self.schedule,
+            RestoredResources.in_set(FireSystems::Configure),
+        );
+        add_configure_systems(app, self.schedule);
+        add_simulate_systems(app, self.schedule);
+    }
+}
+
+/// Registers every reflected type of the fire.
+fn register_fire_types(app: &mut App) {
+    app.register_type::<FireSettings>()
+        .register_type::<FirePreset>()
+        .register_type::<VolumeFireSettings>()
+        .register_type::<FireVolume>()
+        .register_type::<FireStats>()
+        .register_type::<HeatSource>()
+        .register_type::<Wind>()
+        .register_type::<WindZone>()
+        .register_type::<FireQuality>()
+        .register_type::<ActiveFireQuality>()
+        .register_type::<FireCollider>()
+        .register_type::<FaceKind>()
+        .register_type::<ColliderMotion>()
+        .register_type::<FireBackend>();
+}
+
+/// [`FireSystems::Configure`]: the settings, every volume's status and inputs, the wind, the
+/// colliders and the clocks.
+fn add_configure_systems(app: &mut App, schedule: InternedScheduleLabel) {
+    app.add_systems(
+        schedule,
+        restore_removed_resources
+            .in_set(FireSystems::Configure)
+            .before(RestoredResources),
+    )
+    .add_systems(
+        schedule,
+        (
             (
-                (
-                    settings::apply_fire_settings,
-                    settings::apply_volume_fire_settings,
-                    clock::advance_fire_clocks,
-                )
-                    .chain(),
-                wind::update_wind,
-                (
-                    collider::track_collider_motion,
-                    collider::update_volume_solids,
-                )
-                    .chain()
-                    .after(settings::apply_volume_fire_settings),
-                collider::warn_invalid_fire_colliders,
-                heat::warn_invalid_heat_sources,
-                wind::warn_invalid_wind_zones,
-                render::restore_fire_backend,
+                settings::apply_fire_settings,
+                settings::apply_volume_fire_settings,
+                status::check_fire_volumes,
+                clock::advance_fire_clocks,
             )
-                .in_set(FireSystems::Configure),
-        )
-        .add_systems(
-            self.schedule,
+                .chain(),
+            wind::update_wind,
             (
-                cpu::remove_cpu_simulations,
-                cpu::create_cpu_simulations,
-                cpu::step_cpu_simulations,
+                collider::track_collider_motion,
+                collider::update_volume_solids,
+                inputs::update_volume_inputs,
             )
                 .chain()
-                .in_set(FireSystems::Simulate)
-                .run_if(render::runs_on(FireBackend::Cpu)),
+                .after(status::check_fire_volumes)
+                .after(wind::update_wind),
+            collider::warn_invalid_fire_colliders,
+            heat::warn_invalid_heat_sources,
+            wind::warn_invalid_wind_zones,
+            render::restore_fire_backend,
         )
-        .add_systems(
-            self.schedule,
-            (
-                cpu::update_fire_stats.run_if(render::runs_on(FireBackend::Cpu)),
-                render::receive_gpu_results.run_if(render::runs_on(FireBackend::Gpu)),
-            )
-                .in_set(FireSystems::Stats),
-        );
-    }
+            .in_set(RestoredResources),
+    );
+}
 
-    fn finish(&self, app: &mut App) {
-        let class = render::device_class(app);
-        let quality = app.world().resource::<FireQuality>().resolve(class);
-        app.insert_resource(ActiveFireQuality(quality));
-        let preferred = self
-            .backend
-            .unwrap_or_else(|| FireBackend::for_device(class));
-        if self.backend.is_none()
-            && preferred == FireBackend::Cpu
-            && app.get_sub_app(bevy::render::RenderApp).is_some()
-        {
-            info!(
-                "the render device is a software renderer, so the fire runs on the CPU solver, \
-                 which is as fast or faster on the same cores; \
-                 FirePlugin::with_backend(FireBackend::Gpu) runs it in compute shaders anyway"
-            );
-        }
-        let backend = render::setup_render(app, preferred);
-        app.insert_resource(backend)
-            .insert_resource(render::ActiveFireBackend(backend));
+/// [`FireSystems::Simulate`] and [`FireSystems::Stats`]: the CPU backend's steps and stats, and
+/// the GPU backend's results.
+fn add_simulate_systems(app: &mut App, schedule: InternedScheduleLabel) {
+    app.add_systems(
+        schedule,
+        (
+            cpu::remove_cpu_simulations,
+            cpu::create_cpu_simulations,
+            cpu::step_cpu_simulations,
+        )
+            .chain()
+            .in_set(FireSystems::Simulate)
+            .run_if(render::runs_on(FireBackend::Cpu)),
+    )
+    .add_systems(
+        schedule,
+        (
+            (cpu::update_fire_stats, cpu::read_back_cpu_particles)
+                .run_if(render::runs_on(FireBackend::Cpu)),
+            render::receive_gpu_results.run_if(render::runs_on(FireBackend::Gpu)),
+        )
+            .in_set(FireSystems::Stats),
+    );
+}
+
+/// The fire's systems that read the resources [`restore_removed_resources`] puts back.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct RestoredResources;
+
+/// Puts back, with an error, a [`FireSettings`], [`Wind`] or [`FireBackend`] resource that
+/// game code removed: the fire's systems read them every frame. The settings come back as the
+/// ones running ([`ActiveFireSettings`]), the wind as still air, the backend as the one the
+/// app was built with, so the fire burns on as it was.
+fn restore_removed_resources(world: &mut World) {
+    if !world.contains_resource::<FireSettings>() {
+        error!("the FireSettings resource was removed; the settings running are put back");
+        let running = world.resource::<ActiveFireSettings>().settings().clone();
+        world.insert_resource(running);
+    }
+    if !world.contains_resource::<Wind>() {
+        error!("the Wind resource was removed; still air is put back");
+        world.init_resource::<Wind>();
+    }
+    if !world.contains_resource::<FireBackend>() {
+        let running = world.resource::<render::ActiveFireBackend>().0;
+        error!(
+            "the FireBackend resource was removed; {running:?}, where the fire runs, is put back"
+        );
+        world.insert_resource(running);
     }
 }

@@ -76,14 +76,19 @@ impl FireQuality {
 
     /// The fire of `settings` at this level's spacing ([`FireSettings::with_spacing`]: its
     /// particle count, mass, smoothing length and step follow; nothing physical changes).
-    /// An explicit spacing that is not finite and positive is refused, naming the field.
+    /// An explicit spacing that is not finite and positive is refused, naming the field, and
+    /// so are settings that [`FireSettings::validate`] refuses at this spacing (a spacing so
+    /// fine that its steps would not fit a frame, say), so what it returns can run.
     pub fn apply(&self, settings: &FireSettings) -> Result<FireSettings, ConfigError> {
         let spacing = self.spacing(settings);
         check("FireQuality", "Spacing", spacing, Rule::Positive)?;
-        if spacing == settings.rest_spacing() {
-            return Ok(settings.clone());
-        }
-        Ok(settings.with_spacing(spacing))
+        let refined = if spacing == settings.rest_spacing() {
+            settings.clone()
+        } else {
+            settings.with_spacing(spacing)
+        };
+        refined.validate()?;
+        Ok(refined)
     }
 }
 
@@ -139,5 +144,15 @@ mod tests {
         let bad = FireQuality::Spacing(f32::NAN).apply(&candle).unwrap_err();
         assert!(bad.to_string().contains("FireQuality.Spacing"), "{bad}");
         assert!(FireQuality::Spacing(-1.0).apply(&candle).is_err());
+        // A spacing whose steps cannot fit a frame comes back refused, not as settings that
+        // would be refused only once a volume ran them.
+        let fine = FireQuality::Spacing(candle.rest_spacing() * 1.0e-3)
+            .apply(&candle)
+            .unwrap_err();
+        assert_eq!(fine.owner, "FireSettings", "{fine}");
+        let mut broken = candle.clone();
+        broken.flame_threshold = broken.heat_source_temperature + 1.0;
+        let error = FireQuality::Low.apply(&broken).unwrap_err();
+        assert_eq!(error.field, "flame_threshold", "{error}");
     }
 }

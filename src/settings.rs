@@ -1,22 +1,20 @@
 //! [`FireSettings`]: every simulation constant of the paper's §3.5 and those it leaves
-//! implicit, the presets of its Table 1, and their validation.
+//! implicit, the bounds [`FireSettings::validate`] holds them to, and the systems that apply
+//! validated settings (globally, and a volume's own).
 
+pub use crate::paper::TestBench;
+pub use crate::presets::FirePreset;
 use crate::sim::SphParams;
-use crate::sim::equations::{self, ABSOLUTE_ZERO_CELSIUS};
+use crate::sim::equations;
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
+pub use crate::validation::{
+    ConfigError, ConfigProblem, MAX_ACCELERATION, MAX_TEMPERATURE_CELSIUS,
+};
+pub(crate) use crate::validation::{Rule, check, check_vec};
 use bevy::ecs::query::QueryData;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
-use std::fmt;
 use std::sync::OnceLock;
-
-/// The hottest temperature any setting, source or particle may have, °C: far past any flame,
-/// and low enough that no sum of temperatures can overflow.
-pub const MAX_TEMPERATURE_CELSIUS: f32 = 1.0e5;
-
-/// The largest acceleration (gravity, wind, a gust), m/s², a setting may ask for: far past any
-/// draught, and low enough that no sum of them overflows.
-pub const MAX_ACCELERATION: f32 = 1.0e6;
 
 /// The smoothing length `s` in rest spacings: about 50 neighbours in the support `2s`, the
 /// usual SPH choice, and a lattice density within a few per cent of `ρ_0`.
@@ -32,13 +30,27 @@ pub const SMOOTHING_PER_SPACING: f32 = 1.2;
 /// [`SMOOTHING_PER_SPACING`].
 pub const TABLE_1_SMOOTHING_PER_SPACING: f32 = 0.75;
 
-/// Most solver steps one `Δt` is split into (see [`FireSettings::substeps`]); settings that
+/// The widest smoothing length [`FireSettings::validate`] accepts, in rest spacings: about
+/// 900 neighbours in the support, where the plugin's fires have about 60.
+pub const MAX_SMOOTHING_PER_SPACING: f32 = 3.0;
+
+/// The largest particle diameter [`FireSettings::validate`] accepts, in smoothing lengths: at
+/// the speed limit `0.4 D/Δt` a particle then moves one smoothing length a step.
+pub const MAX_DIAMETER_PER_SMOOTHING: f32 = 2.5;
+
+/// The most smoothing lengths sound may cross in one solver step, `√k Δt / s`, for
+/// [`FireSettings::validate`]. Explicit weakly compressible SPH is stable to about 0.4
+/// (Monaghan 1992); Table 1's bench 4 is at 0.9 and jitters, as the paper says. Past 4 the
+/// pressure force carries a particle across its whole kernel in a step.
+pub const MAX_ACOUSTIC_NUMBER: f32 = 4.0;
+
+/// Most solver steps one `Δt` is split into (see [`FireSettings::solver_steps_per_step`]); settings that
 /// would need more are refused.
 pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
 
 /// Most solver steps one frame may take, substeps included; settings that could ask for more
 /// are refused, so no frame stalls on them.
-pub const MAX_STEPS_PER_FRAME: u32 = 256;
+pub const MAX_SOLVER_STEPS_PER_FRAME: u32 = 256;
 
 /// The constants of a fire simulation: as a resource, those of every
 /// [`FireVolume`](crate::FireVolume); in a [`VolumeFireSettings`] component on a volume's
@@ -59,7 +71,7 @@ pub const MAX_STEPS_PER_FRAME: u32 = 256;
 ///   support `2s`, and the CFL speed limit `0.4 D/Δt` ([`max_speed`](Self::max_speed));
 /// - the speed of sound `√k` of eq. (9), which sets how compressible the air is;
 /// - the explicit limit of viscosity and diffusion, `Δt·max(ν, κ)·W ≤ 1` with `W ≈ 5.9/s²`,
-///   past which each `Δt` is taken in [`substeps`](Self::substeps).
+///   past which each `Δt` is taken in [`solver_steps_per_step`](Self::solver_steps_per_step).
 ///
 /// [`with_spacing`](Self::with_spacing) is the same fire at another resolution and
 /// [`at_length_scale`](Self::at_length_scale) the same fire at another size. The default is
@@ -85,7 +97,7 @@ pub struct FireSettings {
     /// keeps every pair pushing apart, so air flows back into the source.
     pub background_pressure: f32,
     /// Kinematic viscosity `ν`, m²/s (eqs. 5, 11): the viscous acceleration is `ν∇²u`,
-    /// whatever the step and spacing (the step is split into [`substeps`](Self::substeps)
+    /// whatever the step and spacing (the step is split into [`solver_steps_per_step`](Self::solver_steps_per_step)
     /// where `Δt` is past the explicit limit).
     pub viscosity: f32,
     /// Thermal diffusivity `κ`, m²/s: `dT/dt = κ∇²T`. The paper's eq. (12) has instead a
@@ -108,12 +120,12 @@ pub struct FireSettings {
     pub smoothing_length: f32,
     /// Simulated time per step `Δt`, s. It sets the CFL speed limit (eq. 15); where it is past
     /// the explicit limit of viscosity or diffusion, each step is taken as
-    /// [`substeps`](Self::substeps) shorter ones.
+    /// [`solver_steps_per_step`](Self::solver_steps_per_step) shorter ones.
     pub time_step: f32,
     /// Most steps of `Δt` taken in one frame. The simulation keeps pace with game time; after a
     /// slow frame it takes at most this many and drops the rest of the backlog, so a slow
     /// frame cannot make the next one slower.
-    pub max_substeps: u32,
+    pub max_steps_per_frame: u32,
     /// Temperature a [`HeatSource`](crate::HeatSource) sets, °C, unless the source overrides it
     /// (the paper uses 2000 °C).
     pub heat_source_temperature: f32,
@@ -138,269 +150,98 @@ impl Default for FireSettings {
     }
 }
 
-/// Why a [`FireSettings`] field was rejected.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ConfigProblem {
-    /// The value is NaN or infinite.
-    NotFinite,
-    /// The value must be greater than zero.
-    NotPositive,
-    /// The value must not be negative.
-    Negative,
-    /// A temperature at or below absolute zero (−273.15 °C); eq. (13) divides by it.
-    AtOrBelowAbsoluteZero,
-    /// The value would need more of a bounded resource than the plugin allows.
-    ExceedsLimit {
-        /// What it needs too much of.
-        what: &'static str,
-        /// How much it would need.
-        needed: f32,
-        /// The most allowed.
-        limit: f32,
-    },
-    /// The value must lie in the closed range.
-    OutOfRange {
-        /// Smallest allowed value.
-        min: f32,
-        /// Largest allowed value.
-        max: f32,
-    },
-}
-
-/// A rejected value in [`FireSettings`] or another piece of game-facing configuration
-/// ([`FireVolume`](crate::FireVolume), [`HeatSource`](crate::HeatSource),
-/// [`WindGust`](crate::WindGust)): which type and field, its value, and why.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConfigError {
-    /// The type the value belongs to, e.g. `"FireSettings"`.
-    pub owner: &'static str,
-    /// The field's name, with `.x`/`.y`/`.z` for a vector component.
-    pub field: &'static str,
-    /// The rejected value.
-    pub value: f32,
-    /// What is wrong with it.
-    pub problem: ConfigProblem,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let (owner, field, value) = (self.owner, self.field, self.value);
-        match self.problem {
-            ConfigProblem::NotFinite => write!(f, "{owner}.{field} must be finite (got {value})"),
-            ConfigProblem::NotPositive => {
-                write!(f, "{owner}.{field} must be greater than zero (got {value})")
-            }
-            ConfigProblem::Negative => {
-                write!(f, "{owner}.{field} must not be negative (got {value})")
-            }
-            ConfigProblem::AtOrBelowAbsoluteZero => write!(
-                f,
-                "{owner}.{field} must be above absolute zero, {ABSOLUTE_ZERO_CELSIUS} °C \
-                 (got {value} °C); the buoyancy term divides by it"
-            ),
-            ConfigProblem::ExceedsLimit {
-                what,
-                needed,
-                limit,
-            } => write!(
-                f,
-                "{owner}.{field} = {value} needs {needed} {what}, more than the limit of {limit}"
-            ),
-            ConfigProblem::OutOfRange { min, max } => {
-                write!(
-                    f,
-                    "{owner}.{field} must lie in [{min}, {max}] (got {value})"
-                )
-            }
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
-/// Checks one value against a rule, naming the owner and field on failure.
-pub(crate) fn check(
-    owner: &'static str,
-    field: &'static str,
-    value: f32,
-    rule: Rule,
-) -> Result<(), ConfigError> {
-    let problem = if !value.is_finite() {
-        Some(ConfigProblem::NotFinite)
-    } else {
-        match rule {
-            Rule::Finite => None,
-            Rule::Positive => (value <= 0.0).then_some(ConfigProblem::NotPositive),
-            Rule::NonNegative => (value < 0.0).then_some(ConfigProblem::Negative),
-            Rule::AboveAbsoluteZero => {
-                if value <= ABSOLUTE_ZERO_CELSIUS {
-                    Some(ConfigProblem::AtOrBelowAbsoluteZero)
-                } else {
-                    (value > MAX_TEMPERATURE_CELSIUS).then_some(ConfigProblem::OutOfRange {
-                        min: ABSOLUTE_ZERO_CELSIUS,
-                        max: MAX_TEMPERATURE_CELSIUS,
-                    })
-                }
-            }
-            Rule::Acceleration => {
-                (value.abs() > MAX_ACCELERATION).then_some(ConfigProblem::OutOfRange {
-                    min: -MAX_ACCELERATION,
-                    max: MAX_ACCELERATION,
-                })
-            }
-            Rule::Range(min, max) => {
-                (!(min..=max).contains(&value)).then_some(ConfigProblem::OutOfRange { min, max })
-            }
-        }
-    };
-    match problem {
-        Some(problem) => Err(ConfigError {
-            owner,
-            field,
-            value,
-            problem,
-        }),
-        None => Ok(()),
-    }
-}
-
-/// What [`check`] requires of a value (every rule also requires it to be finite).
-#[derive(Clone, Copy)]
-pub(crate) enum Rule {
-    Finite,
-    Positive,
-    NonNegative,
-    /// Above absolute zero and at most [`MAX_TEMPERATURE_CELSIUS`].
-    AboveAbsoluteZero,
-    /// At most [`MAX_ACCELERATION`] in magnitude.
-    Acceleration,
-    Range(f32, f32),
-}
-
-/// Checks every component of a vector against `rule`.
-pub(crate) fn check_vec(
-    owner: &'static str,
-    fields: [&'static str; 3],
-    value: Vec3,
-    rule: Rule,
-) -> Result<(), ConfigError> {
-    for (field, v) in fields.into_iter().zip(value.to_array()) {
-        check(owner, field, v, rule)?;
-    }
-    Ok(())
-}
-
 const OWNER: &str = "FireSettings";
 
 impl FireSettings {
     /// Checks that every value is one the simulation can run with, returning the first field
-    /// that is not.
+    /// that is not: each field on its own (finite, signed and bounded as its docs say), then
+    /// the bounds that follow from the others:
+    ///
+    /// - the smoothing length at most [`MAX_SMOOTHING_PER_SPACING`] rest spacings (past it each
+    ///   particle has over a thousand neighbours);
+    /// - the particle diameter at most [`MAX_DIAMETER_PER_SMOOTHING`] smoothing lengths, so the
+    ///   speed limit `0.4 D/Δt` moves a particle at most one smoothing length a step;
+    /// - sound no faster than [`MAX_ACOUSTIC_NUMBER`] smoothing lengths a solver step, for the
+    ///   stiffness `k` and the background pressure `p_b / ρ_0` each (the pressure force of a
+    ///   stiffer gas overshoots a whole kernel in one step and the particles fly apart);
+    /// - buoyancy `|g|·buoyancy_scale` at most [`MAX_ACCELERATION`];
+    /// - the flame threshold between the ambient and the heat source temperatures (outside it
+    ///   every particle, or none, is flame);
+    /// - viscosity and diffusion within what [`MAX_SUBSTEPS_PER_STEP`] explicit steps can take,
+    ///   and `max_steps_per_frame` within [`MAX_SOLVER_STEPS_PER_FRAME`].
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check(
-            OWNER,
-            "particle_count",
-            self.particle_count as f32,
-            Rule::Positive,
-        )?;
-        check(OWNER, "particle_mass", self.particle_mass, Rule::Positive)?;
-        check(
-            OWNER,
-            "particle_diameter",
-            self.particle_diameter,
-            Rule::Positive,
-        )?;
-        check(
-            OWNER,
-            "pressure_stiffness",
-            self.pressure_stiffness,
-            Rule::NonNegative,
-        )?;
-        check(
-            OWNER,
-            "background_pressure",
-            self.background_pressure,
-            Rule::NonNegative,
-        )?;
-        check(OWNER, "viscosity", self.viscosity, Rule::NonNegative)?;
-        check(
-            OWNER,
-            "thermal_diffusivity",
-            self.thermal_diffusivity,
-            Rule::NonNegative,
-        )?;
-        check(OWNER, "rest_density", self.rest_density, Rule::Positive)?;
-        check(
-            OWNER,
-            "ambient_temperature",
-            self.ambient_temperature,
-            Rule::AboveAbsoluteZero,
-        )?;
-        check_vec(
-            OWNER,
-            [
-                "external_acceleration.x",
-                "external_acceleration.y",
-                "external_acceleration.z",
-            ],
-            self.external_acceleration,
-            Rule::Acceleration,
-        )?;
-        check_vec(
-            OWNER,
-            ["gravity.x", "gravity.y", "gravity.z"],
-            self.gravity,
-            Rule::Acceleration,
-        )?;
-        check(
-            OWNER,
-            "buoyancy_scale",
-            self.buoyancy_scale,
-            Rule::NonNegative,
-        )?;
-        check(
-            OWNER,
-            "smoothing_length",
-            self.smoothing_length,
-            Rule::Positive,
-        )?;
-        check(OWNER, "time_step", self.time_step, Rule::Positive)?;
-        check(
-            OWNER,
-            "heat_source_temperature",
-            self.heat_source_temperature,
-            Rule::AboveAbsoluteZero,
-        )?;
-        check(
-            OWNER,
-            "flame_threshold",
-            self.flame_threshold,
-            Rule::AboveAbsoluteZero,
-        )?;
-        check(OWNER, "cooling_rate", self.cooling_rate, Rule::NonNegative)?;
-        check(OWNER, "air_drag", self.air_drag, Rule::NonNegative)?;
-        check(
-            OWNER,
-            "vorticity_confinement",
-            self.vorticity_confinement,
-            Rule::Range(0.0, MAX_ACCELERATION),
-        )?;
-        // Viscosity or diffusion past what MAX_SUBSTEPS_PER_STEP explicit steps can take
-        // would stall every frame: name the one that asks for it.
-        let limit = MAX_SUBSTEPS_PER_STEP as f32 / (self.time_step * self.laplacian_weight_sum());
-        check(OWNER, "viscosity", self.viscosity, Rule::Range(0.0, limit))?;
-        check(
-            OWNER,
-            "thermal_diffusivity",
-            self.thermal_diffusivity,
-            Rule::Range(0.0, limit),
-        )?;
-        let most = (MAX_STEPS_PER_FRAME / self.substeps()).max(1);
-        check(
-            OWNER,
-            "max_substeps",
-            self.max_substeps as f32,
-            Rule::Range(1.0, most as f32),
-        )
+        self.check_each_field()?;
+        self.check_bounds()
+    }
+
+    /// Each field on its own: finite, and signed and bounded as its docs say.
+    fn check_each_field(&self) -> Result<(), ConfigError> {
+        use Rule::{AboveAbsoluteZero, NonNegative, Positive};
+        let s = self;
+        #[rustfmt::skip]
+        let fields: [(&'static str, f32, Rule); 17] = [
+            ("particle_mass", s.particle_mass, Positive),
+            ("particle_diameter", s.particle_diameter, Positive),
+            ("pressure_stiffness", s.pressure_stiffness, NonNegative),
+            ("background_pressure", s.background_pressure, NonNegative),
+            ("viscosity", s.viscosity, NonNegative),
+            ("thermal_diffusivity", s.thermal_diffusivity, NonNegative),
+            ("rest_density", s.rest_density, Positive),
+            ("ambient_temperature", s.ambient_temperature, AboveAbsoluteZero),
+            ("buoyancy_scale", s.buoyancy_scale, NonNegative),
+            ("smoothing_length", s.smoothing_length, Positive),
+            ("time_step", s.time_step, Positive),
+            ("heat_source_temperature", s.heat_source_temperature, AboveAbsoluteZero),
+            ("flame_threshold", s.flame_threshold, AboveAbsoluteZero),
+            ("cooling_rate", s.cooling_rate, NonNegative),
+            ("air_drag", s.air_drag, NonNegative),
+            ("vorticity_confinement", s.vorticity_confinement, Rule::Range(0.0, MAX_ACCELERATION)),
+            ("particle_count", s.particle_count as f32, Positive),
+        ];
+        for (field, value, rule) in fields {
+            check(OWNER, field, value, rule)?;
+        }
+        #[rustfmt::skip]
+        let vectors = [
+            (["external_acceleration.x", "external_acceleration.y", "external_acceleration.z"], s.external_acceleration),
+            (["gravity.x", "gravity.y", "gravity.z"], s.gravity),
+        ];
+        for (fields, value) in vectors {
+            check_vec(OWNER, fields, value, Rule::Acceleration)?;
+        }
+        Ok(())
+    }
+
+    /// The bounds each field takes from the others, once each is known to be finite and
+    /// signed right (see [`validate`](Self::validate)).
+    fn check_bounds(&self) -> Result<(), ConfigError> {
+        let s = self;
+        let sound = MAX_ACOUSTIC_NUMBER * s.smoothing_length / s.solver_step();
+        let lift = s.gravity.length();
+        let buoyancy = if lift > 0.0 {
+            MAX_ACCELERATION / lift
+        } else {
+            f32::MAX
+        };
+        // Past what MAX_SUBSTEPS_PER_STEP explicit steps can take, every frame would stall.
+        let explicit = MAX_SUBSTEPS_PER_STEP as f32 / (s.time_step * s.laplacian_weight_sum());
+        let steps = (MAX_SOLVER_STEPS_PER_FRAME / s.solver_steps_per_step()).max(1) as f32;
+        #[rustfmt::skip]
+        let bounds: [(&'static str, f32, f32, f32); 9] = [
+            ("smoothing_length", s.smoothing_length, 0.0, MAX_SMOOTHING_PER_SPACING * s.rest_spacing()),
+            ("particle_diameter", s.particle_diameter, 0.0, MAX_DIAMETER_PER_SMOOTHING * s.smoothing_length),
+            ("pressure_stiffness", s.pressure_stiffness, 0.0, sound * sound),
+            ("background_pressure", s.background_pressure, 0.0, s.rest_density * sound * sound),
+            ("buoyancy_scale", s.buoyancy_scale, 0.0, buoyancy),
+            ("flame_threshold", s.flame_threshold, s.ambient_temperature, s.heat_source_temperature),
+            ("viscosity", s.viscosity, 0.0, explicit),
+            ("thermal_diffusivity", s.thermal_diffusivity, 0.0, explicit),
+            ("max_steps_per_frame", s.max_steps_per_frame as f32, 1.0, steps),
+        ];
+        for (field, value, min, max) in bounds {
+            check(OWNER, field, value, Rule::Range(min, max))?;
+        }
+        Ok(())
     }
 
     /// `W`, what the Laplacian weights of a particle at rest sum to for this smoothing length
@@ -414,7 +255,7 @@ impl FireSettings {
     /// How many explicit solver steps each `Δt` is taken in: the fewest that keep
     /// `dt·max(ν, κ)·W ≤ 1`, the bound within which an explicit viscous or diffusive step is a
     /// weighted average (stable, with no overshoot; the stability limit itself is 2).
-    pub fn substeps(&self) -> u32 {
+    pub fn solver_steps_per_step(&self) -> u32 {
         let stiffness = self.time_step * self.viscosity.max(self.thermal_diffusivity);
         let n = (stiffness * self.laplacian_weight_sum()).ceil();
         if n.is_finite() {
@@ -424,9 +265,9 @@ impl FireSettings {
         }
     }
 
-    /// The length of one solver step, `Δt /` [`substeps`](Self::substeps).
+    /// The length of one solver step, `Δt /` [`solver_steps_per_step`](Self::solver_steps_per_step).
     pub fn solver_step(&self) -> f32 {
-        self.time_step / self.substeps() as f32
+        self.time_step / self.solver_steps_per_step() as f32
     }
 
     /// The same fire at another resolution: particles `spacing` apart at rest (so mass
@@ -446,7 +287,7 @@ impl FireSettings {
             particle_diameter: self.particle_diameter * ratio,
             smoothing_length: self.smoothing_length * ratio,
             time_step: self.time_step * ratio,
-            max_substeps: (self.max_substeps as f32 / ratio).ceil().max(1.0) as u32,
+            max_steps_per_frame: (self.max_steps_per_frame as f32 / ratio).ceil().max(1.0) as u32,
             ..self.clone()
         }
     }
@@ -468,7 +309,7 @@ impl FireSettings {
             viscosity: self.viscosity * scale * root,
             thermal_diffusivity: self.thermal_diffusivity * scale * root,
             time_step: self.time_step * root,
-            max_substeps: (self.max_substeps as f32 / root).ceil().max(1.0) as u32,
+            max_steps_per_frame: (self.max_steps_per_frame as f32 / root).ceil().max(1.0) as u32,
             cooling_rate: self.cooling_rate / root,
             air_drag: self.air_drag / root,
             vorticity_confinement: self.vorticity_confinement / root,
@@ -528,185 +369,6 @@ impl FireSettings {
             air_drag: self.air_drag,
             vorticity_confinement: self.vorticity_confinement,
         }
-    }
-}
-
-/// The paper's Table 1 test benches, mapped onto [`FireSettings`]' physical description.
-///
-/// Table 1 gives `N, m, ν, k, ρ_0, T_0, α, Δt, D` in the paper's own units (call them metres,
-/// kilograms and seconds: it uses `g = 9.81`). Line by line, each preset takes:
-///
-/// - `N` → [`particle_count`](FireSettings::particle_count), as given.
-/// - `m` → [`particle_mass`](FireSettings::particle_mass), as given, and also
-///   [`buoyancy_scale`](FireSettings::buoyancy_scale) `= 1/m`: eq. (13) divides the buoyancy
-///   by the mass, which the physical description does not, so this keeps the paper's force.
-/// - `ν` → [`viscosity`](FireSettings::viscosity) `= ν / (1 + Δt ν W)`, `W ≈ 5.9/s²` the
-///   Laplacian weight sum ([`FireSettings::laplacian_weight_sum`]). An explicit eq. (11) at
-///   Table 1's `ν` and `Δt` is 15–160× past its stability limit, so the paper's flame cannot
-///   have felt that viscosity; this is the viscosity its flame did feel under the
-///   unconditionally stable (point-implicit) step the first version of this crate tuned the
-///   benches with: ≈ 0.51 m²/s for bench 2 and ≈ 0.91 for bench 1 (≈ 1.27 and 2.1 at the
-///   default fire's wider kernel). It is now honoured exactly.
-/// - `k` → [`pressure_stiffness`](FireSettings::pressure_stiffness), as given (the speed of
-///   sound is `√k`).
-/// - `ρ_0` → [`rest_density`](FireSettings::rest_density), as given.
-/// - `T_0` → [`ambient_temperature`](FireSettings::ambient_temperature), as given, °C.
-/// - `α` → [`thermal_diffusivity`](FireSettings::thermal_diffusivity) `= α M₂ / (6 Δt)`,
-///   `M₂ = 0.9 s²` the kernel's second moment: the rate at which eq. (12)'s fraction per step
-///   diffuses a long wave (a test checks this against eq. 12 itself).
-/// - `Δt` → [`time_step`](FireSettings::time_step), as given.
-/// - `D` → [`particle_diameter`](FireSettings::particle_diameter) `=` the rest spacing
-///   `(m/ρ_0)^(1/3)`, the diameter a particle actually has at rest. Table 1's `D = 0.001`
-///   with eq. (15) caps speed at `0.4·0.001/0.03 ≈ 0.013` m/s, at which a flame would take
-///   half a minute to rise one particle spacing; with the rest spacing bench 2's limit is
-///   `0.4·0.397/0.03 ≈ 5.3` m/s.
-///
-/// And what the paper leaves unstated, the same for every bench:
-///
-/// - `s` = [`TABLE_1_SMOOTHING_PER_SPACING`] (0.75) × the rest spacing, whose docs say why
-///   ([`settings_smoothed_over`](TestBench::settings_smoothed_over) takes another).
-/// - heat source 2000 °C and flame threshold 800 °C, as in §4; gravity `(0, −9.81, 0)`.
-/// - background pressure `k ρ_0 / 2`, cooling 1/s and air drag 1.5/s (not in the paper; see
-///   the fields' docs).
-/// - a domain twice as tall as it is wide that holds `N` particles at `ρ_0` (see
-///   [`TestBench::volume_size`]), and a heat source low in it (see [`TestBench::heat_source`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
-pub enum TestBench {
-    /// Plain SPH, slow: too slow to carry heat into a column of flame (paper §4.1).
-    Bench1,
-    /// The paper's best parameters: a candle-shaped flame (§4.2).
-    Bench2,
-    /// Very low mass, `m = 0.02` (§4.3, Figure 6).
-    Bench3,
-    /// High pressure stiffness, `k = 80`: particles jitter (§4.3).
-    Bench4,
-    /// High reference density, `ρ_0 = 80` (§4.3, Figure 7).
-    Bench5,
-}
-
-impl TestBench {
-    /// All five benches, in order.
-    pub const ALL: [TestBench; 5] = [
-        TestBench::Bench1,
-        TestBench::Bench2,
-        TestBench::Bench3,
-        TestBench::Bench4,
-        TestBench::Bench5,
-    ];
-
-    /// Table 1's row for this bench, completed as the type's docs describe.
-    pub fn settings(self) -> FireSettings {
-        self.settings_smoothed_over(TABLE_1_SMOOTHING_PER_SPACING)
-    }
-
-    /// Table 1's row for this bench with the smoothing length `per_spacing` rest spacings. The
-    /// viscosity and diffusivity follow, as their mapping depends on the kernel's width.
-    pub fn settings_smoothed_over(self, per_spacing: f32) -> FireSettings {
-        // (N, m, ν, k, ρ0, T0, α, Δt) from Table 1.
-        let (n, m, nu, k, rho0, t0, alpha, dt): (u32, f32, f32, f32, f32, f32, f32, f32) =
-            match self {
-                TestBench::Bench1 => (2000, 1.0, 15.0, 10.0, 8.0, 25.0, 0.1, 0.025),
-                TestBench::Bench2 => (3000, 0.5, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
-                TestBench::Bench3 => (3000, 0.02, 80.0, 10.0, 8.0, 25.0, 0.1, 0.03),
-                TestBench::Bench4 => (3000, 0.5, 80.0, 80.0, 8.0, 25.0, 0.1, 0.03),
-                TestBench::Bench5 => (3000, 0.5, 80.0, 10.0, 80.0, 25.0, 0.1, 0.03),
-            };
-        let spacing: f32 = (m / rho0).cbrt();
-        let smoothing_length = per_spacing * spacing;
-        let kernel = CubicSpline::new(smoothing_length);
-        let weight_sum = kernel.laplacian_weight_sum();
-        FireSettings {
-            particle_count: n,
-            particle_mass: m,
-            particle_diameter: spacing,
-            pressure_stiffness: k,
-            background_pressure: 0.5 * k * rho0,
-            viscosity: nu / (1.0 + dt * nu * weight_sum),
-            thermal_diffusivity: alpha * kernel.second_moment() / (6.0 * dt),
-            rest_density: rho0,
-            ambient_temperature: t0,
-            external_acceleration: Vec3::ZERO,
-            gravity: Vec3::new(0.0, -9.81, 0.0),
-            buoyancy_scale: 1.0 / m,
-            smoothing_length,
-            time_step: dt,
-            max_substeps: 4,
-            heat_source_temperature: 2000.0,
-            flame_threshold: 800.0,
-            cooling_rate: 1.0,
-            air_drag: 1.5,
-            vorticity_confinement: 0.0,
-        }
-    }
-
-    /// The bench's domain: a box about twice as tall as it is wide, a whole number of rest
-    /// spacings on every axis (so the periodic lattice has no seam and sits at exactly the rest
-    /// density), holding as many of [`FireSettings::particle_count`] particles as fit.
-    pub fn volume_size(self) -> Vec3 {
-        let s = self.settings();
-        let across = (s.particle_count as f32 / 2.0).cbrt().floor();
-        let up = (s.particle_count as f32 / (across * across)).floor();
-        Vec3::new(across, up, across) * s.rest_spacing()
-    }
-
-    /// The bench's heat source, in the volume's frame: its centre and full extents. A wick
-    /// three rest spacings on a side (about 27 particles), a fifth of the height above the floor.
-    pub fn heat_source(self) -> (Vec3, Vec3) {
-        let spacing = self.settings().rest_spacing();
-        let height = self.volume_size().y;
-        (
-            Vec3::new(0.0, -0.3 * height, 0.0),
-            Vec3::splat(3.0) * spacing,
-        )
-    }
-}
-
-/// Fires of everyday sizes, in metres, for a volume's [`VolumeFireSettings`] (several can burn
-/// in one scene): each is the default fire ([`FireSettings::default`], bench 2's parameters
-/// at the plugin's smoothing length) in bench 2's box, made geometrically similar at its size
-/// under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers faster,
-/// as small flames do; the campfire adds vorticity confinement.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Reflect)]
-pub enum FirePreset {
-    /// A candle: a flame about 3 cm tall over a 1.2 cm hot zone (bench 2 at 1/100; the candle
-    /// room burns it with a tenth of the drag).
-    Candle,
-    /// A torch: a flame about 14 cm tall (bench 2 at 1/20).
-    Torch,
-    /// A campfire 30 times the candle: a flame about 85 cm tall (bench 2 at 0.3).
-    Campfire,
-}
-
-impl FirePreset {
-    /// All three, smallest first.
-    pub const ALL: [FirePreset; 3] = [FirePreset::Candle, FirePreset::Torch, FirePreset::Campfire];
-
-    /// The campfire's vorticity confinement strength, 1/s (the others have none).
-    pub const CAMPFIRE_CONFINEMENT: f32 = 30.0;
-
-    /// How many times bench 2's size this fire is.
-    pub fn length_scale(self) -> f32 {
-        match self {
-            FirePreset::Candle => 0.01,
-            FirePreset::Torch => 0.05,
-            FirePreset::Campfire => 0.3,
-        }
-    }
-
-    /// Its settings.
-    pub fn settings(self) -> FireSettings {
-        FireSettings::default().at_length_scale(self.length_scale())
-    }
-
-    /// Its volume's full extents, m.
-    pub fn volume_size(self) -> Vec3 {
-        TestBench::Bench2.volume_size() * self.length_scale()
-    }
-
-    /// Its heat source in the volume's frame: centre and full extents, m.
-    pub fn heat_source(self) -> (Vec3, Vec3) {
-        let (centre, size) = TestBench::Bench2.heat_source();
-        (centre * self.length_scale(), size * self.length_scale())
     }
 }
 
@@ -772,19 +434,18 @@ pub struct VolumeFireSettings(pub FireSettings);
 #[derive(Component, Clone, Debug, Default, PartialEq, Deref)]
 pub struct ActiveVolumeFireSettings(ActiveFireSettings);
 
-/// Validates every volume's [`VolumeFireSettings`] when they change, and keeps the last good
-/// ones beside them as [`ActiveVolumeFireSettings`] (removed with them).
+/// Validates every volume's [`VolumeFireSettings`] when they change or the entity becomes a
+/// volume (the settings may have been inserted first), and keeps the last good ones beside
+/// them as [`ActiveVolumeFireSettings`] (removed with them).
 #[allow(clippy::type_complexity)]
 pub fn apply_volume_fire_settings(
     mut commands: Commands,
-    mut volumes: Query<
-        (
-            Entity,
-            Ref<VolumeFireSettings>,
-            Option<&mut ActiveVolumeFireSettings>,
-        ),
-        With<crate::FireVolume>,
-    >,
+    mut volumes: Query<(
+        Entity,
+        Ref<VolumeFireSettings>,
+        Ref<crate::FireVolume>,
+        Option<&mut ActiveVolumeFireSettings>,
+    )>,
     mut removed: RemovedComponents<VolumeFireSettings>,
 ) {
     for entity in removed.read() {
@@ -792,8 +453,8 @@ pub fn apply_volume_fire_settings(
             entity.try_remove::<ActiveVolumeFireSettings>();
         }
     }
-    for (entity, settings, active) in &mut volumes {
-        if !settings.is_changed() {
+    for (entity, settings, volume, active) in &mut volumes {
+        if !settings.is_changed() && !volume.is_added() {
             continue;
         }
         match (settings.validate(), active) {
@@ -878,7 +539,7 @@ mod tests {
             "{}",
             b2.viscosity
         );
-        assert_eq!(b2.substeps(), 1);
+        assert_eq!(b2.solver_steps_per_step(), 1);
         // The default fire is bench 2's row at the plugin's smoothing length: s = 1.2 (0.5/8)^(1/3)
         // = 0.47622, κ = 0.1 · 0.9 s² / (6 · 0.03) = 0.11339 m²/s, ν between 1.1 and 1.3.
         let default = FireSettings::default();
@@ -899,7 +560,7 @@ mod tests {
         assert!((default.smoothing_length / 0.47622 - 1.0).abs() < 1e-4);
         assert!((default.thermal_diffusivity / 0.11339 - 1.0).abs() < 1e-3);
         assert!(default.viscosity > 1.1 && default.viscosity < 1.3);
-        assert_eq!(default.substeps(), 1);
+        assert_eq!(default.solver_steps_per_step(), 1);
     }
 
     #[test]
@@ -909,7 +570,7 @@ mod tests {
             s.viscosity = nu;
             let dt = s.solver_step();
             assert!(dt * nu * s.laplacian_weight_sum() <= 1.0 + 1e-5, "ν = {nu}");
-            assert!((dt * s.substeps() as f32 - s.time_step).abs() < 1e-6);
+            assert!((dt * s.solver_steps_per_step() as f32 - s.time_step).abs() < 1e-6);
         }
         // ν = 100 at Δt = 0.03 and W = 26 m⁻²: dtνW = 78, and 78 substeps > 64 are refused.
         s.viscosity = 100.0;
@@ -1019,16 +680,72 @@ mod tests {
             ConfigProblem::NotFinite,
         );
         reject(
-            |s| s.max_substeps = 0,
-            "max_substeps",
+            |s| s.max_steps_per_frame = 0,
+            "max_steps_per_frame",
             ConfigProblem::OutOfRange {
                 min: 1.0,
-                max: MAX_STEPS_PER_FRAME as f32,
+                max: MAX_SOLVER_STEPS_PER_FRAME as f32,
             },
         );
         let mut cold_but_fine = base.clone();
         cold_but_fine.ambient_temperature = -40.0;
         assert_eq!(cold_but_fine.validate(), Ok(()), "below 0 °C is allowed");
+    }
+
+    #[test]
+    fn values_past_what_the_step_can_take_are_rejected_with_the_bound_that_holds() {
+        let base = FireSettings::default();
+        let reject = |change: &dyn Fn(&mut FireSettings), field: &str| {
+            let mut s = base.clone();
+            change(&mut s);
+            let error = s.validate().unwrap_err();
+            assert_eq!(error.field, field, "{error}");
+            assert!(
+                matches!(error.problem, ConfigProblem::OutOfRange { .. }),
+                "{error}"
+            );
+            error
+        };
+        for huge in [1.0e30, 1.0e12] {
+            reject(&|s| s.buoyancy_scale = huge, "buoyancy_scale");
+            reject(&|s| s.background_pressure = huge, "background_pressure");
+            reject(&|s| s.pressure_stiffness = huge, "pressure_stiffness");
+            reject(&|s| s.particle_diameter = huge, "particle_diameter");
+        }
+        // Twenty spacings: tens of thousands of neighbours each.
+        let spacing = base.rest_spacing();
+        reject(&|s| s.smoothing_length = 20.0 * spacing, "smoothing_length");
+        // A flame threshold the heat source cannot reach, or that room air is past.
+        let error = reject(
+            &|s| s.flame_threshold = s.heat_source_temperature + 100.0,
+            "flame_threshold",
+        );
+        assert!(error.to_string().contains("2000"), "{error}");
+        reject(
+            &|s| s.flame_threshold = s.ambient_temperature - 1.0,
+            "flame_threshold",
+        );
+        // Each bound is where its docs put it: just inside passes, just outside fails.
+        let sound = MAX_ACOUSTIC_NUMBER * base.smoothing_length / base.solver_step();
+        let mut stiff = base.clone();
+        stiff.pressure_stiffness = 0.99 * sound * sound;
+        assert_eq!(stiff.validate(), Ok(()));
+        stiff.pressure_stiffness = 1.01 * sound * sound;
+        assert!(stiff.validate().is_err());
+        let mut wide = base.clone();
+        wide.smoothing_length = 0.99 * MAX_SMOOTHING_PER_SPACING * spacing;
+        assert_eq!(wide.validate(), Ok(()));
+        // Every preset stays inside every bound, at every quality.
+        for settings in TestBench::ALL
+            .map(TestBench::settings)
+            .into_iter()
+            .chain(FirePreset::ALL.map(FirePreset::settings))
+        {
+            assert_eq!(settings.validate(), Ok(()));
+            for level in [crate::FireQuality::Medium, crate::FireQuality::High] {
+                assert!(level.apply(&settings).is_ok(), "{level:?}");
+            }
+        }
     }
 
     #[test]

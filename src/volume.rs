@@ -3,10 +3,12 @@
 
 use crate::clock::FireClock;
 use crate::collider::VolumeSolids;
+use crate::inputs::FireVolumeInputs;
 use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
 use crate::sim::grid::Domain;
+use crate::status::FireVolumeStatus;
 use bevy::camera::visibility::{VisibilityClass, add_visibility_class};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
@@ -16,6 +18,10 @@ pub const MAX_PARTICLES_PER_VOLUME: u32 = 1 << 24;
 
 /// Most cells a [`FireVolume`]'s neighbour grid (cells one kernel support wide) may have.
 pub const MAX_GRID_CELLS: u32 = 1 << 24;
+
+/// Kernel supports of air a walled axis of a [`FireVolume`] must keep between its two wall
+/// slabs (each a support thick, [`FaceKind::Wall`]): with less, the walls fill the box.
+pub const MIN_AIR_BETWEEN_WALLS: f32 = 1.0;
 
 /// A box of air simulated with SPH. Spawn it on an entity; its [`Transform`] places the box,
 /// whose [`size`](FireVolume::size) is given in the entity's local space.
@@ -42,7 +48,9 @@ pub const MAX_GRID_CELLS: u32 = 1 << 24;
     VisibilityClass,
     FireStats,
     FireClock,
-    VolumeSolids
+    VolumeSolids,
+    FireVolumeStatus,
+    FireVolumeInputs
 )]
 #[component(on_add = add_visibility_class::<FireVolume>)]
 pub struct FireVolume {
@@ -185,9 +193,10 @@ impl FireVolume {
 
     /// Checks the volume against the settings it will run with: a finite, positive size at
     /// least two kernel supports wide on every axis (so that a particle never meets two
-    /// periodic images of one neighbour), a budget of 1 to [`MAX_PARTICLES_PER_VOLUME`]
-    /// particles, and at most [`MAX_GRID_CELLS`] neighbour-grid cells, so that no volume can
-    /// ask for unbounded memory.
+    /// periodic images of one neighbour), and [`MIN_AIR_BETWEEN_WALLS`] supports wider on a
+    /// walled axis (so that air is left between its walls), a budget of 1 to
+    /// [`MAX_PARTICLES_PER_VOLUME`] particles, and at most [`MAX_GRID_CELLS`] neighbour-grid
+    /// cells, so that no volume can ask for unbounded memory.
     pub fn validate(&self, settings: &FireSettings) -> Result<(), ConfigError> {
         const OWNER: &str = "FireVolume";
         let min = 2.0 * settings.kernel_support();
@@ -198,12 +207,28 @@ impl FireVolume {
             check(OWNER, field, v, Rule::Positive)?;
             check(OWNER, field, v, Rule::Range(min, f32::MAX))?;
         }
-        check(
-            OWNER,
-            "particle_budget",
-            self.particle_budget as f32,
-            Rule::Range(1.0, MAX_PARTICLES_PER_VOLUME as f32),
-        )?;
+        // Compared as integers: 2²⁴ + 1 is 2²⁴ as an f32.
+        if !(1..=MAX_PARTICLES_PER_VOLUME).contains(&self.particle_budget) {
+            return Err(ConfigError {
+                owner: OWNER,
+                field: "particle_budget",
+                value: self.particle_budget.into(),
+                problem: ConfigProblem::OutOfRange {
+                    min: 1.0,
+                    max: MAX_PARTICLES_PER_VOLUME as f32,
+                },
+            });
+        }
+        // A walled axis loses a support-thick slab at each face; what is left must hold air.
+        let walled = min + MIN_AIR_BETWEEN_WALLS * settings.kernel_support();
+        for axis in (0..3).filter(|&a| self.boundary.wall_axes().test(a)) {
+            check(
+                OWNER,
+                ["size.x", "size.y", "size.z"][axis],
+                self.size[axis],
+                Rule::Range(walled, f32::MAX),
+            )?;
+        }
         let cells = (self.size / settings.kernel_support()).floor();
         let count = cells.x as f64 * cells.y as f64 * cells.z as f64;
         if count > MAX_GRID_CELLS as f64 {
@@ -212,7 +237,7 @@ impl FireVolume {
             return Err(ConfigError {
                 owner: OWNER,
                 field: ["size.x", "size.y", "size.z"][axis],
-                value: self.size[axis],
+                value: self.size[axis].into(),
                 problem: ConfigProblem::ExceedsLimit {
                     what: "neighbour-grid cells",
                     needed: count as f32,
@@ -224,10 +249,28 @@ impl FireVolume {
     }
 }
 
+/// The largest cosine between two axes of a volume's transform that still counts as square:
+/// well past the rounding of a transform propagated down a hierarchy, well short of a shear
+/// anyone would make.
+const MAX_AXIS_COSINE: f32 = 1.0e-3;
+
 /// Checks that a volume's transform is finite, so that nothing it places (gravity in its frame,
-/// its heat boxes, its stats) can be NaN.
+/// its heat boxes, its stats) can be NaN, and does not shear: the volume's frame is its
+/// rotation ([`simulation_frame`]), which a sheared matrix does not have.
 pub fn check_volume_transform(transform: &GlobalTransform) -> Result<(), ConfigError> {
     const OWNER: &str = "FireVolume's GlobalTransform";
+    let axes = transform.affine().matrix3;
+    let [x, y, z] =
+        [axes.x_axis, axes.y_axis, axes.z_axis].map(|a| Vec3::from(a).normalize_or_zero());
+    let cosine = x.dot(y).abs().max(y.dot(z).abs()).max(z.dot(x).abs());
+    if cosine > MAX_AXIS_COSINE {
+        return Err(ConfigError {
+            owner: OWNER,
+            field: "matrix",
+            value: cosine.into(),
+            problem: ConfigProblem::Sheared,
+        });
+    }
     let (scale, rotation, translation) = transform.to_scale_rotation_translation();
     check_vec(
         OWNER,
@@ -350,10 +393,60 @@ mod tests {
             .validate(&settings)
             .unwrap_err();
         assert_eq!(error.field, "particle_budget");
+        // One past the limit, which an f32 cannot tell from the limit itself.
+        let error = FireVolume::new(Vec3::splat(10.0), MAX_PARTICLES_PER_VOLUME + 1)
+            .validate(&settings)
+            .unwrap_err();
+        assert_eq!(error.field, "particle_budget");
+        assert!(error.to_string().contains("16777217"), "{error}");
+        assert_eq!(
+            FireVolume::new(Vec3::splat(10.0), MAX_PARTICLES_PER_VOLUME).validate(&settings),
+            Ok(())
+        );
         // Filling a box far larger than any integer count of cells does not overflow: the
         // lattice is coarsened to the budget.
         let domain = crate::sim::grid::Domain::periodic(Vec3::splat(1.0e12));
         let (positions, spacing) = crate::sim::lattice_fill(&domain, 1.0e-3, 1000);
         assert!(positions.len() <= 1000 && spacing.x > 1.0e9, "{spacing}");
+    }
+
+    #[test]
+    fn walls_that_leave_no_room_for_air_are_refused() {
+        let settings = FireSettings::default();
+        let support = settings.kernel_support();
+        let walled = VolumeBoundary::PerAxis {
+            x: FaceKind::Wall,
+            y: FaceKind::Periodic,
+            z: FaceKind::Periodic,
+        };
+        // 2.5 supports across: wide enough for a periodic axis, but the two wall slabs, a
+        // support each, leave half a support of air.
+        let narrow = FireVolume::new(Vec3::new(2.5, 4.0, 4.0) * support, 10_000);
+        assert_eq!(narrow.validate(&settings), Ok(()));
+        let error = narrow
+            .clone()
+            .with_boundary(walled)
+            .validate(&settings)
+            .unwrap_err();
+        assert_eq!(error.field, "size.x", "{error}");
+        let roomy = FireVolume::new(Vec3::new(3.5, 4.0, 4.0) * support, 10_000);
+        assert_eq!(roomy.with_boundary(walled).validate(&settings), Ok(()));
+    }
+
+    #[test]
+    fn a_sheared_transform_is_refused_and_a_rotated_scaled_one_is_not() {
+        let turned = GlobalTransform::from(
+            Transform::from_rotation(Quat::from_rotation_z(0.7))
+                .with_scale(Vec3::new(2.0, 1.0, 3.0)),
+        );
+        assert_eq!(check_volume_transform(&turned), Ok(()));
+        // A parent's non-uniform scale over a child's turn: the child's axes are not square.
+        let sheared = GlobalTransform::from(Transform::from_scale(Vec3::new(2.0, 1.0, 1.0)))
+            * GlobalTransform::from(Transform::from_rotation(Quat::from_rotation_z(0.7)));
+        let error = check_volume_transform(&sheared).unwrap_err();
+        assert_eq!(
+            (error.field, error.problem),
+            ("matrix", ConfigProblem::Sheared)
+        );
     }
 }

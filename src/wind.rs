@@ -2,7 +2,7 @@
 //! is, and [`WindGust`], the message that adds a passing gust to either.
 
 use crate::settings::{ConfigError, Rule, check, check_vec};
-use crate::sim::DraughtZone;
+use crate::sim::VolumeWindZone;
 use crate::volume::simulation_frame;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
@@ -62,13 +62,14 @@ impl GustTrain {
 }
 
 impl Wind {
-    /// A steady wind.
+    /// A steady wind. A base that fails [`validate`](Self::validate) is not put into effect:
+    /// the air stays still, and the plugin reports it once, as for a base written later.
     pub fn steady(base: Vec3) -> Self {
-        Self {
-            base,
-            applied_base: base,
-            ..default()
+        let mut wind = Self { base, ..default() };
+        if wind.validate().is_ok() {
+            wind.applied_base = base;
         }
+        wind
     }
 
     /// Checks [`base`](Self::base): finite, and within
@@ -105,8 +106,9 @@ impl Wind {
 }
 
 /// Most [`WindZone`]s a volume feels at once (the GPU keeps them in one small uniform buffer,
-/// so that the fire's passes stay within WebGPU's eight storage buffers per stage). Past it
-/// the rest are ignored, and a warning says so.
+/// so that the fire's passes stay within WebGPU's eight storage buffers per stage). Where more
+/// reach a volume it feels the nearest, and a warning says so; zones that do not reach it do
+/// not count.
 pub const MAX_WIND_ZONES: usize = 8;
 
 /// The shape of a [`WindZone`], in the zone entity's frame.
@@ -200,34 +202,71 @@ impl WindZone {
     }
 }
 
-/// The enabled, valid zones as [`DraughtZone`]s in a volume's
-/// [`simulation_frame`] `world_from_sim`: the first [`MAX_WIND_ZONES`] of them.
-pub(crate) fn draught_zones<'a>(
+/// The enabled, valid zones that reach a volume of `half_size` (half its extents) at
+/// [`simulation_frame`] `world_from_sim`, as [`VolumeWindZone`]s in its frame: the
+/// [`MAX_WIND_ZONES`] whose reach (shape and falloff) comes nearest its centre, so that zones
+/// elsewhere in the world never crowd out the one at the fire. Also returns how many reached
+/// it in all.
+pub(crate) fn wind_zones_reaching<'a>(
     zones: impl Iterator<Item = (&'a WindZone, &'a GlobalTransform)>,
     world_from_sim: &Affine3A,
-) -> Vec<DraughtZone> {
+    half_size: Vec3,
+) -> (Vec<VolumeWindZone>, usize) {
     let sim_from_world = world_from_sim.matrix3.transpose();
-    zones
+    let sim_from_world_point = world_from_sim.inverse();
+    let volume_reach = half_size.length();
+    let mut reaching: Vec<(f32, VolumeWindZone)> = zones
         .filter(|(zone, transform)| {
             zone.enabled && zone.validate().is_ok() && transform.affine().is_finite()
         })
-        .map(|(zone, transform)| {
+        .filter_map(|(zone, transform)| {
             let scale = transform.scale().abs();
             let (half_extents, radius) = match zone.shape {
                 ZoneShape::Box(size) => (size * scale * 0.5, 0.0),
                 ZoneShape::Sphere(radius) => (Vec3::ZERO, radius * scale.max_element()),
             };
-            let volume_to_zone = simulation_frame(transform).inverse() * *world_from_sim;
-            DraughtZone {
-                volume_to_zone,
-                half_extents,
-                radius,
-                falloff: zone.falloff,
-                acceleration: sim_from_world * zone.acceleration(transform),
-            }
+            let centre = sim_from_world_point.transform_point3(transform.translation());
+            // Bounding spheres: a zone whose reach misses the volume's pushes none of its air.
+            let gap = centre.length() - (half_extents.length() + radius + zone.falloff);
+            (gap <= volume_reach).then(|| {
+                let volume_to_zone = simulation_frame(transform).inverse() * *world_from_sim;
+                let in_frame = VolumeWindZone {
+                    volume_to_zone,
+                    half_extents,
+                    radius,
+                    falloff: zone.falloff,
+                    acceleration: sim_from_world * zone.acceleration(transform),
+                };
+                (gap, in_frame)
+            })
         })
+        .collect();
+    let count = reaching.len();
+    reaching.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let nearest = reaching
+        .into_iter()
         .take(MAX_WIND_ZONES)
-        .collect()
+        .map(|(_, in_frame)| in_frame)
+        .collect();
+    (nearest, count)
+}
+
+/// [`wind_zones_reaching`] for the volume `entity`, warning (once) where more than
+/// [`MAX_WIND_ZONES`] reach it.
+pub(crate) fn volume_wind_zones<'a>(
+    zones: impl Iterator<Item = (&'a WindZone, &'a GlobalTransform)>,
+    world_from_sim: &Affine3A,
+    half_size: Vec3,
+    entity: Entity,
+) -> Vec<VolumeWindZone> {
+    let (wind_zones, reaching) = wind_zones_reaching(zones, world_from_sim, half_size);
+    if reaching > MAX_WIND_ZONES {
+        warn_once!(
+            "{reaching} wind zones reach {entity}; it feels the nearest {MAX_WIND_ZONES} \
+             (MAX_WIND_ZONES)"
+        );
+    }
+    wind_zones
 }
 
 /// A passing gust of wind, sent by game code when something moves air: a window opens, a door
@@ -320,25 +359,13 @@ impl WindGust {
 }
 
 /// Logs, once per change, any [`WindZone`] whose values are invalid (such a zone pushes
-/// nothing until it is fixed), and once when there are more than [`MAX_WIND_ZONES`].
-pub fn warn_invalid_wind_zones(
-    zones: Query<(Entity, &WindZone), Changed<WindZone>>,
-    all: Query<(), With<WindZone>>,
-    mut too_many: Local<bool>,
-) {
+/// nothing until it is fixed).
+pub fn warn_invalid_wind_zones(zones: Query<(Entity, &WindZone), Changed<WindZone>>) {
     for (entity, zone) in &zones {
         if let Err(error) = zone.validate() {
             warn!("{error} on {entity}; the zone pushes nothing");
         }
     }
-    let over = all.iter().len() > MAX_WIND_ZONES;
-    if over && !*too_many {
-        warn!(
-            "{} wind zones: volumes feel the first {MAX_WIND_ZONES}",
-            all.iter().len()
-        );
-    }
-    *too_many = over;
 }
 
 /// Reads this frame's [`WindGust`] messages and folds every active gust into [`Wind`], and
@@ -441,19 +468,24 @@ mod tests {
                 .with_scale(Vec3::splat(2.0)),
         );
         let world_from_sim = Affine3A::from_translation(Vec3::X);
-        let [draught] = draught_zones([(&zone, &transform)].into_iter(), &world_from_sim)[..]
-        else {
+        let (wind_zones, reaching) = wind_zones_reaching(
+            [(&zone, &transform)].into_iter(),
+            &world_from_sim,
+            Vec3::splat(2.0),
+        );
+        let [in_frame] = wind_zones[..] else {
             panic!("one zone");
         };
-        assert!((draught.acceleration - Vec3::new(0.0, 0.0, -3.0)).length() < 1e-5);
-        assert!((draught.half_extents - Vec3::new(2.0, 1.0, 4.0)).length() < 1e-5);
+        assert_eq!(reaching, 1);
+        assert!((in_frame.acceleration - Vec3::new(0.0, 0.0, -3.0)).length() < 1e-5);
+        assert!((in_frame.half_extents - Vec3::new(2.0, 1.0, 4.0)).length() < 1e-5);
         // The zone's own frame is unscaled: its centre, (0, 2, 3) in the volume, maps to the
         // origin, and a point 1 m along the zone's x (world −z) to 1 m along x.
-        let local = draught
+        let local = in_frame
             .volume_to_zone
             .transform_point3(Vec3::new(0.0, 2.0, 3.0));
         assert!(local.length() < 1e-5, "{local}");
-        let along = draught
+        let along = in_frame
             .volume_to_zone
             .transform_point3(Vec3::new(0.0, 2.0, 2.0));
         assert!((along - Vec3::X).length() < 1e-5, "{along}");
@@ -464,15 +496,64 @@ mod tests {
         };
         let bad = WindZone::new(ZoneShape::Sphere(-1.0), Vec3::X, 3.0);
         assert!(
-            draught_zones(
+            wind_zones_reaching(
                 [(&off, &transform), (&bad, &transform)].into_iter(),
-                &world_from_sim
+                &world_from_sim,
+                Vec3::splat(2.0),
             )
+            .0
             .is_empty()
         );
         let error = bad.validate().unwrap_err();
         assert_eq!(error.field, "shape");
         assert!(error.to_string().starts_with("WindZone.shape"));
+    }
+
+    #[test]
+    fn a_volume_feels_the_zones_that_reach_it_nearest_first_whatever_else_the_world_holds() {
+        let zone = |x: f32| {
+            (
+                WindZone::new(ZoneShape::Sphere(0.5), Vec3::Y, 1.0 + x).with_falloff(0.5),
+                GlobalTransform::from_translation(Vec3::new(x, 0.0, 0.0)),
+            )
+        };
+        // Eight zones far across the world, spawned first, and one at the fire.
+        let mut world: Vec<_> = (0..MAX_WIND_ZONES)
+            .map(|k| zone(100.0 + k as f32))
+            .collect();
+        world.push(zone(0.0));
+        // A fire volume 2 m across at the origin: only the last zone reaches it.
+        let half_size = Vec3::splat(1.0);
+        let (wind_zones, reaching) = wind_zones_reaching(
+            world.iter().map(|(z, t)| (z, t)),
+            &Affine3A::IDENTITY,
+            half_size,
+        );
+        assert_eq!((wind_zones.len(), reaching), (1, 1));
+        assert_eq!(wind_zones[0].acceleration, Vec3::Y, "the zone at the fire");
+        // Twelve that all reach it: it feels the nearest eight.
+        let crowd: Vec<_> = (0..12).map(|k| zone(0.2 * k as f32)).collect();
+        let (wind_zones, reaching) = wind_zones_reaching(
+            crowd.iter().rev().map(|(z, t)| (z, t)),
+            &Affine3A::IDENTITY,
+            half_size,
+        );
+        assert_eq!((wind_zones.len(), reaching), (MAX_WIND_ZONES, 12));
+        let farthest = wind_zones
+            .iter()
+            .map(|d| d.acceleration.y - 1.0)
+            .fold(0.0, f32::max);
+        assert!(farthest < 0.2 * MAX_WIND_ZONES as f32, "{farthest}");
+    }
+
+    #[test]
+    fn a_steady_wind_with_an_impossible_base_is_not_put_into_effect() {
+        for base in [Vec3::new(f32::NAN, 0.0, 0.0), Vec3::new(0.0, 1.0e30, 0.0)] {
+            let wind = Wind::steady(base);
+            assert!(wind.validate().is_err());
+            assert_eq!(wind.acceleration(), Vec3::ZERO, "{base}");
+        }
+        assert_eq!(Wind::steady(Vec3::X).acceleration(), Vec3::X);
     }
 
     #[test]

@@ -13,7 +13,9 @@
 use super::GpuMemoryCounter;
 use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
 use super::palette::{EmissionTable, FirePalette, PaletteTemperatures};
-use super::simulation::{Allocator, ExtractedFireFrame, GpuFireVolumes, TrackedBuffer};
+use super::simulation::{
+    Allocator, ExtractedFireFrame, ExtractedFireVolume, GpuFireVolumes, TrackedBuffer,
+};
 use crate::FireVolume;
 use crate::settings::{ConfigError, Rule, check};
 use bevy::asset::{AssetServer, load_embedded_asset};
@@ -26,8 +28,8 @@ use bevy::ecs::system::lifetimeless::{Read, SRes};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::render_phase::{
-    DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand, RenderCommandResult,
-    SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
+    AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand,
+    RenderCommandResult, SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
 };
 use bevy::render::render_resource::{
     BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent,
@@ -46,6 +48,47 @@ use bevy::render::view::{
     ExtractedView, Msaa, RenderVisibleEntities, ViewUniform, ViewUniformOffset, ViewUniforms,
 };
 use std::borrow::Cow;
+
+/// Adds the billboards to an app whose render device can draw them (see
+/// [`FireBillboardPlugin`](super::FireBillboardPlugin)): the appearance, the volumes' bounds
+/// for culling, and the render world's pipeline, bind groups and draws; on the CPU backend
+/// also the buffers its particles are uploaded into.
+pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
+    app.init_resource::<FireAppearance>()
+        .register_type::<FireAppearance>()
+        .register_type::<FirePalette>()
+        .add_systems(
+            PostUpdate,
+            update_fire_volume_bounds
+                .after(bevy::transform::TransformSystems::Propagate)
+                .before(bevy::camera::visibility::VisibilitySystems::CheckVisibility),
+        );
+    let render_app = app.sub_app_mut(bevy::render::RenderApp);
+    render_app
+        .init_resource::<ExtractedFireAppearance>()
+        .init_resource::<FireBillboardBindGroups>()
+        .init_resource::<QueuedFireDraws>()
+        .init_resource::<SpecializedRenderPipelines<FireBillboardPipeline>>()
+        .add_render_command::<Transparent3d, DrawFireBillboards>()
+        .add_systems(bevy::render::ExtractSchedule, extract_fire_appearance)
+        .add_systems(bevy::render::RenderStartup, init_fire_billboard_pipeline)
+        .add_systems(
+            bevy::render::Render,
+            (
+                (prepare_fire_billboards, prepare_fire_view_depth)
+                    .in_set(bevy::render::RenderSystems::PrepareBindGroups),
+                queue_fire_billboards.in_set(bevy::render::RenderSystems::Queue),
+            ),
+        );
+    if backend == super::FireBackend::Cpu {
+        render_app
+            .init_resource::<CpuParticleBuffers>()
+            .add_systems(
+                bevy::render::Render,
+                prepare_cpu_particle_buffers.in_set(bevy::render::RenderSystems::PrepareResources),
+            );
+    }
+}
 
 /// How the fire looks: a reflected resource, read every frame. Colours are linear and may go
 /// above 1 so that, with an HDR camera and bloom, the core glows.
@@ -222,7 +265,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
 
     fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
         let mut layout = vec![self.view_layout.clone(), self.volume_layout.clone()];
-        let mut shader_defs = Vec::new();
+        let mut shader_defs = super::pipelines::fire_shader_defs();
         if key.soft {
             let multisampled = key.samples > 1;
             layout.push(self.depth_layouts[usize::from(multisampled)].clone());
@@ -236,6 +279,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
             layout,
             vertex: VertexState {
                 shader: self.shader.clone(),
+                shader_defs: super::pipelines::fire_shader_defs(),
                 entry_point: Some(Cow::Borrowed("vertex")),
                 ..default()
             },
@@ -393,6 +437,53 @@ pub fn prepare_fire_view_depth(
     }
 }
 
+/// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
+/// hottest heat source.
+fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
+    PaletteTemperatures {
+        ambient: volume.params.ambient_temperature,
+        flame_threshold: volume.params.flame_threshold,
+        hottest: volume
+            .heat
+            .iter()
+            .map(|heat| heat.temperature)
+            .fold(volume.settings.heat_source_temperature, f32::max),
+    }
+}
+
+/// A volume's billboard uniform: its frame, the look's colours scaled by its opacity, the
+/// reaction zones over its heat sources (their up is against its buoyancy), and the
+/// billboards' sizes in its spacings.
+fn billboard_params(
+    volume: &ExtractedFireVolume,
+    look: &FireAppearance,
+    emission: &EmissionTable,
+) -> GpuBillboardParams {
+    let opacity = look.flame_opacity;
+    let up = -Vec3::from_array(volume.params.buoyancy);
+    let up = up.try_normalize().unwrap_or(Vec3::Y);
+    let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
+    for (zone, heat) in reaction_zones.iter_mut().zip(&volume.heat) {
+        *zone = GpuReactionZone::new(heat, up);
+    }
+    GpuBillboardParams {
+        world_from_volume: volume.world_from_volume.to_cols_array_2d(),
+        reaction_color: (look.reaction_color.to_vec4() * opacity).to_array(),
+        emission: emission
+            .samples
+            .map(|c| (c * opacity).extend(0.0).to_array()),
+        reaction_zones,
+        ambient_temperature: emission.temperatures.ambient,
+        hottest_temperature: emission.temperatures.hottest,
+        size: look.billboard_spacings * volume.settings.rest_spacing(),
+        softness: look.softness,
+        soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
+        velocity_stretch: look.velocity_stretch,
+        max_stretch: MAX_STRETCH,
+        reaction_zone_count: volume.heat.len().min(MAX_REACTION_ZONES) as u32,
+    }
+}
+
 /// Builds the view bind group and each volume's billboard bind group (`PrepareBindGroups`).
 #[allow(clippy::too_many_arguments)]
 pub fn prepare_fire_billboards(
@@ -437,41 +528,11 @@ pub fn prepare_fire_billboards(
             Some(kept) => (Some(kept.uniform), Some(kept.emission)),
             None => (None, None),
         };
-        let temperatures = PaletteTemperatures {
-            ambient: volume.params.ambient_temperature,
-            flame_threshold: volume.params.flame_threshold,
-            hottest: volume
-                .heat
-                .iter()
-                .map(|heat| heat.temperature)
-                .fold(volume.settings.heat_source_temperature, f32::max),
-        };
+        let temperatures = palette_temperatures(volume);
         let emission = kept_emission
             .filter(|table| table.temperatures == temperatures && table.palette == look.palette)
             .unwrap_or_else(|| EmissionTable::new(&look.palette, temperatures));
-        let opacity = look.flame_opacity;
-        let up = -Vec3::from_array(volume.params.buoyancy);
-        let up = up.try_normalize().unwrap_or(Vec3::Y);
-        let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
-        for (zone, heat) in reaction_zones.iter_mut().zip(&volume.heat) {
-            *zone = GpuReactionZone::new(heat, up);
-        }
-        let params = GpuBillboardParams {
-            world_from_volume: volume.world_from_volume.to_cols_array_2d(),
-            reaction_color: (look.reaction_color.to_vec4() * opacity).to_array(),
-            emission: emission
-                .samples
-                .map(|c| (c * opacity).extend(0.0).to_array()),
-            reaction_zones,
-            ambient_temperature: temperatures.ambient,
-            hottest_temperature: temperatures.hottest,
-            size: look.billboard_spacings * volume.settings.rest_spacing(),
-            softness: look.softness,
-            soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
-            velocity_stretch: look.velocity_stretch,
-            max_stretch: MAX_STRETCH,
-            reaction_zone_count: volume.heat.len().min(MAX_REACTION_ZONES) as u32,
-        };
+        let params = billboard_params(volume, look, &emission);
         let uniform = match kept_uniform {
             Some(uniform) => {
                 queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&params));

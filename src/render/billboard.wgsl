@@ -9,8 +9,8 @@
 #import bevy_sph_fire::common::GpuParticle
 
 // `palette::EMISSION_SAMPLES` and `gpu_types::MAX_REACTION_ZONES`.
-const EMISSION_SAMPLES: u32 = 48u;
-const MAX_REACTION_ZONES: u32 = 4u;
+const EMISSION_SAMPLES: u32 = #{EMISSION_SAMPLES}u;
+const MAX_REACTION_ZONES: u32 = #{MAX_REACTION_ZONES}u;
 
 // A heat source, the flame's reaction zone (`GpuReactionZone`).
 struct GpuReactionZone {

@@ -58,7 +58,7 @@ struct GpuHeatBox {
     temperature: f32,
 }
 
-// A local draught (src/sim/mod.rs `DraughtZone`): `acceleration` inside a box of
+// A local draught (src/sim/mod.rs `VolumeWindZone`): `acceleration` inside a box of
 // `half_extents` rounded by `radius`, fading as (1 - d/falloff)^2 over the distance d beyond it.
 struct GpuWindZone {
     volume_to_zone: mat4x4<f32>,
@@ -69,7 +69,7 @@ struct GpuWindZone {
 }
 
 // Every wind zone of a volume, in a uniform (MAX_WIND_ZONES is `wind::MAX_WIND_ZONES`).
-const MAX_WIND_ZONES: u32 = 8u;
+const MAX_WIND_ZONES: u32 = #{MAX_WIND_ZONES}u;
 struct GpuWindZones {
     zones: array<GpuWindZone, MAX_WIND_ZONES>,
 }
@@ -90,21 +90,22 @@ struct GpuCollider {
 }
 
 // Every collider of a volume, in a uniform (MAX_FIRE_COLLIDERS is `collider::MAX_FIRE_COLLIDERS`).
-const MAX_FIRE_COLLIDERS: u32 = 16u;
+const MAX_FIRE_COLLIDERS: u32 = #{MAX_FIRE_COLLIDERS}u;
 struct GpuColliders {
     colliders: array<GpuCollider, MAX_FIRE_COLLIDERS>,
 }
 
 // Particle passes run one invocation per particle in workgroups of this size, and the
-// Laplacian's softening is eta^2 = LAPLACIAN_SOFTENING s^2. Each constant here has a Rust
-// twin of the same name; a test reads both and compares them.
-const PARTICLE_WORKGROUP: u32 = 64u;
+// Laplacian's softening is eta^2 = LAPLACIAN_SOFTENING s^2. Values written as shader defs come from
+// Rust as shader defs (`pipelines::fire_shader_defs`); every other constant here has a Rust
+// twin of the same name, and a test reads both and compares them.
+const PARTICLE_WORKGROUP: u32 = #{PARTICLE_WORKGROUP}u;
 const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
-const NEIGHBOR_REACH: i32 = 2;
-const NEIGHBOR_ROWS: u32 = 25u;
+const NEIGHBOR_REACH: i32 = #{NEIGHBOR_REACH};
+const NEIGHBOR_ROWS: u32 = #{NEIGHBOR_ROWS}u;
 
 // Where the `n`th neighbour of particle `i` is in the neighbour table, as a page (0 or 1)
 // and an index into it. Row 0 of the table holds every particle's neighbour count, row 1
@@ -246,7 +247,7 @@ fn neighbor_row(p: GpuSimParams, x: vec3<f32>, base: vec3<i32>, row: u32) -> vec
 
 // The push of `zone` on air at `x`, measured from x itself (the zone is a place in the world,
 // not tiled with the periodic box).
-fn draught_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
+fn wind_zone_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
     let local = (zone.volume_to_zone * vec4<f32>(x, 1.0)).xyz;
     let d = max(length(max(abs(local) - zone.half_extents, vec3<f32>(0.0))) - zone.radius, 0.0);
     var weight = 0.0;

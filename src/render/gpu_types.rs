@@ -8,7 +8,7 @@ use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::settings::FireSettings;
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
 use crate::sim::grid::Domain;
-use crate::sim::{DraughtZone, FlameSummary, HeatBox, Particles, SphParams};
+use crate::sim::{FlameSummary, HeatBox, Particles, SphParams, VolumeWindZone};
 use crate::wind::MAX_WIND_ZONES;
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
@@ -64,6 +64,22 @@ impl GpuParticle {
                 pressure: particles.pressures[i],
             })
             .collect()
+    }
+
+    /// The solver's particles these GPU particles hold (the inverse of
+    /// [`from_particles`](Self::from_particles)).
+    pub fn to_particles(particles: &[GpuParticle]) -> Particles {
+        Particles {
+            positions: particles.iter().map(|p| p.position()).collect(),
+            velocities: particles.iter().map(|p| p.velocity()).collect(),
+            temperatures: particles.iter().map(|p| p.temperature).collect(),
+            densities: particles.iter().map(|p| p.density).collect(),
+            pressures: particles.iter().map(|p| p.pressure).collect(),
+            accelerations: particles
+                .iter()
+                .map(|p| Vec3::from_array(p.acceleration))
+                .collect(),
+        }
     }
 
     /// The acceleration as a vector.
@@ -228,7 +244,7 @@ impl From<&HeatBox> for GpuHeatBox {
     }
 }
 
-/// A local draught in a volume's frame ([`DraughtZone`]).
+/// A local draught in a volume's frame ([`VolumeWindZone`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuWindZone {
@@ -244,8 +260,8 @@ pub struct GpuWindZone {
     pub falloff: f32,
 }
 
-impl From<&DraughtZone> for GpuWindZone {
-    fn from(zone: &DraughtZone) -> Self {
+impl From<&VolumeWindZone> for GpuWindZone {
+    fn from(zone: &VolumeWindZone) -> Self {
         Self {
             volume_to_zone: Mat4::from(zone.volume_to_zone).to_cols_array_2d(),
             half_extents: zone.half_extents.to_array(),
@@ -491,8 +507,23 @@ mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
 
-    /// `source` without the preprocessor lines naga does not know (`#import` blocks included).
+    /// `source` without the preprocessor lines naga does not know (`#import` blocks included),
+    /// with the plugin's shader defs put in for their `#{NAME}`s, as naga_oil composes it.
     fn strip_preprocessor(source: &str) -> String {
+        use bevy::shader::ShaderDefVal;
+        let mut source = source.to_string();
+        for def in crate::render::pipelines::fire_shader_defs() {
+            let (name, value) = match def {
+                ShaderDefVal::UInt(name, v) => (name, v.to_string()),
+                ShaderDefVal::Int(name, v) => (name, v.to_string()),
+                ShaderDefVal::Bool(name, v) => (name, v.to_string()),
+            };
+            source = source.replace(&format!("#{{{name}}}"), &value);
+        }
+        assert!(
+            !source.contains("#{"),
+            "a shader def the plugin does not set"
+        );
         let mut out = String::new();
         let mut in_import = false;
         for line in source.lines() {
@@ -578,6 +609,65 @@ mod tests {
             )
             .validate(&module)
             .unwrap_or_else(|error| panic!("{name}: {error:?}"));
+        }
+    }
+
+    #[test]
+    fn shared_constants_and_bindings_reach_the_wgsl_from_rust_alone() {
+        use crate::render::pipelines::{SimBinding, fire_shader_defs};
+        let names: Vec<String> = fire_shader_defs()
+            .into_iter()
+            .map(|def| match def {
+                bevy::shader::ShaderDefVal::UInt(name, _)
+                | bevy::shader::ShaderDefVal::Int(name, _)
+                | bevy::shader::ShaderDefVal::Bool(name, _) => name,
+            })
+            .collect();
+        let compute = [
+            ("grid.wgsl", include_str!("grid.wgsl")),
+            ("sph.wgsl", include_str!("sph.wgsl")),
+            ("stats.wgsl", include_str!("stats.wgsl")),
+        ];
+        let all = compute.iter().copied().chain([
+            ("common.wgsl", include_str!("common.wgsl")),
+            ("scan.wgsl", include_str!("scan.wgsl")),
+            ("billboard.wgsl", include_str!("billboard.wgsl")),
+        ]);
+        // No shader writes a shared constant as a literal of its own.
+        for (file, source) in all {
+            for name in &names {
+                for line in source
+                    .lines()
+                    .filter(|l| l.trim_start().starts_with(&format!("const {name}:")))
+                {
+                    assert!(line.contains(&format!("#{{{name}}}")), "{file}: {line}");
+                }
+            }
+        }
+        // Every simulation binding, composed, is the number its SimBinding gives it.
+        let by_name = |var: &str| {
+            SimBinding::ALL.into_iter().find(|b| {
+                b.shader_def()
+                    .strip_prefix("BINDING_")
+                    .is_some_and(|n| n.eq_ignore_ascii_case(var))
+            })
+        };
+        for (file, source) in compute {
+            let module = parse_with_common(source);
+            let mut bound = 0;
+            for (_, var) in module.global_variables.iter() {
+                let (Some(name), Some(binding)) = (&var.name, &var.binding) else {
+                    continue;
+                };
+                let expected = by_name(name).unwrap_or_else(|| panic!("{file}: {name} unlisted"));
+                assert_eq!(
+                    (binding.group, binding.binding),
+                    (0, expected.index()),
+                    "{file}: {name}"
+                );
+                bound += 1;
+            }
+            assert!(bound >= 4, "{file} binds {bound}");
         }
     }
 

@@ -5,14 +5,14 @@
     GpuParticle, GpuSimParams, GpuHeatBox, PARTICLE_WORKGROUP, cell_coord, cell_index
 }
 
-@group(0) @binding(0) var<uniform> params: GpuSimParams;
-@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
-@group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
-@group(0) @binding(3) var<storage, read_write> cell_start: array<atomic<u32>>;
-@group(0) @binding(4) var<storage, read_write> particle_cell: array<vec2<u32>>;
-@group(0) @binding(5) var<storage, read> heat_boxes: array<GpuHeatBox>;
+@group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
+@group(0) @binding(#{BINDING_PARTICLES}) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(#{BINDING_SORTED}) var<storage, read_write> sorted: array<GpuParticle>;
+@group(0) @binding(#{BINDING_CELL_START}) var<storage, read_write> cell_start: array<atomic<u32>>;
+@group(0) @binding(#{BINDING_PARTICLE_CELL}) var<storage, read_write> particle_cell: array<vec2<u32>>;
+@group(0) @binding(#{BINDING_HEAT_BOXES}) var<storage, read> heat_boxes: array<GpuHeatBox>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(#{SCAN_BLOCK})
 fn clear_cells(@builtin(global_invocation_id) id: vec3<u32>) {
     // One more entry than cells: after the scan it holds the particle total, the end of the
     // last cell.

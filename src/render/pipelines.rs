@@ -1,13 +1,20 @@
-//! The fire's compute pipelines and their bind group layouts, queued once in `RenderStartup`.
+//! The fire's compute pipelines and their bind group layouts, queued once in `RenderStartup`,
+//! and the one source of the constants and binding numbers the shaders share with Rust
+//! ([`fire_shader_defs`], [`SimBinding`]).
 
+use super::gpu_types::MAX_REACTION_ZONES;
+use super::palette::EMISSION_SAMPLES;
+use crate::collider::MAX_FIRE_COLLIDERS;
+use crate::wind::MAX_WIND_ZONES;
 use bevy::asset::{AssetServer, load_embedded_asset};
 use bevy::prelude::*;
 use bevy::render::render_resource::{
-    BindGroupLayoutDescriptor, BindGroupLayoutEntries, CachedComputePipelineId,
-    CachedPipelineState, ComputePipeline, ComputePipelineDescriptor, PipelineCache, ShaderStages,
+    BindGroupLayoutDescriptor, BindGroupLayoutEntries, BindGroupLayoutEntryBuilder,
+    CachedComputePipelineId, CachedPipelineState, ComputePipeline, ComputePipelineDescriptor,
+    PipelineCache, ShaderStages,
     binding_types::{storage_buffer_read_only_sized, storage_buffer_sized, uniform_buffer_sized},
 };
-use bevy::shader::ShaderCacheError;
+use bevy::shader::{ShaderCacheError, ShaderDefVal};
 use std::borrow::Cow;
 
 /// Grid cells per kernel support on each axis (`NEIGHBOR_REACH` in WGSL): a particle's
@@ -34,6 +41,112 @@ pub const STATS_WORKGROUP: u32 = 256;
 pub const STATS_PARTICLES_PER_LANE: u32 = 8;
 /// Particles one workgroup of the stats reduction covers.
 pub const STATS_BLOCK: u32 = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
+
+/// The bindings of the simulation layout, which every simulation and stats pass binds: the one
+/// list its layout, its bind groups and the WGSL's `@binding(#{BINDING_…})` numbers are made
+/// from, so a new buffer is one more entry here (and its declaration in the shader that reads
+/// it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimBinding {
+    /// The step's uniform, `GpuSimParams`.
+    Params,
+    /// The particles, in cell order after every substep.
+    Particles,
+    /// The scatter's copy of the particles in cell order, then the boundary particles.
+    Sorted,
+    /// Each cell's first particle, then the boundary particles' cell starts.
+    CellStart,
+    /// Each particle's cell and rank in it.
+    ParticleCell,
+    /// The heat boxes.
+    HeatBoxes,
+    /// The neighbour table's first page: the counts, then the first rows of the lists.
+    Neighbors,
+    /// The stats reduction's workgroup partials, then its result.
+    Partials,
+    /// The neighbour table's second page.
+    NeighborsSecondPage,
+    /// The wind zones, a uniform.
+    WindZones,
+    /// The colliders, a uniform.
+    Colliders,
+}
+
+impl SimBinding {
+    /// Every binding, in binding order.
+    pub const ALL: [SimBinding; 11] = [
+        SimBinding::Params,
+        SimBinding::Particles,
+        SimBinding::Sorted,
+        SimBinding::CellStart,
+        SimBinding::ParticleCell,
+        SimBinding::HeatBoxes,
+        SimBinding::Neighbors,
+        SimBinding::Partials,
+        SimBinding::NeighborsSecondPage,
+        SimBinding::WindZones,
+        SimBinding::Colliders,
+    ];
+
+    /// Its binding number.
+    pub fn index(self) -> u32 {
+        self as u32
+    }
+
+    /// The shader def its number reaches the WGSL as.
+    pub fn shader_def(self) -> &'static str {
+        match self {
+            SimBinding::Params => "BINDING_PARAMS",
+            SimBinding::Particles => "BINDING_PARTICLES",
+            SimBinding::Sorted => "BINDING_SORTED",
+            SimBinding::CellStart => "BINDING_CELL_START",
+            SimBinding::ParticleCell => "BINDING_PARTICLE_CELL",
+            SimBinding::HeatBoxes => "BINDING_HEAT_BOXES",
+            SimBinding::Neighbors => "BINDING_NEIGHBORS",
+            SimBinding::Partials => "BINDING_PARTIALS",
+            SimBinding::NeighborsSecondPage => "BINDING_NEIGHBORS_SECOND_PAGE",
+            SimBinding::WindZones => "BINDING_WIND_ZONES",
+            SimBinding::Colliders => "BINDING_COLLIDERS",
+        }
+    }
+
+    fn layout_entry(self) -> BindGroupLayoutEntryBuilder {
+        match self {
+            SimBinding::Params | SimBinding::WindZones | SimBinding::Colliders => {
+                uniform_buffer_sized(false, None)
+            }
+            SimBinding::HeatBoxes => storage_buffer_read_only_sized(false, None),
+            _ => storage_buffer_sized(false, None),
+        }
+    }
+}
+
+/// The constants the fire's shaders (compute and billboard) take from Rust: workgroup sizes,
+/// limits and [`SimBinding`] numbers, each under its Rust name (`#{NAME}` in the WGSL), as
+/// `bevy_pbr` passes `MAX_CASCADES_PER_LIGHT`.
+pub fn fire_shader_defs() -> Vec<ShaderDefVal> {
+    let count = |name: &str, value: usize| ShaderDefVal::UInt(name.into(), value as u32);
+    let mut defs = vec![
+        ShaderDefVal::UInt("PARTICLE_WORKGROUP".into(), PARTICLE_WORKGROUP),
+        ShaderDefVal::UInt("SCAN_BLOCK".into(), SCAN_BLOCK),
+        ShaderDefVal::UInt("STATS_WORKGROUP".into(), STATS_WORKGROUP),
+        ShaderDefVal::UInt("STATS_PARTICLES_PER_LANE".into(), STATS_PARTICLES_PER_LANE),
+        ShaderDefVal::Int("NEIGHBOR_REACH".into(), CELLS_PER_SUPPORT as i32),
+        ShaderDefVal::UInt(
+            "NEIGHBOR_ROWS".into(),
+            (2 * CELLS_PER_SUPPORT + 1) * (2 * CELLS_PER_SUPPORT + 1),
+        ),
+        count("MAX_WIND_ZONES", MAX_WIND_ZONES),
+        count("MAX_FIRE_COLLIDERS", MAX_FIRE_COLLIDERS),
+        count("EMISSION_SAMPLES", EMISSION_SAMPLES),
+        count("MAX_REACTION_ZONES", MAX_REACTION_ZONES),
+    ];
+    defs.extend(
+        SimBinding::ALL
+            .map(|binding| ShaderDefVal::UInt(binding.shader_def().into(), binding.index())),
+    );
+    defs
+}
 
 /// Every compute pipeline of one substep and of the stats reduction.
 #[derive(Resource)]
@@ -131,25 +244,16 @@ pub fn init_fire_pipelines(
     pipeline_cache: Res<PipelineCache>,
 ) {
     let storage = || storage_buffer_sized(false, None);
-    let simulation_layout = BindGroupLayoutDescriptor::new(
-        "fire_simulation_layout",
-        &BindGroupLayoutEntries::sequential(
-            ShaderStages::COMPUTE,
-            (
-                uniform_buffer_sized(false, None),
-                storage(),
-                storage(),
-                storage(),
-                storage(),
-                storage_buffer_read_only_sized(false, None),
-                storage(),
-                storage(),
-                storage(),
-                uniform_buffer_sized(false, None),
-                uniform_buffer_sized(false, None),
-            ),
-        ),
-    );
+    let simulation_entries: Vec<_> = SimBinding::ALL
+        .iter()
+        .map(|binding| {
+            binding
+                .layout_entry()
+                .build(binding.index(), ShaderStages::COMPUTE)
+        })
+        .collect();
+    let simulation_layout =
+        BindGroupLayoutDescriptor::new("fire_simulation_layout", &simulation_entries);
     let scan_layout = BindGroupLayoutDescriptor::new(
         "fire_scan_layout",
         &BindGroupLayoutEntries::sequential(
@@ -166,6 +270,7 @@ pub fn init_fire_pipelines(
             label: Some(Cow::Owned(format!("fire_{entry}"))),
             layout: vec![layout.clone()],
             shader: shader.clone(),
+            shader_defs: fire_shader_defs(),
             entry_point: Some(Cow::Borrowed(entry)),
             zero_initialize_workgroup_memory: false,
             ..default()

@@ -11,7 +11,7 @@ struct GpuScanLevel {
     _padding2: u32,
 }
 
-const SCAN_BLOCK: u32 = 256u;
+const SCAN_BLOCK: u32 = #{SCAN_BLOCK}u;
 
 @group(0) @binding(0) var<uniform> level: GpuScanLevel;
 @group(0) @binding(1) var<storage, read_write> data: array<u32>;

@@ -16,20 +16,20 @@
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient, gradient_from_derivative, draught_acceleration, resolve_collider,
+    kernel_gradient, gradient_from_derivative, wind_zone_acceleration, resolve_collider,
     ResolvedAir
 }
 
-@group(0) @binding(0) var<uniform> params: GpuSimParams;
-@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
-@group(0) @binding(2) var<storage, read_write> sorted: array<GpuParticle>;
-@group(0) @binding(3) var<storage, read_write> cell_start: array<u32>;
+@group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
+@group(0) @binding(#{BINDING_PARTICLES}) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(#{BINDING_SORTED}) var<storage, read_write> sorted: array<GpuParticle>;
+@group(0) @binding(#{BINDING_CELL_START}) var<storage, read_write> cell_start: array<u32>;
 // The neighbour table: each particle's neighbour count, then the lists (`neighbor_slot`),
 // in two pages.
-@group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
-@group(0) @binding(8) var<storage, read_write> neighbors_second_page: array<u32>;
-@group(0) @binding(9) var<uniform> wind_zones: GpuWindZones;
-@group(0) @binding(10) var<uniform> colliders: GpuColliders;
+@group(0) @binding(#{BINDING_NEIGHBORS}) var<storage, read_write> neighbors: array<u32>;
+@group(0) @binding(#{BINDING_NEIGHBORS_SECOND_PAGE}) var<storage, read_write> neighbors_second_page: array<u32>;
+@group(0) @binding(#{BINDING_WIND_ZONES}) var<uniform> wind_zones: GpuWindZones;
+@group(0) @binding(#{BINDING_COLLIDERS}) var<uniform> colliders: GpuColliders;
 
 // One row of candidate neighbours: the particles of its one or two runs of cells (see
 // `neighbor_row`), `count` of them, the first `first_count` from `first` on in `sorted` and the
@@ -314,12 +314,12 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
     let buoyancy = params.buoyancy * ((t0 - t) / t);
-    var draught = vec3<f32>(0.0);
+    var zone_push = vec3<f32>(0.0);
     for (var z = 0u; z < params.wind_zone_count; z++) {
-        draught += draught_acceleration(wind_zones.zones[z], me.position);
+        zone_push += wind_zone_acceleration(wind_zones.zones[z], me.position);
     }
     let acceleration = params.viscosity * sums.velocity_laplacian - params.mass * sums.pressure
-        + buoyancy + params.external_acceleration + draught + confinement;
+        + buoyancy + params.external_acceleration + zone_push + confinement;
     var u = (me.velocity + acceleration * dt) * drag;
     let speed = length(u);
     if speed > params.max_speed {

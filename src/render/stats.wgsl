@@ -16,21 +16,21 @@ struct GpuFlameStats {
     particle_count: u32,
 }
 
-const STATS_WORKGROUP: u32 = 256u;
+const STATS_WORKGROUP: u32 = #{STATS_WORKGROUP}u;
 // Particles each invocation of a partials pass folds in before its workgroup's tree reduction,
 // which costs a barrier a level: eight times fewer workgroups and trees than one particle an
 // invocation.
-const STATS_PARTICLES_PER_LANE: u32 = 8u;
+const STATS_PARTICLES_PER_LANE: u32 = #{STATS_PARTICLES_PER_LANE}u;
 // Particles one workgroup covers (`STATS_BLOCK` in Rust, which dispatches by it).
 const STATS_BLOCK: u32 = STATS_WORKGROUP * STATS_PARTICLES_PER_LANE;
 const BIG: f32 = 3.4e38;
 
-@group(0) @binding(0) var<uniform> params: GpuSimParams;
-@group(0) @binding(1) var<storage, read_write> particles: array<GpuParticle>;
+@group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
+@group(0) @binding(#{BINDING_PARTICLES}) var<storage, read_write> particles: array<GpuParticle>;
 // The neighbour table opens with each particle's neighbour count (`sph.wgsl`).
-@group(0) @binding(6) var<storage, read_write> neighbors: array<u32>;
+@group(0) @binding(#{BINDING_NEIGHBORS}) var<storage, read_write> neighbors: array<u32>;
 // One entry per workgroup of the pass before, then the reduction's result (`result_slot`).
-@group(0) @binding(7) var<storage, read_write> partials: array<GpuFlameStats>;
+@group(0) @binding(#{BINDING_PARTIALS}) var<storage, read_write> partials: array<GpuFlameStats>;
 
 var<workgroup> scratch: array<GpuFlameStats, STATS_WORKGROUP>;
 

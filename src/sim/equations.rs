@@ -54,7 +54,7 @@ pub fn pressure_acceleration(
 /// them out. Morris's form approximates the same operator (a test checks it on a quadratic
 /// field) with weights that are never negative, so an explicit step of `dt` with coefficient
 /// `D` is a weighted average, stable and free of overshoot, while `dt·D·Σ_j c_ij ≤ 1`
-/// (see [`FireSettings::substeps`](crate::FireSettings::substeps)). Viscosity and thermal
+/// (see [`FireSettings::solver_steps_per_step`](crate::FireSettings::solver_steps_per_step)). Viscosity and thermal
 /// diffusion both use it.
 pub fn laplacian_weights<'a>(
     mass: f32,
@@ -189,7 +189,7 @@ pub fn paper_temperature_change(
 /// contrast of hot air, so with `scale = 1` this is the physical buoyancy of air at `T` in
 /// air at `T_0`, an acceleration independent of the particle mass. The paper's eq. (13) also
 /// divides by `m`; its presets reproduce that with `scale = 1/m` (see
-/// [`TestBench`](crate::TestBench)). With 25 °C and 2000 °C the hot-particle value is 87 % of
+/// [`TestBench`](crate::paper::TestBench)). With 25 °C and 2000 °C the hot-particle value is 87 % of
 /// what degrees Celsius give.
 pub fn buoyancy_acceleration(
     gravity: Vec3,

@@ -77,7 +77,7 @@ pub trait SmoothingKernel: Send + Sync + 'static {
 
     /// The second moment `M₂ = ∫ r² w dV`. A long wave's kernel-weighted mean differs from the
     /// field by `(M₂/6)·∇²`, which is how the paper's per-step diffusion fraction `α` (eq. 12)
-    /// converts to a diffusivity (see [`TestBench`](crate::TestBench)).
+    /// converts to a diffusivity (see [`TestBench`](crate::paper::TestBench)).
     fn second_moment(&self) -> f32 {
         radial_integral(|r| r * r * self.value(r), self.support()) as f32
     }

@@ -7,6 +7,7 @@
 
 use crate::common::{Scene, bench_scene, mean};
 use bevy::prelude::*;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 
 /// What one bench does over a window of time, in units of its own heat source's size
@@ -104,8 +105,11 @@ fn bench_1_is_too_slow_to_form_a_flame_column_where_bench_2_forms_one() {
 fn bench_4_jitters_far_more_than_bench_2() {
     let stiff = outcome(TestBench::Bench4, 3.0, 1.5);
     let candle = outcome(TestBench::Bench2, 3.0, 1.5);
+    // 124 times measured; a bench 4 whose step resolved its sound (the default kernel's
+    // 1.2 spacings) is 1.3 times: half the measured ratio is far past any fire that does not
+    // jitter.
     assert!(
-        stiff.jitter > 10.0 * candle.jitter,
+        stiff.jitter > 60.0 * candle.jitter,
         "velocity noise {} against bench 2's {}",
         stiff.jitter,
         candle.jitter
@@ -207,7 +211,8 @@ fn bench_2_forms_a_candle_flame_by_eight_seconds_taller_than_wide_and_pointed() 
         h / w,
         flicker * 100.0
     );
-    assert!(h > 1.5 * w, "taller than wide: {h} vs {w}");
+    // 3.8 : 1 measured; a flame that spreads into a ball or a sheet is nearer 1 : 1.
+    assert!(h > 3.0 * w, "taller than wide: {h} vs {w}");
     assert!(t < b, "narrower at the tip: {t} vs {b}");
     assert!(flicker > 0.01, "it flickers");
     assert!(flicker < 0.5, "but stays stable");
@@ -262,7 +267,8 @@ fn bench_2_bends_and_lengthens_under_a_cross_wind_rising_to_30() {
         "bench 2 under a cross-wind of 30 m/s²: the centroid leans {a0:.0}° → {a1:.0}° from \
          upright, the flame's length {l0:.2} → {l1:.2} m"
     );
-    assert!(a1 > a0 + 20.0, "it bends downwind: {a0}° → {a1}°");
+    // 75° measured: a flame merely nudged by the wind leans a few tens of degrees at most.
+    assert!(a1 > a0 + 55.0, "it bends downwind: {a0}° → {a1}°");
     assert!(l1 > 1.1 * l0, "and grows longer: {l0} → {l1}");
 }
 
@@ -275,7 +281,7 @@ fn every_bench_stays_finite_and_keeps_its_particles_over_a_short_soak() {
     for bench in TestBench::ALL {
         let cpu = soak::soak_cpu(bench, 300);
         println!("{cpu}");
-        assert!(cpu.finite && cpu.particles.0 == cpu.particles.1, "{cpu}");
+        assert!(cpu.held(), "{cpu}");
         let Some(app) = crate::common::create_gpu_app(bench.settings()) else {
             continue;
         };
@@ -283,7 +289,7 @@ fn every_bench_stays_finite_and_keeps_its_particles_over_a_short_soak() {
             crate::common::read_particles(app, volume, steps)
         });
         println!("{gpu}");
-        assert!(gpu.finite && gpu.particles.0 == gpu.particles.1, "{gpu}");
+        assert!(gpu.held(), "{gpu}");
         assert!(gpu.steps >= 100, "{gpu}");
     }
 }

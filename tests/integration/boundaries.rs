@@ -6,6 +6,7 @@
 
 use crate::common::{Scene, bench_scene_in, create_app, create_gpu_app, mean, read_particles};
 use bevy::prelude::*;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 
 /// The bench-2 scene with `boundary` on `app`.
@@ -184,7 +185,7 @@ fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_both_bac
     cpu.update();
     let p = cpu
         .world()
-        .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+        .get::<bevy_sph_fire::CpuSimulation>(volume)
         .unwrap()
         .solver()
         .particles()

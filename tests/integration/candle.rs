@@ -29,7 +29,7 @@ struct Outcome {
 fn burn(boundary: VolumeBoundary) -> Outcome {
     let mut app = create_app(candle_settings());
     set_frame_time(&mut app, 1.0 / 60.0);
-    let (volume, draught) = spawn_candle_fire(app.world_mut());
+    let (volume, window_zone) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
     let mut fire = app.world().get::<FireVolume>(volume).unwrap().clone();
     fire.boundary = boundary;
@@ -44,9 +44,9 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     };
     sample(&mut app, 120);
     let upright = sample(&mut app, 60);
-    let (strength, gust) = window_draught(true, draught);
+    let (strength, gust) = window_draught(true, window_zone);
     app.world_mut()
-        .get_mut::<WindZone>(draught)
+        .get_mut::<WindZone>(window_zone)
         .unwrap()
         .strength = strength;
     app.world_mut().write_message(gust);
@@ -57,7 +57,7 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     // box, which ends 1.9 cm below the wick; the air flows round it and none is inside it.
     let solver = app
         .world()
-        .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+        .get::<bevy_sph_fire::CpuSimulation>(volume)
         .unwrap()
         .solver();
     let solids = solver
@@ -148,7 +148,7 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
         }
         let solver = app
             .world()
-            .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+            .get::<bevy_sph_fire::CpuSimulation>(volume)
             .unwrap()
             .solver();
         if let Some(solids) = solver.boundary() {
@@ -174,5 +174,18 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
     assert!(
         deepest <= 1e-5,
         "air {deepest} m inside the hand or the candle"
+    );
+    // Dragged: while the hand passes, the flame's centroid moves the way the hand does, by
+    // more than the flame's own wander at rest.
+    let dragged = (centroid(&over) - centroid(&settled)) * HAND_SPEED.signum();
+    let wander = settled
+        .iter()
+        .map(|s| (s.centroid.x - WICK.x - centroid(&settled)).abs())
+        .fold(0.0, f32::max);
+    assert!(
+        dragged > wander.max(0.5e-3),
+        "the flame is dragged with the hand: {:.2} mm its way, against a wander of {:.2} mm",
+        dragged * 1e3,
+        wander * 1e3
     );
 }

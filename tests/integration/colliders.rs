@@ -7,8 +7,9 @@
 
 use crate::common::{create_app, create_gpu_app, mean, read_particles, set_frame_time, settle};
 use bevy::prelude::*;
+use bevy_sph_fire::CpuSimulation;
 use bevy_sph_fire::VolumeSolids;
-use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::boundary::SolidBoundary;
 
@@ -534,8 +535,23 @@ fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volu
             Transform::from_xyz(0.0, 1.5, 0.0),
         ))
         .id();
-    let check = |scene: &mut crate::common::Scene, what: &str| {
+    // The volume sits at the origin unturned, so its frame is the world's.
+    let check = |scene: &mut crate::common::Scene, what: &str, centre: Vec3, radius: f32| {
         scene.run_seconds(0.5);
+        // The solver holds this ball, where it is now and as large as it is now: without it
+        // "no air inside" would hold of no solid at all.
+        let solver = scene.simulation().solver();
+        let boundary = solver
+            .boundary()
+            .unwrap_or_else(|| panic!("{what}: no solid"));
+        assert!(
+            boundary
+                .colliders
+                .iter()
+                .any(|c| (c.signed_distance(centre) + radius).abs() < 1e-4),
+            "{what}: no collider of radius {radius} at {centre}"
+        );
+        assert!(!boundary.is_empty(), "{what}: the ball's skin is sampled");
         let deepest = deepest_inside(&scene.app, scene.volume);
         println!("{what}: deepest air inside {deepest:.2e} m");
         assert!(deepest <= 1e-4, "{what}: air {deepest} m inside");
@@ -546,14 +562,14 @@ fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volu
         );
         assert_eq!(generation(scene), count as usize);
     };
-    check(&mut scene, "added");
+    check(&mut scene, "added", Vec3::new(0.0, 1.5, 0.0), 0.8);
     scene
         .app
         .world_mut()
         .get_mut::<FireCollider>(ball)
         .unwrap()
         .shape = ColliderShape::Sphere(1.2);
-    check(&mut scene, "grown");
+    check(&mut scene, "grown", Vec3::new(0.0, 1.5, 0.0), 1.2);
     scene
         .app
         .world_mut()
@@ -561,7 +577,7 @@ fn a_collider_added_resized_moved_and_removed_at_run_time_never_refills_the_volu
         .unwrap()
         .translation
         .x = 0.8;
-    check(&mut scene, "moved");
+    check(&mut scene, "moved", Vec3::new(0.8, 1.5, 0.0), 1.2);
     scene.app.world_mut().despawn(ball);
     scene.run_seconds(0.1);
     let solids = scene.app.world().get::<VolumeSolids>(scene.volume).unwrap();

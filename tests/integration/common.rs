@@ -2,7 +2,8 @@
 //! them.
 
 use bevy::prelude::*;
-use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::CpuSimulation;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 
 #[path = "../support/headless.rs"]
@@ -153,9 +154,20 @@ impl Scene {
     }
 }
 
+/// The mean of `values`, which must not be empty: a check that "the air stays still" over a
+/// filter that selects nothing would otherwise pass on a mean of 0.
 pub fn mean(values: impl IntoIterator<Item = f32>) -> f32 {
+    mean_of_at_least(values, 1)
+}
+
+/// The mean of `values`, failing the test unless there are at least `min` of them.
+pub fn mean_of_at_least(values: impl IntoIterator<Item = f32>, min: usize) -> f32 {
     let (sum, n) = values
         .into_iter()
         .fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    sum / n.max(1) as f32
+    assert!(
+        n >= min,
+        "a mean over {n} samples, where at least {min} are needed"
+    );
+    sum / n as f32
 }

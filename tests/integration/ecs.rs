@@ -3,7 +3,8 @@
 
 use crate::common::{Scene, create_app, default_scene, mean};
 use bevy::prelude::*;
-use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::CpuSimulation;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::{ActiveFireSettings, ConfigProblem, FireClock};
 
@@ -174,6 +175,13 @@ fn invalid_settings_are_rejected_and_the_simulation_keeps_running_on_the_previou
             "time_step",
         ),
     ] {
+        let before = scene.stats();
+        let clock = scene
+            .app
+            .world()
+            .get::<FireClock>(scene.volume)
+            .unwrap()
+            .total_steps();
         change(&mut scene.app.world_mut().resource_mut::<FireSettings>());
         scene.app.update();
         let active = scene.app.world().resource::<ActiveFireSettings>();
@@ -184,11 +192,35 @@ fn invalid_settings_are_rejected_and_the_simulation_keeps_running_on_the_previou
             &FireSettings::default(),
             "previous settings kept"
         );
-        // Game time still advances the simulation at the old Δt.
+        // Game time still advances the simulation at the old Δt, and the flame burns on: not
+        // refilled (a refill relights at once, so `is_lit` alone could not tell), and not
+        // shrunk to a fraction of itself.
         for _ in 0..30 {
             scene.app.update();
         }
-        assert!(scene.stats().is_lit() && scene.all_finite());
+        let after = scene.stats();
+        let steps = scene
+            .app
+            .world()
+            .get::<FireClock>(scene.volume)
+            .unwrap()
+            .total_steps();
+        assert_eq!(steps, clock + 31, "{field}: the clock kept advancing");
+        assert_eq!(
+            scene
+                .app
+                .world()
+                .get::<FireVolumeStatus>(scene.volume)
+                .unwrap()
+                .refills(),
+            0,
+            "{field}"
+        );
+        assert!(
+            scene.all_finite()
+                && after.flame_particles as f32 >= 0.5 * before.flame_particles as f32,
+            "{field}: {before:?} then {after:?}"
+        );
         *scene.app.world_mut().resource_mut::<FireSettings>() = FireSettings::default();
         scene.app.update();
     }
@@ -515,6 +547,13 @@ fn non_finite_and_absurd_values_written_into_public_fields_never_reach_the_parti
         "{:?}",
         scene.stats()
     );
+    // Refused and filled again, never refilled: nothing impossible reached the particles.
+    let status = scene
+        .app
+        .world()
+        .get::<FireVolumeStatus>(scene.volume)
+        .unwrap();
+    assert_eq!(status.refills(), 0);
 }
 
 #[test]
@@ -532,6 +571,14 @@ fn a_particle_gone_bad_on_the_cpu_is_detected_and_the_volume_refilled() {
         .velocities[7] = Vec3::NAN;
     scene.app.update();
     assert!(scene.all_finite(), "refilled before the NaN could spread");
+    // And counted where a game and a test can see it, the volume running on.
+    let status = scene
+        .app
+        .world()
+        .get::<FireVolumeStatus>(scene.volume)
+        .unwrap();
+    assert_eq!(status.refills(), 1);
+    assert!(status.is_running());
     assert_eq!(scene.stats().particles, n);
     assert!(
         !scene.stats().is_lit(),

@@ -4,7 +4,8 @@
 
 use crate::common::{create_app, create_gpu_app, read_particles, settle};
 use bevy::prelude::*;
-use bevy_sph_fire::cpu::CpuSimulation;
+use bevy_sph_fire::CpuSimulation;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 
 /// A small xorshift generator, so every run writes the same values, and the entities it
@@ -115,9 +116,9 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.buoyancy_scale" => |w, r| float!(w.resource_mut::<FireSettings>().buoyancy_scale, r),
         "FireSettings.smoothing_length" => |w, r| float!(w.resource_mut::<FireSettings>().smoothing_length, r),
         "FireSettings.time_step" => |w, r| float!(w.resource_mut::<FireSettings>().time_step, r),
-        "FireSettings.max_substeps" => |w, r| {
+        "FireSettings.max_steps_per_frame" => |w, r| {
             let mut s = w.resource_mut::<FireSettings>();
-            s.max_substeps = r.count(s.max_substeps);
+            s.max_steps_per_frame = r.count(s.max_steps_per_frame);
         },
         "FireSettings.heat_source_temperature" => |w, r| float!(w.resource_mut::<FireSettings>().heat_source_temperature, r),
         "FireSettings.flame_threshold" => |w, r| float!(w.resource_mut::<FireSettings>().flame_threshold, r),
@@ -354,6 +355,13 @@ fn random_values_in_every_public_field_never_break_the_cpu_fire() {
         .solver()
         .particles();
     assert!(p.is_finite());
+    // A refill would hide a NaN that reached the particles: there must have been none.
+    let status = app.world().get::<FireVolumeStatus>(volume).unwrap();
+    assert_eq!(
+        status.refills(),
+        0,
+        "no random value may reach the particles"
+    );
     assert!(
         stats.is_lit() && stats.centroid.y > wick.y,
         "burns again: {stats:?}"
@@ -393,6 +401,12 @@ fn random_values_in_every_public_field_never_break_the_gpu_fire() {
     let stats = *app.world().get::<FireStats>(volume).unwrap();
     println!("{cases} random writes over 120 frames; then {stats:?}");
     assert_eq!(bad, 0, "non-finite particles on the GPU");
+    let status = app.world().get::<FireVolumeStatus>(volume).unwrap();
+    assert_eq!(
+        status.refills(),
+        0,
+        "no random value may reach the particles"
+    );
     assert!(
         stats.is_lit() && stats.centroid.y > wick.y,
         "burns again: {stats:?}"

@@ -8,13 +8,14 @@ use crate::common::{
 };
 use bevy::prelude::*;
 use bevy::render::render_resource::WgpuLimits;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::pipelines::CELLS_PER_SUPPORT;
-use bevy_sph_fire::render::simulation::NeighborTable;
-use bevy_sph_fire::render::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
+use bevy_sph_fire::render_world::CELLS_PER_SUPPORT;
+use bevy_sph_fire::render_world::NeighborTable;
 use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
 use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
 use bevy_sph_fire::{FireGpuMemory, GpuFireStatus};
+use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 
 /// Runs exactly one solver step, then stops the clock.
 fn step_once(app: &mut App) {
@@ -298,6 +299,10 @@ fn gpu_and_cpu_flames_agree_after_three_hundred_steps() {
     assert!(
         (gpu_height - cpu_height).abs() < 0.25 * cpu_height,
         "height {gpu_height} vs {cpu_height}"
+    );
+    assert!(
+        (gpu_width - cpu_width).abs() < 0.25 * cpu_width,
+        "width {gpu_width} vs {cpu_width}"
     );
 }
 
@@ -678,7 +683,7 @@ fn constrained_gpu_app(settings: FireSettings, limits: WgpuLimits) -> Option<App
 
 #[test]
 fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_burns() {
-    use bevy_sph_fire::cpu::CpuSimulation;
+    use bevy_sph_fire::CpuSimulation;
     let bench = TestBench::Bench2;
     // Workgroups of 128: enough for Bevy's own passes, too few for the fire's 256-wide scans.
     let Some(app) = constrained_gpu_app(
@@ -712,13 +717,13 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
 #[test]
 fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame() {
     use bevy::render::RenderApp;
-    use bevy_sph_fire::render::simulation::ExtractedFireFrame;
+    use bevy_sph_fire::render_world::ExtractedFireFrame;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     let revision = |scene: &Scene| {
         let render = scene.app.get_sub_app(RenderApp).unwrap().world();
-        render.resource::<ExtractedFireFrame>().volumes[&scene.volume].revision
+        render.resource::<ExtractedFireFrame>().volumes[&scene.volume].copies
     };
     scene.run_seconds(2.0);
     let settled = revision(&scene);
@@ -879,7 +884,7 @@ fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
 fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
     use bevy::render::RenderApp;
     use bevy::render::renderer::RenderQueue;
-    use bevy_sph_fire::render::simulation::GpuFireVolumes;
+    use bevy_sph_fire::render_world::GpuFireVolumes;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
@@ -924,7 +929,7 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
 #[test]
 fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone() {
     use bevy::render::RenderApp;
-    use bevy_sph_fire::render::simulation::GpuFireVolumes;
+    use bevy_sph_fire::render_world::GpuFireVolumes;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
@@ -999,10 +1004,13 @@ fn an_empty_volume_reports_the_same_stats_on_both_backends() {
     assert_eq!(gpu.max_temperature, 0.0);
 }
 
-/// `FireQuality::Auto` comes to low quality on lavapipe (a software renderer) and without a
-/// renderer; a level the game sets is kept.
+/// `FireQuality::Auto` comes to the level of the adapter's class: low on a software renderer
+/// (lavapipe) and without a renderer, high on a discrete GPU, medium on any other; a level the
+/// game sets is kept.
 #[test]
-fn auto_quality_is_low_on_a_software_renderer_and_a_chosen_level_is_kept() {
+fn auto_quality_follows_the_adapter_class_and_a_chosen_level_is_kept() {
+    use bevy::render::RenderApp;
+    use bevy::render::renderer::RenderAdapterInfo;
     let cpu = crate::common::create_app(FireSettings::default());
     assert_eq!(
         cpu.world().resource::<ActiveFireQuality>().0,
@@ -1011,9 +1019,21 @@ fn auto_quality_is_low_on_a_software_renderer_and_a_chosen_level_is_kept() {
     let Some(gpu) = crate::common::create_gpu_app(FireSettings::default()) else {
         return;
     };
+    let info = gpu
+        .sub_app(RenderApp)
+        .world()
+        .resource::<RenderAdapterInfo>();
+    let expected = match format!("{:?}", info.device_type).as_str() {
+        "Cpu" => FireQuality::Low,
+        "DiscreteGpu" => FireQuality::High,
+        _ => FireQuality::Medium,
+    };
     assert_eq!(
         gpu.world().resource::<ActiveFireQuality>().0,
-        FireQuality::Low
+        expected,
+        "on {:?} ({:?})",
+        info.name,
+        info.device_type
     );
     let mut chosen = App::new();
     chosen.insert_resource(FireQuality::High).add_plugins((

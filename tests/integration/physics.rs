@@ -8,9 +8,9 @@
 use crate::common::{create_gpu_app, read_particles, set_frame_time, settle};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::{FireParticleUpload, GpuParticle};
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
+use bevy_sph_fire::{FireParticleUpload, GpuParticle};
 use std::f32::consts::TAU;
 
 /// The periodic cube every case runs in.
@@ -45,7 +45,7 @@ fn settings(spacing: f32, time_step: f32) -> FireSettings {
         buoyancy_scale: 0.0,
         smoothing_length: bevy_sph_fire::settings::SMOOTHING_PER_SPACING * spacing,
         time_step,
-        max_substeps: 4,
+        max_steps_per_frame: 4,
         heat_source_temperature: 2000.0,
         flame_threshold: 800.0,
         cooling_rate: 0.0,
@@ -80,7 +80,7 @@ fn run_on_cpu(settings: &FireSettings, particles: Particles, seconds: f32) -> Ru
     assert_eq!(settings.validate(), Ok(()));
     let mut solver = FireSolver::new(Domain::periodic(Vec3::splat(BOX)), particles);
     let params = settings.sph_params(settings.gravity, Vec3::ZERO);
-    let steps = (seconds / settings.time_step).round() as u32 * settings.substeps();
+    let steps = (seconds / settings.time_step).round() as u32 * settings.solver_steps_per_step();
     for _ in 0..steps {
         solver.step(&params, &settings.kernel(), &[], &[]);
     }
@@ -109,7 +109,11 @@ fn run_on_gpu(settings: &FireSettings, particles: &Particles, seconds: f32) -> O
         app.update();
     }
     set_frame_time(&mut app, 0.0);
-    let readback = read_particles(&mut app, volume, frames as u64 * settings.substeps() as u64);
+    let readback = read_particles(
+        &mut app,
+        volume,
+        frames as u64 * settings.solver_steps_per_step() as u64,
+    );
     let gpu = &readback.particles;
     let mut particles = Particles::at_rest(gpu.iter().map(|p| p.position()).collect(), 0.0);
     for (i, p) in gpu.iter().enumerate() {
@@ -159,7 +163,7 @@ fn measure(case: &str, spacing: f32, time_step: f32, on_gpu: bool) -> Option<(f3
         "{case}: {} particles, spacing {spacing}, Δt {time_step} ({} substeps), {:.2} s: \
          ν {nu:.4} (set {VISCOSITY}, {:+.1} %), κ {kappa:.4} (set {DIFFUSIVITY}, {:+.1} %)",
         p.len(),
-        settings.substeps(),
+        settings.solver_steps_per_step(),
         run.elapsed,
         100.0 * (nu / VISCOSITY - 1.0),
         100.0 * (kappa / DIFFUSIVITY - 1.0),

@@ -6,6 +6,7 @@ use crate::common::{Scene, bench_scene_in, gpu_or_skip, gpu_plugin, headless_app
 use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use std::sync::{Arc, Mutex};
 
@@ -294,7 +295,7 @@ fn queued_draws(app: &App, camera: Entity) -> u32 {
     let draws = app
         .sub_app(bevy::render::RenderApp)
         .world()
-        .resource::<bevy_sph_fire::render::billboard::QueuedFireDraws>();
+        .resource::<bevy_sph_fire::render_world::QueuedFireDraws>();
     draws.per_camera.get(&camera).copied().unwrap_or(0)
 }
 

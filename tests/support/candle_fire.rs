@@ -220,7 +220,7 @@ pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
         HeatSource::new(candle_wick_size()),
         Transform::from_translation(WICK),
     ));
-    let draught = world
+    let window_zone = world
         .spawn((
             WindZone::new(ZoneShape::Box(DRAUGHT_ZONE_SIZE), DRAUGHT, 0.0)
                 .with_falloff(DRAUGHT_FALLOFF),
@@ -228,7 +228,7 @@ pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
             WindowDraught,
         ))
         .id();
-    (volume, draught)
+    (volume, window_zone)
 }
 
 /// Spawns the room's solids as colliders alone, for a scene without meshes: its blocks, the
@@ -249,20 +249,20 @@ pub fn spawn_room_colliders(world: &mut World) {
 
 /// Opens or shuts the window: the draught's steady strength, and the gust of air that moves
 /// as the window swings (a push in, or a last puff as it shuts), blowing in its zone.
-pub fn window_draught(open: bool, draught: Entity) -> (f32, WindGust) {
+pub fn window_draught(open: bool, window_zone: Entity) -> (f32, WindGust) {
     if open {
         (
             DRAUGHT_STRENGTH,
             WindGust::new(DRAUGHT, 24.0)
                 .with_envelope(0.3, 0.7, 1.0)
-                .in_zone(draught),
+                .in_zone(window_zone),
         )
     } else {
         (
             0.0,
             WindGust::new(DRAUGHT, 8.0)
                 .with_envelope(0.1, 0.1, 0.4)
-                .in_zone(draught),
+                .in_zone(window_zone),
         )
     }
 }

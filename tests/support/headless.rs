@@ -11,7 +11,7 @@ use bevy::render::RenderPlugin;
 use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::render::{FireParticlesReadback, ReadbackFireParticles};
+use bevy_sph_fire::{FireParticlesReadback, ReadbackFireParticles};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -64,7 +64,7 @@ pub fn profiled_gpu_app(settings: FireSettings, frame_time: f32) -> Result<App, 
 }
 
 /// Where the `DiagnosticsStore` keeps the GPU time of one of the fire's compute stages
-/// (`bevy_sph_fire::render::simulation::FIRE_GPU_STAGES`).
+/// (`bevy_sph_fire::FIRE_GPU_STAGES`).
 pub fn gpu_stage_path(stage: &str) -> bevy::diagnostic::DiagnosticPath {
     bevy::diagnostic::DiagnosticPath::new(format!("render/{stage}/elapsed_gpu"))
 }

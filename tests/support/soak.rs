@@ -6,6 +6,7 @@
 #![allow(dead_code)]
 
 use bevy::prelude::*;
+use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, HeatBox, Particles, lattice_fill};
@@ -25,21 +26,33 @@ pub struct SoakReport {
     /// Whether every position, velocity and temperature was finite at the end (and, on the
     /// CPU, after every step).
     pub finite: bool,
+    /// Times the plugin refilled the volume because its particles went non-finite (on the
+    /// GPU, where a refill would otherwise hide a NaN from `finite`; the CPU soak steps the
+    /// solver itself and checks every step).
+    pub refills: u32,
     /// Wall-clock seconds.
     pub seconds: f64,
+}
+
+impl SoakReport {
+    /// Whether the run held: every particle finite, none refilled, none lost.
+    pub fn held(&self) -> bool {
+        self.finite && self.refills == 0 && self.particles.0 == self.particles.1
+    }
 }
 
 impl std::fmt::Display for SoakReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{:?} on the {}: {} steps in {:.1} s, particles {} → {}, {}",
+            "{:?} on the {}: {} steps in {:.1} s, particles {} → {}, {} refills, {}",
             self.bench,
             self.backend,
             self.steps,
             self.seconds,
             self.particles.0,
             self.particles.1,
+            self.refills,
             if self.finite {
                 "every particle finite"
             } else {
@@ -90,18 +103,19 @@ pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
         steps,
         particles: (n, solver.particles().len()),
         finite,
+        refills: 0,
         seconds: start.elapsed().as_secs_f64(),
     }
 }
 
 /// Steps `bench`'s scene about `steps` times on the GPU of `app` (a headless app with the fire
-/// on the GPU backend, see `headless.rs`), in frames of `max_substeps` steps, then reads the
+/// on the GPU backend, see `headless.rs`), in frames of `max_steps_per_frame` steps, then reads the
 /// particles back and checks them.
 pub fn soak_gpu(
     mut app: App,
     bench: TestBench,
     steps: u64,
-    read_particles: impl Fn(&mut App, Entity, u64) -> bevy_sph_fire::render::FireParticlesReadback,
+    read_particles: impl Fn(&mut App, Entity, u64) -> bevy_sph_fire::FireParticlesReadback,
 ) -> SoakReport {
     let settings = bench.settings();
     let (wick, wick_size) = bench.heat_source();
@@ -110,7 +124,7 @@ pub fn soak_gpu(
         HeatSource::new(wick_size),
         Transform::from_translation(wick),
     ));
-    let per_frame = settings.max_substeps as u64 * settings.substeps() as u64;
+    let per_frame = settings.max_steps_per_frame as u64 * settings.solver_steps_per_step() as u64;
     // Frames of no time first, so that buffers and pipelines are ready when the clock runs.
     let frame_time = |app: &mut App, seconds: f32| {
         app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
@@ -122,7 +136,10 @@ pub fn soak_gpu(
         app.update();
     }
     let n = bench_fill(bench).1.len();
-    frame_time(&mut app, settings.time_step * settings.max_substeps as f32);
+    frame_time(
+        &mut app,
+        settings.time_step * settings.max_steps_per_frame as f32,
+    );
     let start = Instant::now();
     for _ in 0..steps.div_ceil(per_frame) {
         app.update();
@@ -134,12 +151,17 @@ pub fn soak_gpu(
     let finite = particles
         .iter()
         .all(|p| p.position().is_finite() && p.velocity().is_finite() && p.temperature.is_finite());
+    let refills = app
+        .world()
+        .get::<FireVolumeStatus>(volume)
+        .map_or(0, |status| status.refills());
     SoakReport {
         bench,
         backend: "GPU",
         steps: readback.steps,
         particles: (n, particles.len()),
         finite,
+        refills,
         seconds,
     }
 }

@@ -1,7 +1,7 @@
 //! Local draughts ([`WindZone`]) as whole scenes on both backends: air inside a zone moves
 //! downwind and air far outside it does not; a gust sent to a zone blows there alone.
 
-use crate::common::{create_app, create_gpu_app, mean, read_particles, settle};
+use crate::common::{create_app, create_gpu_app, mean_of_at_least, read_particles, settle};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 
@@ -9,17 +9,20 @@ use bevy_sph_fire::prelude::*;
 /// pushing up at 5 m/s²: after 0.5 s, the mean vertical speed of the air well inside the zone
 /// (|x| < 0.8 m) and far outside it (|x| > 4.5 m, 3.5 m from its faces).
 fn zone_speeds(positions_and_velocities: &[(Vec3, Vec3)]) -> (f32, f32) {
-    let inside = mean(
+    // The box holds about 3,000 particles at rest: each band holds hundreds.
+    let inside = mean_of_at_least(
         positions_and_velocities
             .iter()
             .filter(|(x, _)| x.x.abs() < 0.8)
             .map(|(_, u)| u.y),
+        200,
     );
-    let outside = mean(
+    let outside = mean_of_at_least(
         positions_and_velocities
             .iter()
             .filter(|(x, _)| x.x.abs() > 4.5)
             .map(|(_, u)| u.y.abs()),
+        200,
     );
     (inside, outside)
 }
@@ -73,7 +76,7 @@ fn air_in_a_wind_zone_moves_downwind_and_air_far_outside_does_not_on_the_cpu() {
     }
     let particles = app
         .world()
-        .get::<bevy_sph_fire::cpu::CpuSimulation>(volume)
+        .get::<bevy_sph_fire::CpuSimulation>(volume)
         .unwrap()
         .solver()
         .particles();
@@ -119,7 +122,7 @@ fn a_gust_sent_to_a_zone_blows_there_alone() {
         .world_mut()
         .spawn((
             WindZone::new(ZoneShape::Sphere(1.0), Vec3::X, 2.0),
-            Transform::from_rotation(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)),
+            Transform::from_rotation(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
         ))
         .id();
     app.update();
@@ -135,9 +138,11 @@ fn a_gust_sent_to_a_zone_blows_there_alone() {
         .get::<WindZone>(zone)
         .unwrap()
         .acceleration(&transform);
-    // The zone's own push, X turned a quarter about Y (to −Z), plus the gust.
+    // The zone's own push, in its frame: X turned a quarter about Z, to world +Y; plus the
+    // gust, in world space, +Y whatever the zone's turn. A push left in world space would
+    // read (2, 4, 0), a gust turned with the zone (−4, 2, 0).
     assert!(
-        (pushed - Vec3::new(0.0, 4.0, -2.0)).length() < 1e-5,
+        (pushed - Vec3::new(0.0, 6.0, 0.0)).length() < 1e-5,
         "{pushed}"
     );
     assert_eq!(app.world().resource::<Wind>().acceleration(), Vec3::ZERO);

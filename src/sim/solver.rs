@@ -1,0 +1,536 @@
+//! [`FireSolver`]: one volume's particles and the step of the paper's Algorithm 1 over them,
+//! function for function as the GPU's passes (heat and the grid sort, density, vorticity,
+//! forces and the move), and the chunking that spreads each over threads.
+
+use super::*;
+
+/// One volume's particles and the scratch space to step them.
+#[derive(Clone, Debug)]
+pub struct FireSolver {
+    domain: Domain,
+    particles: Particles,
+    search: NeighborSearch,
+    threads: usize,
+    grid: Option<UniformGrid>,
+    neighbors: NeighborList,
+    /// Scratch: each particle's density and pressure, then its new velocity, temperature and
+    /// acceleration, written by the threads before they are copied into the particles.
+    density_rows: Vec<(f32, f32)>,
+    next_rows: Vec<(Vec3, f32, Vec3)>,
+    /// Each particle's vorticity, where confinement is on.
+    vorticities: Vec<Vec3>,
+    /// The solids in the volume, if any, and each particle's boundary neighbours among them.
+    boundary: Option<Arc<SolidBoundary>>,
+    boundary_neighbors: NeighborList,
+}
+
+impl FireSolver {
+    /// A solver over `domain` starting from `particles`.
+    pub fn new(domain: Domain, particles: Particles) -> Self {
+        Self {
+            domain,
+            particles,
+            search: NeighborSearch::Grid,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            grid: None,
+            neighbors: NeighborList::default(),
+            density_rows: Vec::new(),
+            next_rows: Vec::new(),
+            vorticities: Vec::new(),
+            boundary: None,
+            boundary_neighbors: NeighborList::default(),
+        }
+    }
+
+    /// Sets the solids the air flows around (see [`boundary`]), sampled for the kernel
+    /// support the solver steps with; `None` removes them. The particles are left where they
+    /// are: air that is now inside a solid is moved out by the next step.
+    pub fn set_boundary(&mut self, boundary: Option<Arc<SolidBoundary>>) {
+        self.boundary = boundary.filter(|b| !b.colliders.is_empty());
+    }
+
+    /// The solids in the volume, if any.
+    pub fn boundary(&self) -> Option<&SolidBoundary> {
+        self.boundary.as_deref()
+    }
+
+    /// The solids in the volume as they were set, shared, so a caller can tell whether a
+    /// sampling is the one it holds ([`set_boundary`](Self::set_boundary) keeps none without
+    /// colliders).
+    pub fn boundary_arc(&self) -> Option<&Arc<SolidBoundary>> {
+        self.boundary.as_ref()
+    }
+
+    /// Sets how many threads a step uses (every core by default). The result is the same bit
+    /// for bit whatever the count: each particle's sums are taken by one thread in the same
+    /// order, so a server or a replay gets the same fire every run.
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
+    }
+
+    /// Chooses the neighbour search (the grid by default).
+    pub fn with_search(mut self, search: NeighborSearch) -> Self {
+        self.search = search;
+        self
+    }
+
+    /// The simulated box.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    /// The particles, as of the end of the last step.
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Mutable access to the particles, for tools and tests that set up a state by hand.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    /// The neighbour list of the last step.
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.neighbors
+    }
+
+    /// Mean neighbours per particle in the last step, the particle itself not counted.
+    pub fn mean_neighbors(&self) -> f32 {
+        let n = self.neighbors.len();
+        if n == 0 {
+            return 0.0;
+        }
+        (self.neighbors.total() - n) as f32 / n as f32
+    }
+
+    /// Finds every particle's neighbours within the kernel's support.
+    pub fn find_neighbors(&mut self, support: f32) {
+        let positions = &self.particles.positions;
+        match self.search {
+            NeighborSearch::AllPairs => {
+                grid::all_pairs(&self.domain, positions, support, &mut self.neighbors)
+            }
+            NeighborSearch::Grid => {
+                // The grid's shape depends only on the domain and support: keep its buffers
+                // across steps unless the support changed the cell count.
+                let fresh = UniformGrid::new(self.domain, support);
+                let grid = match &mut self.grid {
+                    Some(grid) if grid.cells() == fresh.cells() => grid,
+                    slot => slot.insert(fresh),
+                };
+                grid.build(positions);
+                grid.neighbors_parallel(
+                    positions,
+                    grid.sorted_indices(),
+                    support,
+                    self.threads,
+                    &mut self.neighbors,
+                );
+            }
+        }
+        if let Some(boundary) = &self.boundary {
+            boundary.grid().neighbors_parallel(
+                positions,
+                self.neighbors.order(),
+                support,
+                self.threads,
+                &mut self.boundary_neighbors,
+            );
+        }
+    }
+
+    /// The boundary particles near particle `i` in the last step (none without solids).
+    fn boundary_neighbors_of(&self, i: usize) -> &[grid::Neighbor] {
+        match self.boundary {
+            Some(_) => self.boundary_neighbors.of(i),
+            None => &[],
+        }
+    }
+
+    /// Sets the temperature of every particle inside a heat source (paper §3.3).
+    pub fn apply_heat(&mut self, heat: &[HeatBox]) {
+        for (p, t) in self
+            .particles
+            .positions
+            .iter()
+            .zip(&mut self.particles.temperatures)
+        {
+            if let Some(source) = heat.iter().rev().find(|h| h.contains(*p)) {
+                *t = source.temperature;
+            }
+        }
+    }
+
+    /// Eqs. (8)–(9) for every particle, boundary particles included in the density sum.
+    /// Needs [`FireSolver::find_neighbors`] first.
+    pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
+        let mut rows = std::mem::take(&mut self.density_rows);
+        rows.resize(self.particles.len(), (0.0, 0.0));
+        let this = &*self;
+        // In the neighbour list's order, so the rows are read in the order they were written
+        // and consecutive particles share their neighbours' data; scattered back after.
+        let order = this.neighbors.order();
+        for_each_chunk(self.threads, &mut rows, |start, chunk| {
+            for (k, row) in chunk.iter_mut().enumerate() {
+                let i = order[start + k] as usize;
+                let rho = equations::density(params.mass, kernel, this.neighbors.of(i))
+                    + equations::density(params.mass, kernel, this.boundary_neighbors_of(i));
+                let p = equations::pressure(params.stiffness, rho, params.rest_density);
+                *row = (rho, p + params.background_pressure);
+            }
+        });
+        let p = &mut self.particles;
+        for (&i, &(rho, pressure)) in self.neighbors.order().iter().zip(&rows) {
+            p.densities[i as usize] = rho;
+            p.pressures[i as usize] = pressure;
+        }
+        self.density_rows = rows;
+    }
+
+    /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
+    /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
+    /// (11, `ν∇²u`) and the local `wind_zones`, drag, the CFL clamp (15) and integration (1),
+    /// with periodic wrap-around; air that wraps through an open face of the domain comes back
+    /// in at ambient temperature. The solids of [`set_boundary`](Self::set_boundary) add to
+    /// density, pressure, viscosity and heat flow through their boundary particles, and air
+    /// that would end the step inside one is moved out to its surface.
+    ///
+    /// Viscosity and diffusion are explicit, so `params.time_step` must be within their limit
+    /// (`dt·max(ν, κ)·W ≤ 1`); [`FireSettings::solver_steps_per_step`](crate::FireSettings::solver_steps_per_step) splits
+    /// a settings' `Δt` into such steps.
+    pub fn step(
+        &mut self,
+        params: &SphParams,
+        kernel: &impl SmoothingKernel,
+        heat: &[HeatBox],
+        wind_zones: &[VolumeWindZone],
+    ) {
+        self.apply_heat(heat);
+        self.find_neighbors(kernel.support());
+        self.compute_density_pressure(params, kernel);
+        if params.vorticity_confinement > 0.0 {
+            self.compute_vorticity(params, kernel);
+        }
+        self.compute_forces(params, kernel, wind_zones);
+        self.integrate(params.time_step, params.ambient_temperature);
+    }
+
+    /// Each particle's vorticity, for the confinement of the forces (the `compute_vorticity`
+    /// pass).
+    fn compute_vorticity(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
+        let (p, neighbors) = (&self.particles, &self.neighbors);
+        self.vorticities.resize(p.len(), Vec3::ZERO);
+        for_each_chunk(self.threads, &mut self.vorticities, |start, chunk| {
+            for (k, w) in chunk.iter_mut().enumerate() {
+                let i = start + k;
+                *w = equations::vorticity(
+                    params.mass,
+                    kernel,
+                    i,
+                    neighbors.of(i),
+                    &p.densities,
+                    &p.velocities,
+                );
+            }
+        });
+    }
+
+    /// Every particle's new velocity, temperature and acceleration (the `compute_forces` pass,
+    /// up to the move), from the old state only, in the neighbour list's order as for the
+    /// density.
+    fn compute_forces(
+        &mut self,
+        params: &SphParams,
+        kernel: &impl SmoothingKernel,
+        wind_zones: &[VolumeWindZone],
+    ) {
+        let mut next = std::mem::take(&mut self.next_rows);
+        let this = &*self;
+        let order = this.neighbors.order();
+        next.resize(this.particles.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
+        for_each_chunk(self.threads, &mut next, |start, chunk| {
+            for (k, out) in chunk.iter_mut().enumerate() {
+                *out = this.forces_on(order[start + k] as usize, params, kernel, wind_zones);
+            }
+        });
+        let p = &mut self.particles;
+        for (&i, &(u, t, a)) in self.neighbors.order().iter().zip(&next) {
+            let i = i as usize;
+            p.velocities[i] = u;
+            p.temperatures[i] = t;
+            p.accelerations[i] = a;
+        }
+        self.next_rows = next;
+    }
+
+    /// Particle `i`'s velocity, temperature and acceleration after this step: heat diffusion
+    /// (12) and cooling, then viscosity (11), pressure (10), buoyancy (13), the external
+    /// acceleration and wind zones (14), vorticity confinement, drag and the CFL clamp (15),
+    /// with the solids' share of each sum.
+    fn forces_on(
+        &self,
+        i: usize,
+        params: &SphParams,
+        kernel: &impl SmoothingKernel,
+        wind_zones: &[VolumeWindZone],
+    ) -> (Vec3, f32, Vec3) {
+        let p = &self.particles;
+        let dt = params.time_step;
+        let neighbors = self.neighbors.of(i);
+        let solid = self.boundary_neighbors_of(i);
+        let (velocity_laplacian, temperature_laplacian) = self.laplacians(i, params, kernel);
+        let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
+        let t_new = params.ambient_temperature
+            + (p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian
+                - params.ambient_temperature)
+                * cooling;
+        let confinement = if params.vorticity_confinement > 0.0 {
+            equations::vorticity_confinement(
+                params.vorticity_confinement,
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                &p.densities,
+                &self.vorticities,
+            )
+        } else {
+            Vec3::ZERO
+        };
+        let acceleration = params.viscosity * velocity_laplacian
+            + equations::pressure_acceleration(
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                &p.densities,
+                &p.pressures,
+            )
+            + equations::boundary_pressure_acceleration(
+                params.mass,
+                kernel,
+                p.densities[i],
+                p.pressures[i],
+                solid,
+            )
+            + equations::buoyancy_acceleration(
+                params.gravity,
+                params.buoyancy_scale,
+                params.ambient_temperature,
+                t_new,
+            )
+            + params.external_acceleration
+            + wind_zones
+                .iter()
+                .map(|zone| zone.acceleration_at(p.positions[i]))
+                .sum::<Vec3>()
+            + confinement;
+        let drag = 1.0 / (1.0 + params.air_drag * dt);
+        let u = (p.velocities[i] + acceleration * dt) * drag;
+        (
+            equations::clamp_speed(u, params.max_speed),
+            t_new,
+            acceleration,
+        )
+    }
+
+    /// Particle `i`'s velocity and temperature Laplacians (eqs. 11, 12), the solids' share
+    /// included.
+    fn laplacians(
+        &self,
+        i: usize,
+        params: &SphParams,
+        kernel: &impl SmoothingKernel,
+    ) -> (Vec3, f32) {
+        let p = &self.particles;
+        let neighbors = self.neighbors.of(i);
+        let solid = self.boundary_neighbors_of(i);
+        let (solid_velocity, solid_temperature) = match &self.boundary {
+            Some(b) => equations::boundary_laplacians(
+                params.mass,
+                kernel,
+                p.densities[i],
+                p.velocities[i],
+                p.temperatures[i],
+                solid,
+                &b.velocities,
+                &b.temperatures,
+                &b.conducts,
+            ),
+            None => (Vec3::ZERO, 0.0),
+        };
+        let (velocity_laplacian, temperature_laplacian) =
+            equations::velocity_and_temperature_laplacians(
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                &p.densities,
+                &p.velocities,
+                &p.temperatures,
+                params.ambient_temperature,
+            );
+        (
+            velocity_laplacian + solid_velocity,
+            temperature_laplacian + solid_temperature,
+        )
+    }
+
+    /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of
+    /// the solids, and through the faces, where air that leaves through an open one comes back
+    /// in at the opposite one as fresh ambient air.
+    fn integrate(&mut self, dt: f32, ambient: f32) {
+        let p = &mut self.particles;
+        for ((x, u), t) in p
+            .positions
+            .iter_mut()
+            .zip(&mut p.velocities)
+            .zip(&mut p.temperatures)
+        {
+            let mut unwrapped = *x + *u * dt;
+            // No air ends a step inside a solid: where it moved to, nor where it comes back
+            // in if it wrapped round.
+            if let Some(boundary) = &self.boundary {
+                (unwrapped, *u) = boundary.resolve(unwrapped, *u);
+            }
+            // Air that leaves through an open face comes back in at the opposite one as fresh
+            // ambient air, keeping its velocity (the flow is continuous across the faces).
+            if self.domain.leaves_through_open_face(unwrapped) {
+                *t = ambient;
+            }
+            *x = self.domain.wrap_position(unwrapped);
+            if let Some(boundary) = &self.boundary {
+                let (moved, v) = boundary.resolve(*x, *u);
+                (*x, *u) = (self.domain.wrap_position(moved), v);
+            }
+        }
+    }
+}
+
+/// How many of `len` items one run of work holds: with several threads, a quarter of an equal
+/// share, so that a thread the machine slows down (another tenant, on a shared host) leaves
+/// its later runs to the others ([`share_out`]) instead of holding up the step; but never so
+/// few that taking a run costs more than the work. With one thread, all of them.
+pub(crate) fn chunk_size(threads: usize, len: usize) -> usize {
+    const MIN_CHUNK: usize = 256;
+    const RUNS_PER_THREAD: usize = 4;
+    if threads <= 1 {
+        return len.max(1);
+    }
+    len.div_ceil(threads * RUNS_PER_THREAD).max(MIN_CHUNK)
+}
+
+/// `f(item)` for every item of `work`, on `threads` scoped threads (no more than there are
+/// items) that each take the next item when they finish one.
+pub(crate) fn share_out<W: Send>(
+    threads: usize,
+    work: impl ExactSizeIterator<Item = W> + Send,
+    f: impl Fn(W) + Sync,
+) {
+    let threads = threads.min(work.len());
+    let work = std::sync::Mutex::new(work);
+    let next = || {
+        work.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .next()
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                while let Some(item) = next() {
+                    f(item);
+                }
+            });
+        }
+    });
+}
+
+/// `f(start, chunk)` for `items` cut into [`chunk_size`] runs (`start` is a run's first index),
+/// shared out among `threads` threads; on this thread when there is one run. Every item is
+/// written by exactly one call, so the result does not depend on the thread count.
+pub(super) fn for_each_chunk<T: Send>(
+    threads: usize,
+    items: &mut [T],
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
+    let chunk = chunk_size(threads, items.len());
+    if chunk >= items.len() {
+        return f(0, items);
+    }
+    share_out(threads, items.chunks_mut(chunk).enumerate(), |(k, part)| {
+        f(k * chunk, part)
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
+        let settings = crate::FireSettings::default();
+        let size = Vec3::splat(4.0);
+        let params = SphParams {
+            gravity: Vec3::ZERO,
+            ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
+        };
+        // Two hot particles about to leave through the top, one fast enough to cross it in a
+        // step; open only along y, then only along x.
+        let run = |open: glam::BVec3| {
+            let mut particles = Particles::at_rest(
+                vec![Vec3::new(0.0, 1.99, 0.0), Vec3::new(1.0, 1.0, 1.0)],
+                600.0,
+            );
+            particles.velocities[0] = Vec3::Y * 1.0;
+            let domain = Domain::periodic(size).with_open_faces(open);
+            let mut solver = FireSolver::new(domain, particles);
+            solver.step(&params, &settings.kernel(), &[], &[]);
+            solver.particles().clone()
+        };
+        let open_top = run(glam::BVec3::new(false, true, false));
+        // It wrapped to the bottom, still rising, as ambient air.
+        assert!(open_top.positions[0].y < -1.9, "{}", open_top.positions[0]);
+        assert!(open_top.velocities[0].y > 0.9);
+        assert_eq!(open_top.temperatures[0], settings.ambient_temperature);
+        // The one that stayed inside only cooled.
+        assert!(open_top.temperatures[1] > 500.0);
+        // Through a periodic face the air comes back as hot as it left.
+        let open_sides = run(glam::BVec3::new(true, false, false));
+        assert!(open_sides.positions[0].y < -1.9);
+        assert!(open_sides.temperatures[0] > 500.0);
+    }
+
+    #[test]
+    fn a_step_is_the_same_bit_for_bit_on_any_number_of_threads() {
+        let settings = crate::FireSettings::default();
+        let bench = crate::paper::TestBench::Bench2;
+        let domain = Domain::periodic(bench.volume_size());
+        let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 3000);
+        let (wick, wick_size) = bench.heat_source();
+        let heat = [HeatBox {
+            volume_to_box: Affine3A::from_translation(-wick),
+            half_extents: wick_size * 0.5,
+            temperature: settings.heat_source_temperature,
+        }];
+        let params = settings.sph_params(settings.gravity, Vec3::new(2.0, 0.0, 0.0));
+        let run = |threads: usize| {
+            let mut solver = FireSolver::new(
+                domain,
+                Particles::at_rest(positions.clone(), settings.ambient_temperature),
+            )
+            .with_threads(threads);
+            for _ in 0..40 {
+                solver.step(&params, &settings.kernel(), &heat, &[]);
+            }
+            solver.particles().clone()
+        };
+        let one = run(1);
+        assert!(
+            one.velocities.iter().any(|u| u.length() > 0.1),
+            "the air moved"
+        );
+        for threads in [2, 3, 8] {
+            assert!(run(threads) == one, "{threads} threads differ from one");
+        }
+    }
+}
