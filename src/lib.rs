@@ -165,9 +165,10 @@ pub use render::{
 /// structs, what is extracted each frame, each volume's buffers, the billboards' draws.
 /// Nothing here is needed to use the plugin.
 pub mod render_world {
+    pub use crate::render::billboard::MAX_STRETCH;
     pub use crate::render::billboard::QueuedFireDraws;
     pub use crate::render::gpu_types::*;
-    pub use crate::render::palette::EmissionTable;
+    pub use crate::render::palette::{EMISSION_SAMPLES, EmissionTable, PaletteTemperatures};
     pub use crate::render::pipelines::{
         CELLS_PER_SUPPORT, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_WORKGROUP, SimBinding,
         fire_shader_defs,

@@ -6,7 +6,7 @@ use crate::settings::FireSettings;
 use crate::volume::FireVolume;
 use bevy::prelude::*;
 
-/// Fires of everyday sizes, in metres, for a volume's [`VolumeFireSettings`] (several can burn
+/// Fires of everyday sizes, in metres, for a volume's [`VolumeFireSettings`](crate::VolumeFireSettings) (several can burn
 /// in one scene): each is the default fire ([`FireSettings::default`], bench 2's parameters
 /// at the plugin's smoothing length) in bench 2's box, made geometrically similar at its size
 /// under real gravity ([`FireSettings::at_length_scale`]), so a smaller flame flickers faster,

@@ -172,6 +172,7 @@ fn same_reason(a: Option<&impl fmt::Display>, b: Option<&impl fmt::Display>) -> 
 /// settings, into its [`FireVolumeStatus`] (`FireSystems::Configure`, once the settings are
 /// applied): a refusal is warned of once per reason, and a volume refused here is simulated by
 /// neither backend.
+#[allow(clippy::type_complexity)]
 pub fn check_fire_volumes(
     global: Res<ActiveFireSettings>,
     mut volumes: Query<(

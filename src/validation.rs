@@ -1,5 +1,5 @@
 //! [`ConfigError`]: a rejected value in any piece of game-facing configuration, naming its
-//! type, field and why, and the rules ([`check`]) every `validate` in the crate is written
+//! type, field and why, and the rules (`check`) every `validate` in the crate is written
 //! with.
 
 use crate::sim::equations::ABSOLUTE_ZERO_CELSIUS;
@@ -14,7 +14,7 @@ pub const MAX_TEMPERATURE_CELSIUS: f32 = 1.0e5;
 /// draught, and low enough that no sum of them overflows.
 pub const MAX_ACCELERATION: f32 = 1.0e6;
 
-/// Why a [`FireSettings`] field was rejected.
+/// Why a [`FireSettings`](crate::FireSettings) field was rejected.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ConfigProblem {
     /// The value is NaN or infinite.
@@ -47,7 +47,7 @@ pub enum ConfigProblem {
     },
 }
 
-/// A rejected value in [`FireSettings`] or another piece of game-facing configuration
+/// A rejected value in [`FireSettings`](crate::FireSettings) or another piece of game-facing configuration
 /// ([`FireVolume`](crate::FireVolume), [`HeatSource`](crate::HeatSource),
 /// [`WindGust`](crate::WindGust)): which type and field, its value, and why.
 #[derive(Clone, Debug, PartialEq)]

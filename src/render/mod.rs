@@ -67,7 +67,7 @@ use std::sync::{Arc, Mutex};
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Resource, Debug, PartialEq)]
 pub enum FireBackend {
-    /// The reference solver in the main world ([`crate::cpu`]): no render sub-app, a device
+    /// The reference solver in the main world ([`CpuSimulation`](crate::CpuSimulation)): no render sub-app, a device
     /// that cannot run the shaders, or a software renderer (see [`FireBackend::for_device`]).
     #[default]
     Cpu,

@@ -63,8 +63,10 @@ fn a_sheared_volume_is_refused_with_the_reason_in_its_status() {
 #[test]
 fn volume_settings_inserted_before_the_volume_are_applied() {
     let mut app = create_app(FireSettings::default());
-    let mut own = FireSettings::default();
-    own.cooling_rate = 2.0;
+    let own = FireSettings {
+        cooling_rate: 2.0,
+        ..FireSettings::default()
+    };
     let volume = app.world_mut().spawn(VolumeFireSettings(own)).id();
     app.update();
     app.update();

@@ -4,7 +4,7 @@
 use super::*;
 
 /// What the render world knows of the main world's fire: updated in place by
-/// [`extract_fire_volumes`] with what changed.
+/// `extract_fire_volumes` with what changed.
 #[derive(Resource, Default)]
 pub struct ExtractedFireFrame {
     /// Every volume's inputs, by main-world entity.
