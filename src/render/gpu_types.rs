@@ -631,7 +631,7 @@ mod tests {
         let all = compute.iter().copied().chain([
             ("common.wgsl", include_str!("common.wgsl")),
             ("scan.wgsl", include_str!("scan.wgsl")),
-            ("billboard.wgsl", include_str!("billboard.wgsl")),
+            ("billboard.wgsl", include_str!("billboard/billboard.wgsl")),
         ]);
         // No shader writes a shared constant as a literal of its own.
         for (file, source) in all {
@@ -810,7 +810,7 @@ mod tests {
         assert_layout!(include_str!("scan.wgsl"), GpuScanLevel, [count]);
         // The billboard shader imports Bevy's view, which naga cannot see here: check its
         // struct on its own.
-        let billboard = include_str!("billboard.wgsl");
+        let billboard = include_str!("billboard/billboard.wgsl");
         let struct_only = &billboard[billboard.find("const EMISSION_SAMPLES").unwrap()
             ..billboard.find("@group(0)").unwrap()];
         assert_layout!(

@@ -232,7 +232,7 @@ fn add_render_world_common(app: &mut App) {
     embedded_asset!(app, "scan.wgsl");
     embedded_asset!(app, "sph.wgsl");
     embedded_asset!(app, "stats.wgsl");
-    embedded_asset!(app, "billboard.wgsl");
+    embedded_asset!(app, "billboard/billboard.wgsl");
     let counter = GpuMemoryCounter::default();
     let outbox = GpuFireOutbox::default();
     app.insert_resource(counter.clone())

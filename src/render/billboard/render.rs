@@ -1,231 +1,8 @@
-//! Drawing the fire: every volume's particles as camera-facing, instanced billboards in one
-//! draw call in Bevy's transparent 3D phase, with a vertex shader (`billboard.wgsl`) that reads
-//! positions and temperatures straight from the particle storage buffer.
-//!
-//! [`FireAppearance`] holds the look: the palette (sampled into the emission table of
-//! [`super::palette`] whenever it or the volume's temperatures change), the reaction zones'
-//! glow, billboard size, opacity and the soft falloff (computed in the shader, so no texture
-//! asset is needed). Billboards are
-//! depth-tested against the scene without writing depth, and blend additively, so overlapping
-//! particles give the same image in any draw order. On the CPU backend the particles are
-//! uploaded each frame and drawn by the same pipeline.
+//! The billboards in the render world: the pipeline, each volume's bind groups and uniform
+//! (`PrepareBindGroups`), the CPU backend's particle uploads, the draws queued into the
+//! transparent 3D phase and the render commands that issue them.
 
-use super::GpuMemoryCounter;
-use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
-use super::palette::{EmissionTable, FirePalette, PaletteTemperatures};
-use super::simulation::{
-    Allocator, ExtractedFireFrame, ExtractedFireVolume, GpuFireVolumes, TrackedBuffer,
-};
-use crate::FireVolume;
-use crate::settings::{ConfigError, Rule, check};
-use bevy::asset::{AssetServer, load_embedded_asset};
-use bevy::camera::primitives::Aabb;
-use bevy::core_pipeline::core_3d::{CORE_3D_DEPTH_FORMAT, Transparent3d, TransparentSortingInfo3d};
-use bevy::core_pipeline::prepass::{DepthPrepass, ViewPrepassTextures};
-use bevy::ecs::query::ROQueryItem;
-use bevy::ecs::system::SystemParamItem;
-use bevy::ecs::system::lifetimeless::{Read, SRes};
-use bevy::platform::collections::HashMap;
-use bevy::prelude::*;
-use bevy::render::render_phase::{
-    AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand,
-    RenderCommandResult, SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
-};
-use bevy::render::render_resource::{
-    BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent,
-    BlendFactor, BlendOperation, BlendState, Buffer, BufferUsages, ColorTargetState, ColorWrites,
-    CompareFunction, DepthStencilState, FragmentState, MultisampleState, PipelineCache,
-    RenderPipelineDescriptor, ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines,
-    TextureFormat, VertexState,
-    binding_types::{
-        storage_buffer_read_only_sized, texture_depth_2d, texture_depth_2d_multisampled,
-        uniform_buffer, uniform_buffer_sized,
-    },
-};
-use bevy::render::renderer::{RenderDevice, RenderQueue};
-use bevy::render::sync_world::MainEntity;
-use bevy::render::view::{
-    ExtractedView, Msaa, RenderVisibleEntities, ViewUniform, ViewUniformOffset, ViewUniforms,
-};
-use std::borrow::Cow;
-
-/// Adds the billboards to an app whose render device can draw them (see
-/// [`FireBillboardPlugin`](super::FireBillboardPlugin)): the appearance, the volumes' bounds
-/// for culling, and the render world's pipeline, bind groups and draws; on the CPU backend
-/// also the buffers its particles are uploaded into.
-pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
-    app.init_resource::<FireAppearance>()
-        .register_type::<FireAppearance>()
-        .register_type::<FirePalette>()
-        .add_systems(
-            PostUpdate,
-            update_fire_volume_bounds
-                .after(bevy::transform::TransformSystems::Propagate)
-                .before(bevy::camera::visibility::VisibilitySystems::CheckVisibility),
-        );
-    let render_app = app.sub_app_mut(bevy::render::RenderApp);
-    render_app
-        .init_resource::<ExtractedFireAppearance>()
-        .init_resource::<FireBillboardBindGroups>()
-        .init_resource::<QueuedFireDraws>()
-        .init_resource::<SpecializedRenderPipelines<FireBillboardPipeline>>()
-        .add_render_command::<Transparent3d, DrawFireBillboards>()
-        .add_systems(bevy::render::ExtractSchedule, extract_fire_appearance)
-        .add_systems(bevy::render::RenderStartup, init_fire_billboard_pipeline)
-        .add_systems(
-            bevy::render::Render,
-            (
-                (prepare_fire_billboards, prepare_fire_view_depth)
-                    .in_set(bevy::render::RenderSystems::PrepareBindGroups),
-                queue_fire_billboards.in_set(bevy::render::RenderSystems::Queue),
-            ),
-        );
-    if backend == super::FireBackend::Cpu {
-        render_app
-            .init_resource::<CpuParticleBuffers>()
-            .add_systems(
-                bevy::render::Render,
-                prepare_cpu_particle_buffers.in_set(bevy::render::RenderSystems::PrepareResources),
-            );
-    }
-}
-
-/// How the fire looks: a reflected resource, read every frame. Colours are linear and may go
-/// above 1 so that, with an HDR camera and bloom, the core glows.
-#[derive(Resource, Reflect, Clone, Debug, PartialEq)]
-#[reflect(Resource, Debug, PartialEq, Default)]
-pub struct FireAppearance {
-    /// How temperature becomes colour: blackbody emission (the default) or an artist's ramp.
-    pub palette: FirePalette,
-    /// The glow of the heat source, the flame's reaction zone where fuel burns in the fresh
-    /// air drawn into it: blue, as a candle's base is (CH and C₂ emission), strongest at the
-    /// zone's bottom and fading out towards its top, where the hot gas leaves it and glows by
-    /// the palette. Linear; black leaves the zone to the palette.
-    pub reaction_color: LinearRgba,
-    /// Opacity of one flame billboard, `[0, 1]`: every colour is scaled by it.
-    pub flame_opacity: f32,
-    /// Edge length of a billboard, in rest spacings of the fire's particles
-    /// ([`FireSettings::rest_spacing`](crate::FireSettings::rest_spacing)), so that a billboard
-    /// covers the same share of the flame at any resolution and scale.
-    pub billboard_spacings: f32,
-    /// Exponent of the round falloff `(1 − r²)^softness`: higher is softer at the edge.
-    pub softness: f32,
-    /// Soft particles: the depth, in rest spacings, over which a billboard fades out as it
-    /// nears the scene's geometry behind it, so a flat billboard meeting the candle or the
-    /// table leaves no hard line. Works in views with a depth prepass (add Bevy's
-    /// `DepthPrepass` to the camera); elsewhere billboards are drawn hard-edged against the
-    /// scene, as with 0 here.
-    pub soft_particle_spacings: f32,
-    /// Motion stretch, seconds: a billboard lengthens along its particle's velocity on screen
-    /// by the distance the particle covers in this time (at most to
-    /// [`MAX_STRETCH`] times its size), so rising air draws as streaks and tongues rather
-    /// than round puffs; 0 draws every billboard round. On by default (0.3 s): the candle
-    /// room's flame then draws 2.35 times taller than wide instead of 1.90 times, narrowing to
-    /// a tip (the render test `the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`).
-    pub velocity_stretch: f32,
-}
-
-/// The most a billboard is lengthened by [`FireAppearance::velocity_stretch`], as a multiple of
-/// its size.
-pub const MAX_STRETCH: f32 = 3.0;
-
-impl Default for FireAppearance {
-    fn default() -> Self {
-        Self {
-            palette: FirePalette::default(),
-            reaction_color: LinearRgba::rgb(0.1, 0.25, 1.6),
-            flame_opacity: 0.12,
-            billboard_spacings: 2.5,
-            softness: 2.5,
-            soft_particle_spacings: 1.0,
-            velocity_stretch: 0.3,
-        }
-    }
-}
-
-impl FireAppearance {
-    /// Checks every field: finite, non-negative colours and brightness, opacities in `[0, 1]`,
-    /// a positive size and softness.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        const OWNER: &str = "FireAppearance";
-        let mut colors = vec![("reaction_color", self.reaction_color)];
-        match &self.palette {
-            FirePalette::Blackbody { brightness } => {
-                check(OWNER, "palette.brightness", *brightness, Rule::NonNegative)?;
-            }
-            FirePalette::Ramp {
-                core_color,
-                flame_color,
-                hot_air_color,
-                hot_air_opacity,
-            } => {
-                colors.extend([
-                    ("palette.core_color", *core_color),
-                    ("palette.flame_color", *flame_color),
-                    ("palette.hot_air_color", *hot_air_color),
-                ]);
-                check(
-                    OWNER,
-                    "palette.hot_air_opacity",
-                    *hot_air_opacity,
-                    Rule::Range(0.0, 1.0),
-                )?;
-            }
-        }
-        for (field, color) in colors {
-            for v in color.to_f32_array() {
-                check(OWNER, field, v, Rule::NonNegative)?;
-            }
-        }
-        check(
-            OWNER,
-            "flame_opacity",
-            self.flame_opacity,
-            Rule::Range(0.0, 1.0),
-        )?;
-        check(
-            OWNER,
-            "billboard_spacings",
-            self.billboard_spacings,
-            Rule::Positive,
-        )?;
-        check(OWNER, "softness", self.softness, Rule::Positive)?;
-        check(
-            OWNER,
-            "soft_particle_spacings",
-            self.soft_particle_spacings,
-            Rule::NonNegative,
-        )?;
-        check(
-            OWNER,
-            "velocity_stretch",
-            self.velocity_stretch,
-            Rule::NonNegative,
-        )
-    }
-}
-
-/// The appearance the render world draws with: the last valid [`FireAppearance`].
-#[derive(Resource, Clone, Debug, Default)]
-pub struct ExtractedFireAppearance(pub FireAppearance);
-
-/// Copies [`FireAppearance`] when it changes and is valid; an invalid one is reported and
-/// the last good one kept (`ExtractSchedule`).
-pub fn extract_fire_appearance(
-    appearance: bevy::render::Extract<Option<Res<FireAppearance>>>,
-    mut extracted: ResMut<ExtractedFireAppearance>,
-) {
-    let Some(appearance) = appearance.as_ref() else {
-        return;
-    };
-    if !appearance.is_changed() {
-        return;
-    }
-    match appearance.validate() {
-        Ok(()) => extracted.0 = (*appearance).clone(),
-        Err(error) => warn!("{error}; the fire keeps its previous appearance"),
-    }
-}
+use super::*;
 
 /// The billboard pipeline's layouts and shader.
 #[derive(Resource)]
@@ -247,7 +24,7 @@ pub struct FireBillboardKey {
 }
 
 /// Adds a source's light to what is already there, so order does not matter.
-const ADDITIVE: BlendState = BlendState {
+pub(super) const ADDITIVE: BlendState = BlendState {
     color: BlendComponent {
         src_factor: BlendFactor::One,
         dst_factor: BlendFactor::One,
@@ -265,7 +42,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
 
     fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
         let mut layout = vec![self.view_layout.clone(), self.volume_layout.clone()];
-        let mut shader_defs = super::pipelines::fire_shader_defs();
+        let mut shader_defs = crate::render::pipelines::fire_shader_defs();
         if key.soft {
             let multisampled = key.samples > 1;
             layout.push(self.depth_layouts[usize::from(multisampled)].clone());
@@ -279,7 +56,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
             layout,
             vertex: VertexState {
                 shader: self.shader.clone(),
-                shader_defs: super::pipelines::fire_shader_defs(),
+                shader_defs: crate::render::pipelines::fire_shader_defs(),
                 entry_point: Some(Cow::Borrowed("vertex")),
                 ..default()
             },
@@ -391,7 +168,7 @@ pub fn prepare_cpu_particle_buffers(
 }
 
 /// One volume's billboards, ready to draw.
-struct VolumeBillboards {
+pub(super) struct VolumeBillboards {
     bind_group: BindGroup,
     count: u32,
     uniform: TrackedBuffer,
@@ -408,7 +185,7 @@ pub struct FireBillboardBindGroups {
 
 /// A view's depth prepass, bound for soft particles.
 #[derive(Component)]
-pub struct FireViewDepth(BindGroup);
+pub struct FireViewDepth(pub(super) BindGroup);
 
 /// Binds the depth prepass of every view that has one, for soft particles, while they are
 /// on ([`FireAppearance::soft_particle_spacings`]) (`PrepareBindGroups`).
@@ -439,7 +216,7 @@ pub fn prepare_fire_view_depth(
 
 /// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
 /// hottest heat source.
-fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
+pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
     PaletteTemperatures {
         ambient: volume.params.ambient_temperature,
         flame_threshold: volume.params.flame_threshold,
@@ -454,7 +231,7 @@ fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
 /// A volume's billboard uniform: its frame, the look's colours scaled by its opacity, the
 /// reaction zones over its heat sources (their up is against its buoyancy), and the
 /// billboards' sizes in its spacings.
-fn billboard_params(
+pub(super) fn billboard_params(
     volume: &ExtractedFireVolume,
     look: &FireAppearance,
     emission: &EmissionTable,
@@ -557,47 +334,6 @@ pub fn prepare_fire_billboards(
                 emission,
             },
         );
-    }
-}
-
-/// Keeps each volume's `Aabb` (in its local space) the box its billboards can cover: the
-/// volume's box grown by half a billboard, since hot air anywhere in it may be drawn, not
-/// only the flame. Bevy's visibility culls the volume by it, per view (`PostUpdate`, before
-/// the visibility check).
-#[allow(clippy::type_complexity)]
-pub fn update_fire_volume_bounds(
-    mut commands: Commands,
-    appearance: Res<FireAppearance>,
-    global: Res<crate::ActiveFireSettings>,
-    volumes: Query<(
-        Entity,
-        Ref<FireVolume>,
-        Ref<GlobalTransform>,
-        crate::settings::VolumeSettings,
-        Option<&Aabb>,
-    )>,
-) {
-    let everything = appearance.is_changed() || global.is_changed();
-    for (entity, volume, transform, own, known) in &volumes {
-        let stale = everything
-            || known.is_none()
-            || own.changed()
-            || volume.is_changed()
-            || transform.is_changed();
-        if !stale {
-            continue;
-        }
-        let Some(settings) = own.get(&global) else {
-            continue;
-        };
-        let billboard = appearance.billboard_spacings.max(0.0) * settings.rest_spacing();
-        // The margin is in world units; the box is scaled by the transform.
-        let scale = transform.scale().abs().max(Vec3::splat(f32::EPSILON));
-        let half = 0.5 * volume.size.abs() + 0.5 * billboard / scale;
-        let bounds = Aabb::from_min_max(-half, half);
-        if half.is_finite() && known != Some(&bounds) {
-            commands.entity(entity).try_insert(bounds);
-        }
     }
 }
 
@@ -754,46 +490,5 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for DrawFireParticles<I> {
         pass.set_bind_group(I, &volume.bind_group, &[]);
         pass.draw(0..6, 0..volume.count);
         RenderCommandResult::Success
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::ConfigProblem;
-
-    #[test]
-    fn the_default_appearance_is_valid_and_bad_fields_are_named() {
-        assert_eq!(FireAppearance::default().validate(), Ok(()));
-        let error = FireAppearance {
-            flame_opacity: 1.5,
-            ..default()
-        }
-        .validate()
-        .unwrap_err();
-        assert_eq!(
-            (error.owner, error.field),
-            ("FireAppearance", "flame_opacity")
-        );
-        let error = FireAppearance {
-            palette: FirePalette::Ramp {
-                core_color: LinearRgba::rgb(f32::NAN, 1.0, 1.0),
-                flame_color: LinearRgba::RED,
-                hot_air_color: LinearRgba::RED,
-                hot_air_opacity: 0.5,
-            },
-            ..default()
-        }
-        .validate()
-        .unwrap_err();
-        assert_eq!(error.field, "palette.core_color");
-        assert_eq!(error.problem, ConfigProblem::NotFinite);
-        let error = FireAppearance {
-            palette: FirePalette::Blackbody { brightness: -1.0 },
-            ..default()
-        }
-        .validate()
-        .unwrap_err();
-        assert_eq!(error.field, "palette.brightness");
     }
 }
