@@ -54,7 +54,7 @@ use bevy::render::render_resource::{DownlevelFlags, WgpuLimits};
 use bevy::render::renderer::{
     RenderAdapter, RenderAdapterInfo, RenderDevice, RenderGraph, RenderGraphSystems,
 };
-use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
+use bevy::render::{ExtractSchedule, GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -251,8 +251,8 @@ fn add_render_world_common(app: &mut App) {
 /// the readbacks.
 fn add_gpu_simulation(app: &mut App) {
     app.sub_app_mut(RenderApp)
-        .init_resource::<simulation::GpuFireVolumes>()
-        .add_systems(RenderStartup, pipelines::init_fire_pipelines)
+        .init_gpu_resource::<simulation::GpuFireVolumes>()
+        .init_gpu_resource::<pipelines::FirePipelines>()
         .add_systems(
             Render,
             (

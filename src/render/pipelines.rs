@@ -237,63 +237,64 @@ impl FirePipelines {
     }
 }
 
-/// Queues the fire's compute pipelines (`RenderStartup`).
-pub fn init_fire_pipelines(
-    mut commands: Commands,
-    asset_server: Res<AssetServer>,
-    pipeline_cache: Res<PipelineCache>,
-) {
-    let storage = || storage_buffer_sized(false, None);
-    let simulation_entries: Vec<_> = SimBinding::ALL
-        .iter()
-        .map(|binding| {
-            binding
-                .layout_entry()
-                .build(binding.index(), ShaderStages::COMPUTE)
-        })
-        .collect();
-    let simulation_layout =
-        BindGroupLayoutDescriptor::new("fire_simulation_layout", &simulation_entries);
-    let scan_layout = BindGroupLayoutDescriptor::new(
-        "fire_scan_layout",
-        &BindGroupLayoutEntries::sequential(
-            ShaderStages::COMPUTE,
-            (uniform_buffer_sized(false, None), storage(), storage()),
-        ),
-    );
-    let grid = load_embedded_asset!(asset_server.as_ref(), "grid.wgsl");
-    let scan = load_embedded_asset!(asset_server.as_ref(), "scan.wgsl");
-    let sph = load_embedded_asset!(asset_server.as_ref(), "sph.wgsl");
-    let stats = load_embedded_asset!(asset_server.as_ref(), "stats.wgsl");
-    let queue = |shader: &Handle<Shader>, layout: &BindGroupLayoutDescriptor, entry| {
-        pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
-            label: Some(Cow::Owned(format!("fire_{entry}"))),
-            layout: vec![layout.clone()],
-            shader: shader.clone(),
-            shader_defs: fire_shader_defs(),
-            entry_point: Some(Cow::Borrowed(entry)),
-            zero_initialize_workgroup_memory: false,
-            ..default()
-        })
-    };
-    let sim = &simulation_layout;
-    let passes = FirePasses {
-        clear_cells: queue(&grid, sim, "clear_cells"),
-        count_cells: queue(&grid, sim, "count_cells"),
-        scan_blocks: queue(&scan, &scan_layout, "scan_blocks"),
-        add_block_offsets: queue(&scan, &scan_layout, "add_block_offsets"),
-        scatter_particles: queue(&grid, sim, "scatter_particles"),
-        compute_density: queue(&sph, sim, "compute_density"),
-        compute_vorticity: queue(&sph, sim, "compute_vorticity"),
-        compute_forces: queue(&sph, sim, "compute_forces"),
-        reduce_hottest: queue(&stats, sim, "reduce_hottest"),
-        finish_hottest: queue(&stats, sim, "finish_hottest"),
-        reduce_flame: queue(&stats, sim, "reduce_flame"),
-        finish_flame: queue(&stats, sim, "finish_flame"),
-    };
-    commands.insert_resource(FirePipelines {
-        simulation_layout,
-        scan_layout,
-        passes,
-    });
+/// Queues the fire's compute pipelines once the render world has its device: an
+/// `init_gpu_resource`, so a new device queues them again.
+impl FromWorld for FirePipelines {
+    fn from_world(world: &mut World) -> Self {
+        let asset_server = world.resource::<AssetServer>();
+        let pipeline_cache = world.resource::<PipelineCache>();
+        let storage = || storage_buffer_sized(false, None);
+        let simulation_entries: Vec<_> = SimBinding::ALL
+            .iter()
+            .map(|binding| {
+                binding
+                    .layout_entry()
+                    .build(binding.index(), ShaderStages::COMPUTE)
+            })
+            .collect();
+        let simulation_layout =
+            BindGroupLayoutDescriptor::new("fire_simulation_layout", &simulation_entries);
+        let scan_layout = BindGroupLayoutDescriptor::new(
+            "fire_scan_layout",
+            &BindGroupLayoutEntries::sequential(
+                ShaderStages::COMPUTE,
+                (uniform_buffer_sized(false, None), storage(), storage()),
+            ),
+        );
+        let grid = load_embedded_asset!(asset_server, "grid.wgsl");
+        let scan = load_embedded_asset!(asset_server, "scan.wgsl");
+        let sph = load_embedded_asset!(asset_server, "sph.wgsl");
+        let stats = load_embedded_asset!(asset_server, "stats.wgsl");
+        let queue = |shader: &Handle<Shader>, layout: &BindGroupLayoutDescriptor, entry| {
+            pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
+                label: Some(Cow::Owned(format!("fire_{entry}"))),
+                layout: vec![layout.clone()],
+                shader: shader.clone(),
+                shader_defs: fire_shader_defs(),
+                entry_point: Some(Cow::Borrowed(entry)),
+                zero_initialize_workgroup_memory: false,
+                ..default()
+            })
+        };
+        let sim = &simulation_layout;
+        let passes = FirePasses {
+            clear_cells: queue(&grid, sim, "clear_cells"),
+            count_cells: queue(&grid, sim, "count_cells"),
+            scan_blocks: queue(&scan, &scan_layout, "scan_blocks"),
+            add_block_offsets: queue(&scan, &scan_layout, "add_block_offsets"),
+            scatter_particles: queue(&grid, sim, "scatter_particles"),
+            compute_density: queue(&sph, sim, "compute_density"),
+            compute_vorticity: queue(&sph, sim, "compute_vorticity"),
+            compute_forces: queue(&sph, sim, "compute_forces"),
+            reduce_hottest: queue(&stats, sim, "reduce_hottest"),
+            finish_hottest: queue(&stats, sim, "finish_hottest"),
+            reduce_flame: queue(&stats, sim, "reduce_flame"),
+            finish_flame: queue(&stats, sim, "finish_flame"),
+        };
+        FirePipelines {
+            simulation_layout,
+            scan_layout,
+            passes,
+        }
+    }
 }

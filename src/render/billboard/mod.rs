@@ -31,6 +31,7 @@ use bevy::ecs::system::SystemParamItem;
 use bevy::ecs::system::lifetimeless::{Read, SRes};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
+use bevy::render::GpuResourceAppExt;
 use bevy::render::render_phase::{
     AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand,
     RenderCommandResult, SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
@@ -70,12 +71,12 @@ pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
     let render_app = app.sub_app_mut(bevy::render::RenderApp);
     render_app
         .init_resource::<ExtractedFireAppearance>()
-        .init_resource::<FireBillboardBindGroups>()
+        .init_gpu_resource::<FireBillboardPipeline>()
+        .init_gpu_resource::<FireBillboardBindGroups>()
         .init_resource::<QueuedFireDraws>()
         .init_resource::<SpecializedRenderPipelines<FireBillboardPipeline>>()
         .add_render_command::<Transparent3d, DrawFireBillboards>()
         .add_systems(bevy::render::ExtractSchedule, extract_fire_appearance)
-        .add_systems(bevy::render::RenderStartup, init_fire_billboard_pipeline)
         .add_systems(
             bevy::render::Render,
             (
@@ -86,7 +87,7 @@ pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
         );
     if backend == super::FireBackend::Cpu {
         render_app
-            .init_resource::<CpuParticleBuffers>()
+            .init_gpu_resource::<CpuParticleBuffers>()
             .add_systems(
                 bevy::render::Render,
                 prepare_cpu_particle_buffers.in_set(bevy::render::RenderSystems::PrepareResources),

@@ -89,40 +89,43 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
 }
 
 /// Creates the billboard pipeline's layouts (`RenderStartup`).
-pub fn init_fire_billboard_pipeline(mut commands: Commands, asset_server: Res<AssetServer>) {
-    commands.insert_resource(FireBillboardPipeline {
-        view_layout: BindGroupLayoutDescriptor::new(
-            "fire_billboard_view_layout",
-            &BindGroupLayoutEntries::single(
-                ShaderStages::VERTEX_FRAGMENT,
-                uniform_buffer::<ViewUniform>(true),
-            ),
-        ),
-        volume_layout: BindGroupLayoutDescriptor::new(
-            "fire_billboard_volume_layout",
-            &BindGroupLayoutEntries::sequential(
-                ShaderStages::VERTEX_FRAGMENT,
-                (
-                    uniform_buffer_sized(false, None),
-                    storage_buffer_read_only_sized(false, None),
-                ),
-            ),
-        ),
-        depth_layouts: [
-            BindGroupLayoutDescriptor::new(
-                "fire_billboard_depth_layout",
-                &BindGroupLayoutEntries::single(ShaderStages::FRAGMENT, texture_depth_2d()),
-            ),
-            BindGroupLayoutDescriptor::new(
-                "fire_billboard_depth_multisampled_layout",
+impl FromWorld for FireBillboardPipeline {
+    fn from_world(world: &mut World) -> Self {
+        let asset_server = world.resource::<AssetServer>();
+        FireBillboardPipeline {
+            view_layout: BindGroupLayoutDescriptor::new(
+                "fire_billboard_view_layout",
                 &BindGroupLayoutEntries::single(
-                    ShaderStages::FRAGMENT,
-                    texture_depth_2d_multisampled(),
+                    ShaderStages::VERTEX_FRAGMENT,
+                    uniform_buffer::<ViewUniform>(true),
                 ),
             ),
-        ],
-        shader: load_embedded_asset!(asset_server.as_ref(), "billboard.wgsl"),
-    });
+            volume_layout: BindGroupLayoutDescriptor::new(
+                "fire_billboard_volume_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::VERTEX_FRAGMENT,
+                    (
+                        uniform_buffer_sized(false, None),
+                        storage_buffer_read_only_sized(false, None),
+                    ),
+                ),
+            ),
+            depth_layouts: [
+                BindGroupLayoutDescriptor::new(
+                    "fire_billboard_depth_layout",
+                    &BindGroupLayoutEntries::single(ShaderStages::FRAGMENT, texture_depth_2d()),
+                ),
+                BindGroupLayoutDescriptor::new(
+                    "fire_billboard_depth_multisampled_layout",
+                    &BindGroupLayoutEntries::single(
+                        ShaderStages::FRAGMENT,
+                        texture_depth_2d_multisampled(),
+                    ),
+                ),
+            ],
+            shader: load_embedded_asset!(asset_server, "billboard.wgsl"),
+        }
+    }
 }
 
 /// The particles of volumes simulated on the CPU, uploaded on the frames they step so the
