@@ -7,6 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/bevy_sph_fire/target}"
+# One build from scratch, not an edit loop: incremental caches would only cost time to write.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
 # Mesa's window-system probes complain on every start without one.
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR="$(mktemp -d)"

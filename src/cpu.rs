@@ -16,6 +16,20 @@ use crate::volume::{FireStats, FireVolume};
 use bevy::prelude::*;
 use std::sync::Arc;
 
+/// How many threads the CPU backend steps each volume on: every core by default. A step is the
+/// same bit for bit on any count ([`FireSolver::with_threads`]), so this trades only speed: a
+/// server running several apps, or a test harness running several tests at once, gives each
+/// fewer. Read every frame; a change applies to the running volumes.
+#[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Resource, Debug, PartialEq)]
+pub struct FireCpuThreads(pub usize);
+
+impl Default for FireCpuThreads {
+    fn default() -> Self {
+        Self(std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
+}
+
 /// The CPU solver state of one [`FireVolume`], on the volume's entity. Created when the volume
 /// is spawned or changed and removed with it.
 #[derive(Component, Clone, Debug)]
@@ -154,6 +168,7 @@ pub fn remove_cpu_simulations(mut commands: Commands, mut removed: RemovedCompon
 /// went non-finite.
 #[allow(clippy::type_complexity)]
 pub fn step_cpu_simulations(
+    threads: Res<FireCpuThreads>,
     mut volumes: Query<(
         Entity,
         &FireClock,
@@ -164,6 +179,9 @@ pub fn step_cpu_simulations(
     )>,
 ) {
     for (entity, clock, inputs, upload, mut simulation, mut status) in &mut volumes {
+        if simulation.solver.threads() != threads.0.max(1) {
+            simulation.solver.set_threads(threads.0);
+        }
         let wanted = inputs.solids.as_ref().filter(|b| !b.colliders.is_empty());
         let solids_changed = match (simulation.solver.boundary_arc(), wanted) {
             (Some(a), Some(b)) => !Arc::ptr_eq(a, b),

@@ -149,7 +149,7 @@ pub use collider::{
     ColliderMotion, ColliderShape, FireCollider, MAX_COLLIDER_SPEED, MAX_FIRE_COLLIDERS,
     VolumeSolids,
 };
-pub use cpu::CpuSimulation;
+pub use cpu::{CpuSimulation, FireCpuThreads};
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use inputs::FireVolumeInputs;
@@ -196,9 +196,9 @@ use bevy::transform::TransformSystems;
 pub mod prelude {
     pub use crate::{
         ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
-        FireCollider, FireDescription, FirePalette, FirePlugin, FirePreset, FireQuality,
-        FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus, HeatSource,
-        VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        FireCollider, FireCpuThreads, FireDescription, FirePalette, FirePlugin, FirePreset,
+        FireQuality, FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus,
+        HeatSource, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -326,6 +326,7 @@ impl Plugin for FireSimulationPlugin {
     fn build(&self, app: &mut App) {
         register_fire_types(app);
         app.init_resource::<FireBackend>()
+            .init_resource::<FireCpuThreads>()
             // The CPU until the GPU plugin's `finish` has looked at the render device (an
             // app pumped with `update()` alone never finishes, and runs on the CPU).
             .insert_resource(render::ActiveFireBackend(FireBackend::Cpu))
@@ -375,7 +376,8 @@ fn register_fire_types(app: &mut App) {
         .register_type::<FireCollider>()
         .register_type::<FaceKind>()
         .register_type::<ColliderMotion>()
-        .register_type::<FireBackend>();
+        .register_type::<FireBackend>()
+        .register_type::<FireCpuThreads>();
 }
 
 /// [`FireSystems::Configure`]: the settings, every volume's status and inputs, the wind, the

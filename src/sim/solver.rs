@@ -65,8 +65,18 @@ impl FireSolver {
     /// for bit whatever the count: each particle's sums are taken by one thread in the same
     /// order, so a server or a replay gets the same fire every run.
     pub fn with_threads(mut self, threads: usize) -> Self {
-        self.threads = threads.max(1);
+        self.set_threads(threads);
         self
+    }
+
+    /// [`with_threads`](Self::with_threads) on a running solver.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+    }
+
+    /// How many threads a step uses.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// Chooses the neighbour search (the grid by default).

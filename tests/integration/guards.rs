@@ -267,3 +267,17 @@ fn writing_a_volume_its_own_value_does_not_refill_it() {
     assert_eq!(scene.simulation().steps(), 1, "a new value refills");
     assert_eq!(status(&scene.app, scene.volume).refills(), 0);
 }
+
+/// The CPU solver's thread count is a runtime knob: written while the fire burns, it applies
+/// to the running volume at its next step.
+#[test]
+fn the_cpu_thread_count_applies_to_running_volumes() {
+    let mut scene = default_scene();
+    scene.app.update();
+    scene.app.insert_resource(FireCpuThreads(1));
+    scene.app.update();
+    assert_eq!(scene.simulation().solver().threads(), 1);
+    scene.app.insert_resource(FireCpuThreads(2));
+    scene.app.update();
+    assert_eq!(scene.simulation().solver().threads(), 2);
+}
