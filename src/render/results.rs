@@ -254,14 +254,21 @@ pub fn receive_gpu_results(
 #[cfg(test)]
 mod tests {
     use super::*;
-    #[test]
-    fn stats_still_in_flight_from_freed_buffers_are_dropped() {
-        use bevy::ecs::system::RunSystemOnce;
+
+    /// A world with what `receive_gpu_results` reads, and the outbox to send it results.
+    fn outbox_world() -> (World, GpuFireOutbox) {
         let mut world = World::new();
         let outbox = GpuFireOutbox::default();
         world.insert_resource(outbox.clone());
         world.insert_resource(GpuMemoryCounter::default());
         world.init_resource::<FireGpuMemory>();
+        (world, outbox)
+    }
+
+    #[test]
+    fn stats_still_in_flight_from_freed_buffers_are_dropped() {
+        use bevy::ecs::system::RunSystemOnce;
+        let (mut world, outbox) = outbox_world();
         let volume = world
             .spawn((GlobalTransform::IDENTITY, FireStats::default()))
             .id();
@@ -285,11 +292,7 @@ mod tests {
     #[test]
     fn a_corrupted_report_counts_one_refill_per_buffers_and_stale_readbacks_are_dropped() {
         use bevy::ecs::system::RunSystemOnce;
-        let mut world = World::new();
-        let outbox = GpuFireOutbox::default();
-        world.insert_resource(outbox.clone());
-        world.insert_resource(GpuMemoryCounter::default());
-        world.init_resource::<FireGpuMemory>();
+        let (mut world, outbox) = outbox_world();
         let volume = world
             .spawn((
                 GlobalTransform::IDENTITY,
