@@ -174,10 +174,12 @@ pub mod render_world {
         fire_shader_defs,
     };
     pub use crate::render::simulation::{
-        ExtractedFireFrame, ExtractedFireVolume, GpuFireVolume, GpuFireVolumes, MAX_NEIGHBOR_LIST,
-        MIN_NEIGHBOR_LIST, NeighborTable,
+        ExtractedFireVolume, GpuFireVolume, MAX_NEIGHBOR_LIST, MIN_NEIGHBOR_LIST, NeighborTable,
+        VolumeRejection,
     };
-    pub use crate::render::{GpuFireOutbox, GpuMemoryCounter, GpuStatsReport, check_device_limits};
+    pub use crate::render::{
+        FireVolumeRenderState, GpuFireOutbox, GpuMemoryCounter, GpuStatsReport, check_device_limits,
+    };
 }
 pub use settings::{
     ActiveFireSettings, ActiveVolumeFireSettings, ConfigError, ConfigProblem, FirePreset,

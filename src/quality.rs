@@ -6,7 +6,7 @@
 //! A quality level is a spacing relative to the one a fire was tuned at (its preset's or its
 //! description's), so one setting serves every fire in a scene.
 
-use crate::settings::{ConfigError, FireSettings, Rule, check};
+use crate::settings::{ConfigError, FireSettings};
 use bevy::prelude::*;
 
 /// How finely fires are resolved: a reflected resource a game sets (or leaves at
@@ -31,8 +31,6 @@ pub enum FireQuality {
     Medium,
     /// [`HIGH_SPACING`] of the fire's spacing.
     High,
-    /// This spacing, in metres, whatever the fire's own.
-    Spacing(f32),
 }
 
 /// [`FireQuality::Medium`]'s spacing, as a fraction of the fire's own.
@@ -70,18 +68,18 @@ impl FireQuality {
             FireQuality::Auto | FireQuality::Low => own,
             FireQuality::Medium => own * MEDIUM_SPACING,
             FireQuality::High => own * HIGH_SPACING,
-            FireQuality::Spacing(spacing) => spacing,
         }
     }
 
     /// The fire of `settings` at this level's spacing ([`FireSettings::with_spacing`]: its
     /// particle count, mass, smoothing length and step follow; nothing physical changes).
-    /// An explicit spacing that is not finite and positive is refused, naming the field, and
-    /// so are settings that [`FireSettings::validate`] refuses at this spacing (a spacing so
-    /// fine that its steps would not fit a frame, say), so what it returns can run.
+    /// Settings that [`FireSettings::validate`] refuses at this spacing (a spacing so fine
+    /// that its steps would not fit a frame, say) are refused, so what it returns can run.
+    /// A fire's own spacing is set where the fire is made
+    /// ([`FireResolution`](crate::FireResolution) or [`FireSettings::with_spacing`]); a quality
+    /// level only refines it, so one setting serves every fire in a scene.
     pub fn apply(&self, settings: &FireSettings) -> Result<FireSettings, ConfigError> {
         let spacing = self.spacing(settings);
-        check("FireQuality", "Spacing", spacing, Rule::Positive)?;
         let refined = if spacing == settings.rest_spacing() {
             settings.clone()
         } else {
@@ -139,17 +137,27 @@ mod tests {
         let medium = FireQuality::Medium.apply(&candle).unwrap();
         let ratio = candle.rest_spacing() / medium.rest_spacing();
         assert!((ratio - 1.0 / MEDIUM_SPACING).abs() < 1e-4);
-        let exact = FireQuality::Spacing(0.004).apply(&candle).unwrap();
-        assert!((exact.rest_spacing() - 0.004).abs() < 1e-7);
-        let bad = FireQuality::Spacing(f32::NAN).apply(&candle).unwrap_err();
-        assert!(bad.to_string().contains("FireQuality.Spacing"), "{bad}");
-        assert!(FireQuality::Spacing(-1.0).apply(&candle).is_err());
-        // A spacing whose steps cannot fit a frame comes back refused, not as settings that
-        // would be refused only once a volume ran them.
-        let fine = FireQuality::Spacing(candle.rest_spacing() * 1.0e-3)
-            .apply(&candle)
-            .unwrap_err();
-        assert_eq!(fine.owner, "FireSettings", "{fine}");
+        // A fire so fine that High's steps cannot fit a frame comes back refused, not as
+        // settings that would be refused only once a volume ran them.
+        // The finest candle that validates, found by bisection on its spacing.
+        let at = |factor: f32| candle.with_spacing(candle.rest_spacing() * factor);
+        let (mut fits, mut fails) = (1.0_f32, 1.0e-3_f32);
+        assert!(at(fails).validate().is_err());
+        for _ in 0..40 {
+            let mid = (fits * fails).sqrt();
+            if at(mid).validate().is_ok() {
+                fits = mid;
+            } else {
+                fails = mid;
+            }
+        }
+        let fine = at(fits);
+        assert!(
+            FireQuality::Low.apply(&fine).is_ok(),
+            "the fire runs as it is"
+        );
+        let refused = FireQuality::High.apply(&fine).unwrap_err();
+        assert_eq!(refused.owner, "FireSettings", "{refused}");
         let mut broken = candle.clone();
         broken.flame_threshold = broken.heat_source_temperature + 1.0;
         let error = FireQuality::Low.apply(&broken).unwrap_err();

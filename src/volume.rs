@@ -12,6 +12,7 @@ use crate::status::FireVolumeStatus;
 use bevy::camera::visibility::{VisibilityClass, add_visibility_class};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
+use bevy::render::sync_world::SyncToRenderWorld;
 
 /// Most particles one [`FireVolume`] may hold.
 pub const MAX_PARTICLES_PER_VOLUME: u32 = 1 << 24;
@@ -40,6 +41,10 @@ pub const MIN_AIR_BETWEEN_WALLS: f32 = 1.0;
 /// It is drawn like any other Bevy entity: [`Visibility`] hides it (it is still simulated),
 /// `RenderLayers` keeps it to the cameras of its layers, and a camera whose frustum misses
 /// its box (its `Aabb`, which the plugin keeps up to date) does not draw it at all.
+///
+/// It has an entity in the render world ([`SyncToRenderWorld`], required rather than added by
+/// a `SyncComponentPlugin`, so that it syncs whatever order the plugins are added in). Its
+/// buffers, bind groups and readbacks are components of that entity, and are freed with it.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq)]
 #[require(
@@ -50,7 +55,8 @@ pub const MIN_AIR_BETWEEN_WALLS: f32 = 1.0;
     FireClock,
     VolumeSolids,
     FireVolumeStatus,
-    FireVolumeInputs
+    FireVolumeInputs,
+    SyncToRenderWorld
 )]
 #[component(on_add = add_visibility_class::<FireVolume>)]
 pub struct FireVolume {

@@ -47,7 +47,6 @@ use crate::volume::{FireStats, simulation_frame};
 use bevy::asset::embedded_asset;
 use bevy::core_pipeline::core_3d::Transparent3d;
 use bevy::core_pipeline::schedule::camera_driver;
-use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::render_phase::DrawFunctions;
 use bevy::render::render_resource::{DownlevelFlags, WgpuLimits};
@@ -87,6 +86,16 @@ impl FireBackend {
         }
     }
 }
+
+/// Everything the render world keeps of one volume, as components of its render entity:
+/// removed together when the volume goes or is refused, which frees its buffers.
+pub type FireVolumeRenderState = (
+    simulation::ExtractedFireVolume,
+    simulation::GpuFireVolume,
+    simulation::VolumeRejection,
+    billboard::CpuParticleBuffer,
+    billboard::VolumeBillboards,
+);
 
 /// The backend the app was built with, which [`FireBackend`] reports.
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
@@ -243,7 +252,6 @@ fn add_render_world_common(app: &mut App) {
     app.sub_app_mut(RenderApp)
         .insert_resource(counter)
         .insert_resource(outbox)
-        .init_resource::<simulation::ExtractedFireFrame>()
         .add_systems(ExtractSchedule, simulation::extract_fire_volumes);
 }
 
@@ -251,7 +259,6 @@ fn add_render_world_common(app: &mut App) {
 /// the readbacks.
 fn add_gpu_simulation(app: &mut App) {
     app.sub_app_mut(RenderApp)
-        .init_gpu_resource::<simulation::GpuFireVolumes>()
         .init_gpu_resource::<pipelines::FirePipelines>()
         .add_systems(
             Render,

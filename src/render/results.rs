@@ -16,6 +16,9 @@ pub struct GpuFireStatus {
     pub steps: u64,
     /// Mean neighbours per particle, the particle itself not counted.
     pub mean_neighbors: f32,
+    /// Which of the volume's buffers the stats came from: each fill or refill has a newer
+    /// generation, and results from older ones describe particles that no longer exist.
+    pub generation: u64,
 }
 
 /// Put on a [`FireVolume`](crate::FireVolume) entity to read its whole particle buffer back
@@ -197,31 +200,34 @@ pub fn receive_gpu_results(
         Option<&mut GpuFireStatus>,
         Option<&mut FireVolumeStatus>,
     )>,
-    mut latest: Local<HashMap<Entity, u64>>,
 ) {
     let Outbox {
-        stats,
+        mut stats,
         particles,
         verdicts,
     } = outbox.take();
-    latest.retain(|entity, _| volumes.contains(*entity));
     for (entity, refusal) in verdicts {
         if let Ok((.., Some(mut status))) = volumes.get_mut(entity) {
             set_backend_refusal(&mut status, entity, refusal);
         }
     }
-    for (entity, report) in stats {
-        let Ok((transform, mut fire_stats, status, volume_status)) = volumes.get_mut(entity) else {
+    // Oldest first, so that of several reports in one frame the newest is the one kept, even
+    // for a volume whose `GpuFireStatus` is only being inserted.
+    stats.sort_by_key(|(entity, report)| (*entity, report.generation, report.steps));
+    for (entity, report) in &stats {
+        let Ok((transform, mut fire_stats, status, volume_status)) = volumes.get_mut(*entity)
+        else {
             continue;
         };
         // Stats of buffers since refilled describe particles that no longer exist.
-        let generation = latest.entry(entity).or_default();
-        if report.generation < *generation {
+        if status
+            .as_ref()
+            .is_some_and(|s| report.generation < s.generation)
+        {
             continue;
         }
-        *generation = report.generation;
         if let (true, Some(mut volume_status)) = (report.corrupted, volume_status) {
-            volume_status.record_refill(entity, Some(report.generation));
+            volume_status.record_refill(*entity, Some(report.generation));
         }
         let summary = report.stats.summary();
         *fire_stats = FireStats::from_summary(
@@ -232,19 +238,27 @@ pub fn receive_gpu_results(
         let new_status = GpuFireStatus {
             steps: report.steps,
             mean_neighbors: report.stats.mean_neighbors(),
+            generation: report.generation,
         };
         match status {
             Some(mut status) => *status = new_status,
             None => {
-                commands.entity(entity).try_insert(new_status);
+                commands.entity(*entity).try_insert(new_status);
             }
         }
     }
     for readback in particles {
-        let current = latest
-            .get(&readback.entity)
-            .is_none_or(|&generation| readback.generation >= generation);
-        if volumes.contains(readback.entity) && current {
+        let Ok((_, _, status, _)) = volumes.get(readback.entity) else {
+            continue;
+        };
+        // The newest buffers known: those of the last stats, this frame's included.
+        let newest = stats
+            .iter()
+            .filter(|(entity, _)| *entity == readback.entity)
+            .map(|(_, report)| report.generation)
+            .chain(status.map(|s| s.generation))
+            .max();
+        if newest.is_none_or(|generation| readback.generation >= generation) {
             commands.trigger(readback);
         }
     }

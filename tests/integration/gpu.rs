@@ -4,7 +4,7 @@
 use crate::common::{
     Scene, bench_scene_in, create_gpu_app, create_pipelined_gpu_app, default_scene,
     gpu_default_scene, gpu_or_skip, gpu_plugin, headless_app_on, mean, read_particles,
-    set_frame_time, settle, synchronous_render_plugin,
+    render_component, set_frame_time, settle, synchronous_render_plugin,
 };
 use bevy::prelude::*;
 use bevy::render::render_resource::WgpuLimits;
@@ -552,7 +552,12 @@ fn check_buffer_lifecycle(mut app: App) {
             app.update();
         }
         let resized = memory(&app);
-        app.world_mut().despawn(a);
+        // Removing the component frees the render world's state as despawning does.
+        if round == 1 {
+            app.world_mut().entity_mut(a).remove::<FireVolume>();
+        } else {
+            app.world_mut().despawn(a);
+        }
         app.world_mut().despawn(b);
         let mut frames = 0;
         while memory(&app) != start && frames < 30 {
@@ -566,6 +571,12 @@ fn check_buffer_lifecycle(mut app: App) {
         );
         assert!(resized.bytes < both.bytes, "{resized:?} vs {both:?}");
         assert_eq!(memory(&app), start, "round {round}: every buffer freed");
+        if round == 1 {
+            use bevy_sph_fire::render_world::{ExtractedFireVolume, GpuFireVolume};
+            assert!(render_component::<ExtractedFireVolume>(&app, a).is_none());
+            assert!(render_component::<GpuFireVolume>(&app, a).is_none());
+            app.world_mut().despawn(a);
+        }
     }
 }
 
@@ -716,14 +727,14 @@ fn a_device_too_small_for_the_shaders_falls_back_to_the_cpu_and_the_fire_still_b
 
 #[test]
 fn the_render_world_is_sent_only_what_changed_and_a_moved_source_moves_the_flame() {
-    use bevy::render::RenderApp;
-    use bevy_sph_fire::render_world::ExtractedFireFrame;
+    use bevy_sph_fire::render_world::ExtractedFireVolume;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
     let revision = |scene: &Scene| {
-        let render = scene.app.get_sub_app(RenderApp).unwrap().world();
-        render.resource::<ExtractedFireFrame>().volumes[&scene.volume].copies
+        render_component::<ExtractedFireVolume>(&scene.app, scene.volume)
+            .unwrap()
+            .copies
     };
     scene.run_seconds(2.0);
     let settled = revision(&scene);
@@ -884,7 +895,7 @@ fn a_volume_the_device_cannot_hold_is_refused_and_the_others_run() {
 fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
     use bevy::render::RenderApp;
     use bevy::render::renderer::RenderQueue;
-    use bevy_sph_fire::render_world::GpuFireVolumes;
+    use bevy_sph_fire::render_world::GpuFireVolume;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
@@ -897,8 +908,8 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
     // What a driver bug or a cosmic ray might do: a NaN written straight into the buffer.
     {
         let render = scene.app.get_sub_app(RenderApp).unwrap().world();
-        let volumes = render.resource::<GpuFireVolumes>();
-        let buffer = volumes.volumes[&scene.volume].particles();
+        let volume = render_component::<GpuFireVolume>(&scene.app, scene.volume).unwrap();
+        let buffer = volume.particles();
         let queue = render.resource::<RenderQueue>();
         let bad = GpuParticle {
             velocity: [f32::NAN; 3],
@@ -928,8 +939,7 @@ fn a_particle_gone_bad_in_the_gpu_buffer_is_detected_and_the_volume_refilled() {
 
 #[test]
 fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone() {
-    use bevy::render::RenderApp;
-    use bevy_sph_fire::render_world::GpuFireVolumes;
+    use bevy_sph_fire::render_world::GpuFireVolume;
     let Some(mut scene) = gpu_default_scene() else {
         return;
     };
@@ -942,11 +952,7 @@ fn on_the_gpu_a_settings_change_that_makes_one_volume_too_small_refuses_it_alone
         ))
         .id();
     let simulated = |scene: &Scene, entity: Entity| {
-        let render = scene.app.get_sub_app(RenderApp).unwrap().world();
-        render
-            .resource::<GpuFireVolumes>()
-            .volumes
-            .contains_key(&entity)
+        render_component::<GpuFireVolume>(&scene.app, entity).is_some()
     };
     scene.run_seconds(1.0);
     assert!(simulated(&scene, narrow) && simulated(&scene, scene.volume));

@@ -17,9 +17,7 @@ pub use render::*;
 use super::GpuMemoryCounter;
 use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
 use super::palette::{EmissionTable, FirePalette, PaletteTemperatures};
-use super::simulation::{
-    Allocator, ExtractedFireFrame, ExtractedFireVolume, GpuFireVolumes, TrackedBuffer,
-};
+use super::simulation::{Allocator, ExtractedFireVolume, GpuFireVolume, TrackedBuffer};
 use crate::FireVolume;
 use crate::settings::{ConfigError, Rule, check};
 use bevy::asset::{AssetServer, load_embedded_asset};
@@ -48,7 +46,6 @@ use bevy::render::render_resource::{
     },
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
-use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{
     ExtractedView, Msaa, RenderVisibleEntities, ViewUniform, ViewUniformOffset, ViewUniforms,
 };
@@ -86,12 +83,10 @@ pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
             ),
         );
     if backend == super::FireBackend::Cpu {
-        render_app
-            .init_gpu_resource::<CpuParticleBuffers>()
-            .add_systems(
-                bevy::render::Render,
-                prepare_cpu_particle_buffers.in_set(bevy::render::RenderSystems::PrepareResources),
-            );
+        render_app.add_systems(
+            bevy::render::Render,
+            prepare_cpu_particle_buffers.in_set(bevy::render::RenderSystems::PrepareResources),
+        );
     }
 }
 

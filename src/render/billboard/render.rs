@@ -128,50 +128,59 @@ impl FromWorld for FireBillboardPipeline {
     }
 }
 
-/// The particles of volumes simulated on the CPU, uploaded on the frames they step so the
-/// same pipeline draws them.
-#[derive(Resource, Default)]
-pub struct CpuParticleBuffers {
-    buffers: HashMap<Entity, (TrackedBuffer, u32)>,
+/// The particles of a volume simulated on the CPU, uploaded on the frames it steps so the
+/// same pipeline draws them: a component of its render entity.
+#[derive(Component)]
+pub struct CpuParticleBuffer {
+    buffer: TrackedBuffer,
+    count: u32,
 }
 
 /// Uploads the CPU backend's particles (`PrepareResources`).
 pub fn prepare_cpu_particle_buffers(
-    frame: Res<ExtractedFireFrame>,
-    mut uploads: ResMut<CpuParticleBuffers>,
+    mut commands: Commands,
+    mut volumes: Query<(Entity, &ExtractedFireVolume, Option<&mut CpuParticleBuffer>)>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
     counter: Res<GpuMemoryCounter>,
 ) {
     let alloc = Allocator::new(&device, &counter);
-    let mut live = HashMap::new();
-    for (&entity, volume) in &frame.volumes {
+    for (entity, volume, mut uploaded) in &mut volumes {
         if !volume.cpu_simulated {
+            if uploaded.is_some() {
+                commands.entity(entity).remove::<CpuParticleBuffer>();
+            }
             continue;
         }
+        // The last particles sent are drawn until the volume steps again.
         let Some(particles) = &volume.cpu_particles else {
-            if let Some(kept) = uploads.buffers.remove(&entity) {
-                live.insert(entity, kept);
-            }
             continue;
         };
         let bytes = (particles.len() * size_of::<GpuParticle>()) as u64;
-        let buffer = match uploads.buffers.remove(&entity) {
-            Some((buffer, _)) if buffer.size() >= bytes.max(16) => buffer,
-            _ => alloc.zeroed(
-                "fire_cpu_particles",
-                bytes.next_power_of_two(),
-                BufferUsages::STORAGE | BufferUsages::COPY_DST,
-            ),
-        };
-        queue.write_buffer(&buffer, 0, bytemuck::cast_slice(particles));
-        live.insert(entity, (buffer, particles.len() as u32));
+        let count = particles.len() as u32;
+        match uploaded.as_deref_mut() {
+            Some(uploaded) if uploaded.buffer.size() >= bytes.max(16) => {
+                queue.write_buffer(&uploaded.buffer, 0, bytemuck::cast_slice(particles));
+                uploaded.count = count;
+            }
+            _ => {
+                let buffer = alloc.zeroed(
+                    "fire_cpu_particles",
+                    bytes.next_power_of_two(),
+                    BufferUsages::STORAGE | BufferUsages::COPY_DST,
+                );
+                queue.write_buffer(&buffer, 0, bytemuck::cast_slice(particles));
+                commands
+                    .entity(entity)
+                    .insert(CpuParticleBuffer { buffer, count });
+            }
+        }
     }
-    uploads.buffers = live;
 }
 
-/// One volume's billboards, ready to draw.
-pub(super) struct VolumeBillboards {
+/// One volume's billboards, ready to draw: a component of its render entity.
+#[derive(Component)]
+pub struct VolumeBillboards {
     bind_group: BindGroup,
     count: u32,
     uniform: TrackedBuffer,
@@ -179,11 +188,10 @@ pub(super) struct VolumeBillboards {
     emission: EmissionTable,
 }
 
-/// The bind groups of this frame's draw.
+/// The view's bind group of this frame's draw.
 #[derive(Resource, Default)]
 pub struct FireBillboardBindGroups {
     view: Option<BindGroup>,
-    volumes: HashMap<Entity, VolumeBillboards>,
 }
 
 /// A view's depth prepass, bound for soft particles.
@@ -265,12 +273,17 @@ pub(super) fn billboard_params(
 }
 
 /// Builds the view bind group and each volume's billboard bind group (`PrepareBindGroups`).
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn prepare_fire_billboards(
-    frame: Res<ExtractedFireFrame>,
+    mut commands: Commands,
+    mut volumes: Query<(
+        Entity,
+        &ExtractedFireVolume,
+        Option<&GpuFireVolume>,
+        Option<&CpuParticleBuffer>,
+        Option<&mut VolumeBillboards>,
+    )>,
     appearance: Res<ExtractedFireAppearance>,
-    gpu: Option<Res<GpuFireVolumes>>,
-    cpu: Option<Res<CpuParticleBuffers>>,
     pipeline: Res<FireBillboardPipeline>,
     pipeline_cache: Res<PipelineCache>,
     view_uniforms: Res<ViewUniforms>,
@@ -289,54 +302,48 @@ pub fn prepare_fire_billboards(
     let alloc = Allocator::new(&device, &counter);
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.volume_layout);
     let look = &appearance.0;
-    // Each volume keeps its uniform buffer from frame to frame; only its contents are written.
-    let mut previous = std::mem::take(&mut bind_groups.volumes);
-    for (&entity, volume) in &frame.volumes {
-        let source: Option<(&Buffer, u32)> = gpu
-            .as_ref()
-            .and_then(|gpu| gpu.volumes.get(&entity))
+    for (entity, volume, gpu, cpu, mut billboards) in &mut volumes {
+        let source = gpu
             .map(|v| (v.particles(), v.particle_count()))
-            .or_else(|| {
-                cpu.as_ref()
-                    .and_then(|cpu| cpu.buffers.get(&entity))
-                    .map(|(buffer, count)| (&**buffer, *count))
-            });
+            .or_else(|| cpu.map(|cpu| (&*cpu.buffer, cpu.count)));
         let Some((particles, count)) = source else {
+            if billboards.is_some() {
+                commands.entity(entity).remove::<VolumeBillboards>();
+            }
             continue;
         };
-        let (kept_uniform, kept_emission) = match previous.remove(&entity) {
-            Some(kept) => (Some(kept.uniform), Some(kept.emission)),
-            None => (None, None),
-        };
         let temperatures = palette_temperatures(volume);
-        let emission = kept_emission
-            .filter(|table| table.temperatures == temperatures && table.palette == look.palette)
-            .unwrap_or_else(|| EmissionTable::new(&look.palette, temperatures));
-        let params = billboard_params(volume, look, &emission);
-        let uniform = match kept_uniform {
-            Some(uniform) => {
-                queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-                uniform
-            }
-            None => alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params)),
+        let bind_group = |uniform: &Buffer| {
+            device.create_bind_group(
+                "fire_billboard_volume_bind_group",
+                &layout,
+                &BindGroupEntries::sequential((
+                    uniform.as_entire_binding(),
+                    particles.as_entire_binding(),
+                )),
+            )
         };
-        let bind_group = device.create_bind_group(
-            "fire_billboard_volume_bind_group",
-            &layout,
-            &BindGroupEntries::sequential((
-                uniform.as_entire_binding(),
-                particles.as_entire_binding(),
-            )),
-        );
-        bind_groups.volumes.insert(
-            entity,
-            VolumeBillboards {
-                bind_group,
+        let Some(kept) = billboards.as_deref_mut() else {
+            let emission = EmissionTable::new(&look.palette, temperatures);
+            let params = billboard_params(volume, look, &emission);
+            let uniform = alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params));
+            commands.entity(entity).insert(VolumeBillboards {
+                bind_group: bind_group(&uniform),
                 count,
                 uniform,
                 emission,
-            },
-        );
+            });
+            continue;
+        };
+        // The uniform buffer and the sampled palette are kept from frame to frame; the
+        // palette is sampled again only when it or the volume's temperatures change.
+        if kept.emission.temperatures != temperatures || kept.emission.palette != look.palette {
+            kept.emission = EmissionTable::new(&look.palette, temperatures);
+        }
+        let params = billboard_params(volume, look, &kept.emission);
+        queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
+        kept.bind_group = bind_group(&kept.uniform);
+        kept.count = count;
     }
 }
 
@@ -364,7 +371,7 @@ pub fn queue_fire_billboards(
         &RenderVisibleEntities,
         Has<DepthPrepass>,
     )>,
-    frame: Res<ExtractedFireFrame>,
+    volumes: Query<&ExtractedFireVolume>,
     appearance: Res<ExtractedFireAppearance>,
     mut queued: ResMut<QueuedFireDraws>,
 ) {
@@ -389,9 +396,8 @@ pub fn queue_fire_billboards(
             soft: depth_prepass && appearance.0.soft_particle_spacings > 0.0,
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        for (_, main) in &visible.entities_cpu_culling {
-            let entity = main.id();
-            let Some(volume) = frame.volumes.get(&entity) else {
+        for &(entity, main) in &visible.entities_cpu_culling {
+            let Ok(volume) = volumes.get(entity) else {
                 continue;
             };
             *draws += 1;
@@ -402,9 +408,7 @@ pub fn queue_fire_billboards(
                 },
                 distance: 0.0,
                 pipeline: id,
-                // Volumes have no render-world entity: the draw finds its buffers by the
-                // main-world one.
-                entity: (Entity::PLACEHOLDER, MainEntity::from(entity)),
+                entity: (entity, main),
                 draw_function: draw,
                 batch_range: 0..1,
                 extra_index: PhaseItemExtraIndex::None,
@@ -472,22 +476,18 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetFireViewBindGroup<I> 
 pub struct DrawFireParticles<const I: usize>;
 
 impl<P: PhaseItem, const I: usize> RenderCommand<P> for DrawFireParticles<I> {
-    type Param = SRes<FireBillboardBindGroups>;
+    type Param = ();
     type ViewQuery = ();
-    type ItemQuery = ();
+    type ItemQuery = Read<VolumeBillboards>;
 
     fn render<'w>(
-        item: &P,
+        _item: &P,
         _view: (),
-        _entity: Option<()>,
-        bind_groups: SystemParamItem<'w, '_, Self::Param>,
+        volume: Option<&'w VolumeBillboards>,
+        _param: SystemParamItem<'w, '_, Self::Param>,
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
-        let Some(volume) = bind_groups
-            .into_inner()
-            .volumes
-            .get(&item.main_entity().id())
-        else {
+        let Some(volume) = volume else {
             return RenderCommandResult::Skip;
         };
         pass.set_bind_group(I, &volume.bind_group, &[]);

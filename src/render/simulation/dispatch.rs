@@ -43,8 +43,7 @@ pub(super) fn in_span(
 /// this frame's particles).
 pub fn simulate_fire(
     mut render_context: RenderContext,
-    frame: Res<ExtractedFireFrame>,
-    mut gpu: ResMut<GpuFireVolumes>,
+    mut volumes: Query<(&ExtractedFireVolume, &mut GpuFireVolume)>,
     pipelines: Res<FirePipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut reported: Local<bool>,
@@ -62,13 +61,13 @@ pub fn simulate_fire(
     };
     let diagnostics = render_context.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
-    for (entity, volume) in gpu.volumes.iter_mut() {
+    for (extracted, mut volume) in &mut volumes {
+        let volume = volume.as_mut();
         let Some(bind_group) = volume.simulation_bind_group.clone() else {
             continue;
         };
-        let extracted = frame.volumes.get(entity);
-        let steps = extracted.map_or(0, |v| v.steps);
-        let confined = extracted.is_some_and(|v| v.params.vorticity_confinement > 0.0);
+        let steps = extracted.steps;
+        let confined = extracted.params.vorticity_confinement > 0.0;
         let encoder = render_context.command_encoder();
         {
             let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
@@ -101,7 +100,7 @@ pub fn simulate_fire(
             );
             volume.stats_to_map = Some(volume.steps);
         }
-        if extracted.is_some_and(|v| v.readback)
+        if extracted.readback
             && volume.particles_to_map.is_none()
             && !volume.particles_in_flight.swap(true, Ordering::AcqRel)
         {

@@ -2,7 +2,8 @@
 //! frame, the storage buffers each volume owns, and the systems that prepare them, dispatch
 //! the substeps and read results back.
 //!
-//! Per volume the render world keeps a [`GpuFireVolume`]: the particles (in cell order after
+//! Per volume the render world keeps a [`GpuFireVolume`] on the volume's render entity: the
+//! particles (in cell order after
 //! every substep), a second particle buffer the sort scatters into, the grid's cell starts and
 //! prefix-sum levels, and the stats reduction's buffers. Only the settings, heat boxes and
 //! wind cross from the main world (a few hundred bytes a frame); particles never do, except
@@ -19,11 +20,11 @@ mod state;
 pub(crate) use buffers::Allocator;
 pub use buffers::TrackedBuffer;
 pub use dispatch::{FIRE_GPU_STAGES, simulate_fire};
-pub use extract::{ExtractedFireFrame, ExtractedFireVolume, extract_fire_volumes};
+pub use extract::{ExtractedFireVolume, extract_fire_volumes};
 pub use prepare::prepare_fire_buffers;
 pub use readback::map_fire_readbacks;
 pub use state::{
-    GpuFireVolume, GpuFireVolumes, MAX_NEIGHBOR_LIST, MIN_NEIGHBOR_LIST, NeighborTable,
+    GpuFireVolume, MAX_NEIGHBOR_LIST, MIN_NEIGHBOR_LIST, NeighborTable, VolumeRejection,
 };
 #[allow(unused_imports)]
 use {buffers::*, dispatch::*, prepare::*, state::*};
@@ -37,19 +38,18 @@ use super::pipelines::{
     SimBinding,
 };
 use super::{
-    FireParticleUpload, FireParticlesReadback, GpuFireOutbox, GpuMemoryCounter, GpuStatsReport,
-    ReadbackFireParticles,
+    FireParticleUpload, FireParticlesReadback, FireVolumeRenderState, GpuFireOutbox,
+    GpuMemoryCounter, GpuStatsReport, ReadbackFireParticles,
 };
 use crate::clock::FireClock;
 use crate::cpu::CpuSimulation;
 use crate::inputs::FireVolumeInputs;
-use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
+use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings, VolumeSettingsItem};
 use crate::sim::boundary::SolidBoundary;
 use crate::sim::fill_around_solids;
 use crate::sim::grid::{Domain, UniformGrid};
 use crate::status::{DeviceLimit, FireVolumeStatus, VolumeRefusal, next_generation};
 use crate::volume::FireVolume;
-use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::Extract;
 use bevy::render::diagnostic::{DiagnosticsRecorder, RecordDiagnostics};
@@ -59,6 +59,7 @@ use bevy::render::render_resource::{
     PollType, WgpuLimits,
 };
 use bevy::render::renderer::{RenderContext, RenderDevice, RenderQueue};
+use bevy::render::sync_world::{MainEntity, RenderEntity};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 

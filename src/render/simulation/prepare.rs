@@ -1,6 +1,5 @@
-//! `PrepareResources`: allocates, refills and frees volumes' buffers to match what was
-//! extracted, refusing (and reporting) what the device cannot hold, and writes the inputs
-//! that changed.
+//! `PrepareResources`: allocates and refills volumes' buffers to match what was extracted,
+//! refusing (and reporting) what the device cannot hold, and writes the inputs that changed.
 
 use super::*;
 
@@ -43,13 +42,20 @@ pub(super) fn check_on_device(
     Ok(grid)
 }
 
-/// Allocates, refills and frees volumes' buffers to match what was extracted, writes the
-/// uniforms and heat boxes that changed, and builds bind groups for new buffers
-/// (`PrepareResources`).
-#[allow(clippy::too_many_arguments)]
+/// Allocates and refills volumes' buffers to match what was extracted, refuses (and reports
+/// once) what the device cannot hold, writes the uniforms and heat boxes that changed, and
+/// builds bind groups for new buffers (`PrepareResources`). Each volume's state is a
+/// component of its render entity, freed with it.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn prepare_fire_buffers(
-    frame: Res<ExtractedFireFrame>,
-    mut gpu: ResMut<GpuFireVolumes>,
+    mut commands: Commands,
+    mut volumes: Query<(
+        Entity,
+        &MainEntity,
+        &ExtractedFireVolume,
+        Option<&mut GpuFireVolume>,
+        Option<&VolumeRejection>,
+    )>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
     counter: Res<GpuMemoryCounter>,
@@ -58,45 +64,38 @@ pub fn prepare_fire_buffers(
     outbox: Res<GpuFireOutbox>,
 ) {
     let alloc = Allocator::new(&device, &counter);
-    gpu.volumes
-        .retain(|entity, _| frame.volumes.contains_key(entity));
-    gpu.rejected
-        .retain(|entity, _| frame.volumes.contains_key(entity));
     let limits = device.limits();
-    let GpuFireVolumes { volumes, rejected } = gpu.as_mut();
-    for (&entity, extracted) in &frame.volumes {
-        let stale = is_stale(volumes.get(&entity), extracted);
-        let count = match (volumes.get(&entity), &extracted.upload) {
+    for (entity, main, extracted, mut running, rejected) in &mut volumes {
+        let main = main.id();
+        let stale = is_stale(running.as_deref(), extracted);
+        let count = match (running.as_deref(), &extracted.upload) {
             (Some(v), _) if !stale => v.particle_count,
             (_, Some(upload)) => upload.len() as u32,
             _ => extracted.volume.particle_budget,
         };
-        let verdict = check_admission(rejected.get(&entity), extracted, count, stale, &limits);
-        let grid = match verdict {
+        let grid = match check_admission(rejected, extracted, count, stale, &limits) {
             Ok(grid) => grid,
             Err(reason) => {
-                volumes.remove(&entity);
                 // As they read, so that an upload's NaN is the same reason as the last one.
-                if rejected
-                    .get(&entity)
-                    .is_none_or(|r| r.reason.to_string() != reason.to_string())
-                {
-                    outbox.send_verdict(entity, Some(reason.clone()));
+                if rejected.is_none_or(|r| r.reason.to_string() != reason.to_string()) {
+                    outbox.send_verdict(main, Some(reason.clone()));
                 }
                 let upload = extracted.upload.clone();
-                rejected.insert(entity, Rejection { reason, upload });
+                commands
+                    .entity(entity)
+                    .remove::<GpuFireVolume>()
+                    .insert(VolumeRejection { reason, upload });
                 continue;
             }
         };
-        if rejected.remove(&entity).is_some() {
-            outbox.send_verdict(entity, None);
+        if rejected.is_some() {
+            outbox.send_verdict(main, None);
+            commands.entity(entity).remove::<VolumeRejection>();
         }
         let cells = grid.cells();
-        if stale {
-            let volume = create_volume(&alloc, &extracted.settings, extracted, cells, &limits);
-            volumes.insert(entity, volume);
-        }
-        let Some(volume) = volumes.get_mut(&entity) else {
+        let mut created =
+            stale.then(|| create_volume(&alloc, &extracted.settings, extracted, cells, &limits));
+        let Some(volume) = created.as_mut().or(running.as_deref_mut()) else {
             continue;
         };
         if volume.grid.cells != cells {
@@ -122,6 +121,9 @@ pub fn prepare_fire_buffers(
         if volume.simulation_bind_group.is_none() {
             create_bind_groups(&device, &pipelines, &pipeline_cache, volume);
         }
+        if let Some(created) = created {
+            commands.entity(entity).insert(created);
+        }
     }
 }
 
@@ -129,7 +131,7 @@ pub fn prepare_fire_buffers(
 /// still the one extracted (checking an upload is a pass over every particle), else
 /// [`check_on_device`].
 fn check_admission(
-    rejected: Option<&Rejection>,
+    rejected: Option<&VolumeRejection>,
     extracted: &ExtractedFireVolume,
     count: u32,
     stale: bool,

@@ -6,11 +6,12 @@ use super::*;
 /// results reach the main world through the [`GpuFireOutbox`] when the GPU is done
 /// (`Cleanup`). Never waits on the GPU.
 pub fn map_fire_readbacks(
-    mut gpu: ResMut<GpuFireVolumes>,
+    mut volumes: Query<(&MainEntity, &mut GpuFireVolume)>,
     outbox: Res<GpuFireOutbox>,
     device: Res<RenderDevice>,
 ) {
-    for (&entity, volume) in gpu.volumes.iter_mut() {
+    for (main, mut volume) in &mut volumes {
+        let entity = main.id();
         let count = volume.particle_count as usize;
         let generation = volume.generation;
         if let Some(steps) = volume.stats_to_map.take() {

@@ -1,4 +1,4 @@
-//! One volume's GPU state ([`GpuFireVolume`]): its particle, grid, neighbour-table and stats
+//! One volume's GPU state ([`GpuFireVolume`], on its render entity): its particle, grid, neighbour-table and stats
 //! buffers, how they are sized for the device, and how they are first filled.
 
 use super::*;
@@ -71,7 +71,9 @@ pub(super) struct PendingParticleReadback {
     pub(super) cell_entries: usize,
 }
 
-/// One volume's GPU state.
+/// One volume's GPU state: a component of its render entity, made and refilled by
+/// `prepare_fire_buffers`.
+#[derive(Component)]
 pub struct GpuFireVolume {
     pub(super) volume: FireVolume,
     pub(super) upload: Option<Arc<Vec<GpuParticle>>>,
@@ -143,19 +145,12 @@ impl GpuFireVolume {
     }
 }
 
-/// Every volume's GPU state, by main-world entity.
-#[derive(Resource, Default)]
-pub struct GpuFireVolumes {
-    /// The volumes being simulated.
-    pub volumes: HashMap<Entity, GpuFireVolume>,
-    /// Volumes that could not be simulated, with why, so the error is reported once per
-    /// reason rather than every frame.
-    pub(super) rejected: HashMap<Entity, Rejection>,
-}
-
 /// Why a volume is not simulated, and the upload that was refused, if that was the reason
-/// (checking an upload is a pass over every particle, so the same one is not checked again).
-pub(super) struct Rejection {
+/// (checking an upload is a pass over every particle, so the same one is not checked again):
+/// a component of its render entity while it is refused, so the error is reported once per
+/// reason rather than every frame.
+#[derive(Component)]
+pub struct VolumeRejection {
     pub(super) reason: VolumeRefusal,
     pub(super) upload: Option<Arc<Vec<GpuParticle>>>,
 }
