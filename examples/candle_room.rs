@@ -486,8 +486,8 @@ fn toggle_window(
     let Ok((entity, mut zone)) = wind_zones.single_mut() else {
         return;
     };
-    let (strength, gust) = window_draught(state.open, entity);
-    zone.strength = strength;
+    let (air_speed, gust) = window_draught(state.open, entity);
+    zone.air_speed = air_speed;
     gusts.write(gust);
 }
 

@@ -6,6 +6,7 @@
 //! skin is sampled with boundary particles that add to the density of the air beside it and
 //! push it away, and air never ends a step inside it.
 
+use crate::motion::FireMotion;
 use crate::settings::{
     ActiveFireSettings, ConfigError, FireSettings, Rule, VolumeSettings, check, check_vec,
 };
@@ -47,14 +48,14 @@ pub enum ColliderShape {
 ///
 /// It follows its entity's `GlobalTransform`: move, turn or swing the entity and the solid
 /// pushes the air (its velocity is measured from the transform's change each frame, see
-/// [`ColliderMotion`]); the transform's scale multiplies the shape's sizes. Colliders can be
+/// [`FireMotion`]); the transform's scale multiplies the shape's sizes. Colliders can be
 /// added, changed and removed while a fire burns; air that a new collider covers is pushed
 /// out of it. A collider with a [`temperature`](Self::temperature) holds the air beside it to
 /// that temperature by conduction (a cold window cools the air, a hot stove heats it); one
 /// without neither takes nor gives heat.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq)]
-#[require(Transform, ColliderMotion)]
+#[require(Transform, FireMotion)]
 pub struct FireCollider {
     /// The solid's shape, in its entity's frame.
     pub shape: ColliderShape,
@@ -132,74 +133,6 @@ impl FireCollider {
     }
 }
 
-/// How a [`FireCollider`] moved over the last frame, in world space, measured from its
-/// `GlobalTransform` by [`track_collider_motion`]. A moving solid drags and pushes the air with
-/// this velocity.
-#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
-#[reflect(Component, Debug, PartialEq, Default)]
-pub struct ColliderMotion {
-    /// Velocity of the entity's origin, m/s.
-    pub linear: Vec3,
-    /// Angular velocity about its origin, rad/s.
-    pub angular: Vec3,
-    #[reflect(ignore)]
-    previous: Option<(Quat, Vec3)>,
-}
-
-/// The fastest a [`FireCollider`] is taken to move, m/s: past it (or past a quarter turn in
-/// one frame) the frame's change of pose is a teleport, not motion, and pushes no air. Nothing
-/// a game carries through a fire moves so fast (a thrown torch, a swung sword: tens of m/s),
-/// while a jump across a room in one frame is hundreds.
-pub const MAX_COLLIDER_SPEED: f32 = 100.0;
-
-impl ColliderMotion {
-    /// Forgets the collider's previous pose, so that its next measured motion is zero: for a
-    /// game that moves a collider by a jump (a respawn, a door snapped shut) slower than
-    /// [`MAX_COLLIDER_SPEED`], which would otherwise push the air at the jump's speed.
-    pub fn reset(&mut self) {
-        self.previous = None;
-    }
-}
-
-/// Measures each collider's [`ColliderMotion`] from how its transform changed since the last
-/// frame; a change faster than [`MAX_COLLIDER_SPEED`] or past a quarter turn is a teleport
-/// and measures as rest. A collider that does not move is not marked changed.
-pub fn track_collider_motion(
-    time: Res<Time>,
-    mut colliders: Query<(&GlobalTransform, &mut ColliderMotion)>,
-) {
-    let dt = time.delta_secs();
-    for (transform, mut motion) in &mut colliders {
-        let (_, rotation, translation) = transform.to_scale_rotation_translation();
-        let (linear, angular) = match motion.previous {
-            Some((previous_rotation, previous_translation)) if dt > 0.0 => {
-                let (axis, angle) = (rotation * previous_rotation.inverse()).to_axis_angle();
-                // The shorter way round: q and −q are the same turn.
-                let angle = if angle > std::f32::consts::PI {
-                    angle - std::f32::consts::TAU
-                } else {
-                    angle
-                };
-                let linear = (translation - previous_translation) / dt;
-                if linear.length() > MAX_COLLIDER_SPEED
-                    || angle.abs() > std::f32::consts::FRAC_PI_2
-                    || !linear.is_finite()
-                {
-                    (Vec3::ZERO, Vec3::ZERO)
-                } else {
-                    (linear, axis * angle / dt)
-                }
-            }
-            _ => (Vec3::ZERO, Vec3::ZERO),
-        };
-        if motion.linear != linear || motion.angular != angular {
-            motion.linear = linear;
-            motion.angular = angular;
-        }
-        motion.bypass_change_detection().previous = Some((rotation, translation));
-    }
-}
-
 /// The solids a [`FireVolume`] holds: its [`FireCollider`]s, sampled into boundary particles
 /// in the volume's frame. Added with every volume and rewritten by [`update_volume_solids`]
 /// whenever a collider, the volume or its settings change; both backends read it.
@@ -224,7 +157,7 @@ impl VolumeSolids {
 /// `world_from_sim`, as [`SolidCollider`]s in its frame: the first [`MAX_FIRE_COLLIDERS`].
 /// Also returns how many reached it in all.
 pub(crate) fn solid_colliders<'a>(
-    colliders: impl Iterator<Item = (&'a FireCollider, &'a GlobalTransform, &'a ColliderMotion)>,
+    colliders: impl Iterator<Item = (&'a FireCollider, &'a GlobalTransform, &'a FireMotion)>,
     world_from_sim: &Affine3A,
     size: Vec3,
     margin: f32,
@@ -282,7 +215,7 @@ fn sample_solids(
     simulated: &FireVolume,
     world_from_sim: &Affine3A,
     settings: &FireSettings,
-    colliders: &Query<(&FireCollider, &GlobalTransform, &ColliderMotion)>,
+    colliders: &Query<(&FireCollider, &GlobalTransform, &FireMotion)>,
 ) -> Option<Arc<SolidBoundary>> {
     let support = settings.kernel_support();
     let mut found = wall_slabs(simulated.boundary.wall_axes(), simulated.size, support);
@@ -323,7 +256,7 @@ fn sample_solids(
 #[allow(clippy::type_complexity)]
 pub fn update_volume_solids(
     global: Res<ActiveFireSettings>,
-    colliders: Query<(&FireCollider, &GlobalTransform, &ColliderMotion)>,
+    colliders: Query<(&FireCollider, &GlobalTransform, &FireMotion)>,
     changed: Query<
         (),
         (
@@ -331,7 +264,7 @@ pub fn update_volume_solids(
             Or<(
                 Changed<FireCollider>,
                 Changed<GlobalTransform>,
-                Changed<ColliderMotion>,
+                Changed<FireMotion>,
             )>,
         ),
     >,
@@ -395,8 +328,6 @@ pub fn warn_invalid_fire_colliders(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy::ecs::system::RunSystemOnce;
-    use std::time::Duration;
 
     #[test]
     fn bad_colliders_name_the_field_and_are_left_out() {
@@ -415,7 +346,7 @@ mod tests {
         assert!(cold.to_string().contains("temperature"), "{cold}");
         assert_eq!(FireCollider::capsule(0.1, 0.0).validate(), Ok(()));
         let at = GlobalTransform::default();
-        let still = ColliderMotion::default();
+        let still = FireMotion::default();
         let colliders = [
             (FireCollider::sphere(f32::NAN), at, still),
             (FireCollider::sphere(0.5), at, still),
@@ -432,7 +363,7 @@ mod tests {
 
     #[test]
     fn a_collider_far_from_a_volume_does_not_reach_it_and_a_turned_one_is_scaled() {
-        let still = ColliderMotion::default();
+        let still = FireMotion::default();
         let far = GlobalTransform::from_translation(Vec3::new(3.0, 0.0, 0.0));
         let near = GlobalTransform::from(
             Transform::from_xyz(0.6, 0.0, 0.0)
@@ -451,35 +382,5 @@ mod tests {
         assert_eq!(found[0].half_extents, Vec3::new(0.2, 0.1, 0.1));
         // Its centre is where the entity is, in the volume's frame.
         assert!((found[0].centre() - Vec3::new(0.6, 0.0, 0.0)).length() < 1e-5);
-    }
-
-    #[test]
-    fn motion_is_measured_from_how_the_transform_changed_over_the_frame() {
-        let mut world = World::new();
-        world.insert_resource(Time::<()>::default());
-        let entity = world
-            .spawn((FireCollider::sphere(0.1), GlobalTransform::default()))
-            .id();
-        let frame = |world: &mut World, transform: Transform| {
-            *world.get_mut::<GlobalTransform>(entity).unwrap() = transform.into();
-            world
-                .resource_mut::<Time>()
-                .advance_by(Duration::from_millis(100));
-            world.run_system_once(track_collider_motion).unwrap();
-            *world.get::<ColliderMotion>(entity).unwrap()
-        };
-        // The first frame has nothing to compare with.
-        assert_eq!(frame(&mut world, Transform::default()).linear, Vec3::ZERO);
-        // 0.1 m along x and 0.05 rad about y in 0.1 s.
-        let moved = frame(
-            &mut world,
-            Transform::from_xyz(0.1, 0.0, 0.0).with_rotation(Quat::from_rotation_y(0.05)),
-        );
-        assert!((moved.linear - Vec3::X).length() < 1e-4, "{moved:?}");
-        assert!((moved.angular - Vec3::Y * 0.5).length() < 1e-4, "{moved:?}");
-        // Turning back the short way round is a negative rate, not nearly a whole turn.
-        let back = frame(&mut world, Transform::from_xyz(0.1, 0.0, 0.0));
-        assert!((back.angular - Vec3::Y * -0.5).length() < 1e-4, "{back:?}");
-        assert_eq!(back.linear, Vec3::ZERO);
     }
 }

@@ -7,12 +7,13 @@
 
 use crate::collider::VolumeSolids;
 use crate::heat::{HeatSource, heat_boxes};
+use crate::motion::FireMotion;
 use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
 use crate::sim::boundary::SolidBoundary;
 use crate::sim::{HeatBox, SphParams, VolumeWindZone};
 use crate::status::FireVolumeStatus;
 use crate::volume::{FireVolume, simulation_frame};
-use crate::wind::{Wind, WindZone, volume_wind_zones};
+use crate::wind::{SurroundingAir, Wind, WindZone, volume_wind_zones};
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 use std::sync::Arc;
@@ -85,8 +86,8 @@ impl FireVolumeInputs {
     }
 }
 
-/// Computes every running volume's [`FireVolumeInputs`] from the settings, the wind, the heat
-/// sources, the wind zones and its solids, and writes those that changed
+/// Computes every running volume's [`FireVolumeInputs`] from the settings, the wind as the
+/// volume's motion sees it, the heat sources, the wind zones and its solids, and writes those that changed
 /// (`FireSystems::Configure`, after the settings are applied and the solids sampled).
 #[allow(clippy::type_complexity)]
 pub fn update_volume_inputs(
@@ -98,13 +99,14 @@ pub fn update_volume_inputs(
         Entity,
         &FireVolume,
         &GlobalTransform,
+        &FireMotion,
         VolumeSettings,
         &VolumeSolids,
         &FireVolumeStatus,
         &mut FireVolumeInputs,
     )>,
 ) {
-    for (entity, volume, transform, own, solids, status, mut inputs) in &mut volumes {
+    for (entity, volume, transform, motion, own, solids, status, mut inputs) in &mut volumes {
         let Some(settings) = own.get(&global) else {
             continue;
         };
@@ -114,7 +116,8 @@ pub fn update_volume_inputs(
         let world_from_sim = simulation_frame(transform);
         let volume = volume.in_world(transform);
         let new = FireVolumeInputs {
-            params: settings.sph_params_in(&world_from_sim, wind.acceleration()),
+            params: settings
+                .sph_params_in(&world_from_sim, &SurroundingAir::seen_from(&wind, motion)),
             heat: heat_boxes(
                 sources.iter(),
                 &world_from_sim,

@@ -133,6 +133,7 @@ mod cpu;
 pub mod description;
 pub mod heat;
 pub mod inputs;
+pub mod motion;
 pub mod paper;
 pub mod presets;
 pub mod quality;
@@ -145,14 +146,12 @@ pub mod volume;
 pub mod wind;
 
 pub use clock::FireClock;
-pub use collider::{
-    ColliderMotion, ColliderShape, FireCollider, MAX_COLLIDER_SPEED, MAX_FIRE_COLLIDERS,
-    VolumeSolids,
-};
+pub use collider::{ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use cpu::{CpuSimulation, FireCpuThreads};
 pub use description::{FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use inputs::FireVolumeInputs;
+pub use motion::{FireMotion, MAX_MOTION_SPEED};
 pub use quality::{ActiveFireQuality, FireQuality};
 pub use render::simulation::FIRE_GPU_STAGES;
 pub use render::{
@@ -187,7 +186,9 @@ pub use settings::{
 };
 pub use status::{DeviceLimit, FireVolumeStatus, UploadError, VolumeRefusal};
 pub use volume::{FaceKind, FireStats, FireVolume, VolumeBoundary};
-pub use wind::{MAX_WIND_ZONES, Wind, WindGust, WindZone, ZoneShape};
+pub use wind::{
+    MAX_WIND_SPEED, MAX_WIND_ZONES, SurroundingAir, Wind, WindGust, WindZone, ZoneShape,
+};
 
 use bevy::app::PostUpdate;
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
@@ -377,7 +378,7 @@ fn register_fire_types(app: &mut App) {
         .register_type::<ActiveFireQuality>()
         .register_type::<FireCollider>()
         .register_type::<FaceKind>()
-        .register_type::<ColliderMotion>()
+        .register_type::<FireMotion>()
         .register_type::<FireBackend>()
         .register_type::<FireCpuThreads>();
 }
@@ -403,7 +404,7 @@ fn add_configure_systems(app: &mut App, schedule: InternedScheduleLabel) {
                 .chain(),
             wind::update_wind,
             (
-                collider::track_collider_motion,
+                motion::track_fire_motion,
                 collider::update_volume_solids,
                 inputs::update_volume_inputs,
             )

@@ -11,6 +11,7 @@ pub use crate::validation::{
     ConfigError, ConfigProblem, MAX_ACCELERATION, MAX_TEMPERATURE_CELSIUS,
 };
 pub(crate) use crate::validation::{Rule, check, check_vec};
+use crate::wind::SurroundingAir;
 use bevy::ecs::query::QueryData;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
@@ -339,14 +340,18 @@ impl FireSettings {
     }
 
     /// The per-step constants for a volume simulated in the frame `world_from_sim` (see
-    /// [`simulation_frame`](crate::volume::simulation_frame)) under the world-space wind `wind`:
-    /// gravity, wind and the constant external acceleration rotated into that frame.
-    pub fn sph_params_in(&self, world_from_sim: &Affine3A, wind: Vec3) -> SphParams {
+    /// [`simulation_frame`](crate::volume::simulation_frame)) in the world-space `air` around
+    /// it: gravity, the air's push and velocity and the constant external acceleration rotated
+    /// into that frame.
+    pub fn sph_params_in(&self, world_from_sim: &Affine3A, air: &SurroundingAir) -> SphParams {
         let sim_from_world = world_from_sim.matrix3.transpose();
-        self.sph_params(
-            sim_from_world * self.gravity,
-            sim_from_world * (self.external_acceleration + wind),
-        )
+        SphParams {
+            air_velocity: sim_from_world * air.velocity,
+            ..self.sph_params(
+                sim_from_world * self.gravity,
+                sim_from_world * (self.external_acceleration + air.acceleration),
+            )
+        }
     }
 
     /// The per-step constants for a volume whose local frame sees gravity `gravity` and the
@@ -367,6 +372,7 @@ impl FireSettings {
             max_speed: self.max_speed(),
             cooling_rate: self.cooling_rate,
             air_drag: self.air_drag,
+            air_velocity: Vec3::ZERO,
             vorticity_confinement: self.vorticity_confinement,
         }
     }

@@ -4,6 +4,7 @@
 use crate::clock::FireClock;
 use crate::collider::VolumeSolids;
 use crate::inputs::FireVolumeInputs;
+use crate::motion::FireMotion;
 use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, Rule, TestBench, check, check_vec,
 };
@@ -42,6 +43,12 @@ pub const MIN_AIR_BETWEEN_WALLS: f32 = 1.0;
 /// `RenderLayers` keeps it to the cameras of its layers, and a camera whose frustum misses
 /// its box (its `Aabb`, which the plugin keeps up to date) does not draw it at all.
 ///
+/// A volume that moves carries its heat sources and solids with it but not the air around
+/// it: its air sees the surrounding air go by at the [`Wind`](crate::Wind) less the volume's
+/// own velocity, and feels its acceleration reversed ([`FireMotion`],
+/// [`SurroundingAir`](crate::SurroundingAir)), so a carried torch's flame trails behind it.
+/// Its turning is not counted: the air turns with it.
+///
 /// It has an entity in the render world ([`SyncToRenderWorld`], required rather than added by
 /// a `SyncComponentPlugin`, so that it syncs whatever order the plugins are added in). Its
 /// buffers, bind groups and readbacks are components of that entity, and are freed with it.
@@ -56,6 +63,7 @@ pub const MIN_AIR_BETWEEN_WALLS: f32 = 1.0;
     VolumeSolids,
     FireVolumeStatus,
     FireVolumeInputs,
+    FireMotion,
     SyncToRenderWorld
 )]
 #[component(on_add = add_visibility_class::<FireVolume>)]
@@ -80,12 +88,15 @@ pub enum VolumeBoundary {
     #[default]
     Periodic,
     /// Open air on every face: a particle that leaves through a face is recycled at the
-    /// opposite one, now an inflow, as ambient air: at the ambient temperature, keeping its
-    /// velocity (the flow is continuous across the pair of faces). Support still reaches across
-    /// the faces for density and pressure, so the air at a face has the density of the air
-    /// inside, but not for heat: a neighbour across an open face counts as ambient room air.
-    /// The particle count never changes. For a fire in a room or outdoors: hot air that rises
-    /// out of the top, or is blown out of a side, never comes back hot.
+    /// opposite one, now an inflow, as fresh air from around the volume: at the ambient
+    /// temperature and the surrounding air's velocity (the [`Wind`](crate::Wind)'s
+    /// `air_velocity` less the volume's own), carrying nothing of what left. Support still
+    /// reaches across the faces for density and pressure, so the air at a face has the density
+    /// of the air inside, but not for heat or momentum: a neighbour across an open face counts
+    /// as the room's air at its temperature and exchanges no momentum (an outflow's
+    /// zero-gradient condition), and no solid's boundary particles are found across one. The particle count never changes. For a fire in a room or
+    /// outdoors: hot air that rises out of the top, or is blown out of a side, never comes back
+    /// hot, nor comes back as a jet under the flame.
     Open,
     /// Open on the axes that are `true`, periodic on the others: for instance open at the top
     /// and bottom and periodic around the sides, for a fire in a long row of them.

@@ -1,19 +1,26 @@
-//! [`Wind`], the external acceleration game code drives, [`WindZone`], a draught where it
-//! is, and [`WindGust`], the message that adds a passing gust to either.
+//! [`Wind`], the air's velocity and the push game code drives, [`WindZone`], a draught where
+//! it is, and [`WindGust`], the message that adds a passing gust to either.
 
+use crate::motion::FireMotion;
 use crate::settings::{ConfigError, Rule, check, check_vec};
 use crate::sim::VolumeWindZone;
 use crate::volume::simulation_frame;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 
-/// The air's external acceleration (the paper's `a_ext`, eq. 14), in world space, shared by
-/// every volume on top of [`FireSettings::external_acceleration`](crate::FireSettings::external_acceleration).
+/// The wind every volume feels, in world space: the air's velocity, and an acceleration on
+/// top (the paper's `a_ext`, eq. 14) added to
+/// [`FireSettings::external_acceleration`](crate::FireSettings::external_acceleration).
 ///
-/// Set [`base`](Wind::base) for a steady draught; send [`WindGust`] messages for passing
-/// gusts. The plugin folds the active gusts in every frame, in [`FireSystems::Configure`](crate::FireSystems::Configure).
-/// With [`FireSettings::air_drag`](crate::FireSettings::air_drag) `d`, a steady acceleration `a`
-/// moves the air at `a / d`.
+/// - [`air_velocity`](Wind::air_velocity), m/s, is the wind as a player knows it: air that
+///   moves. The air around every volume moves at it, and a volume's air, dragged by the air
+///   around it at [`FireSettings::air_drag`](crate::FireSettings::air_drag) `d`, comes to move
+///   at it too (within `1/d` seconds), whatever `d`. A volume that moves sees the air go by at
+///   the wind less its own velocity ([`FireMotion`]).
+/// - [`base`](Wind::base), m/s², is a push for gameplay: a steady acceleration `a` moves still
+///   air at `a / d`. Send [`WindGust`] messages for passing gusts, which push the same way. The
+///   plugin folds the active gusts in every frame, in
+///   [`FireSystems::Configure`](crate::FireSystems::Configure).
 #[derive(Resource, Reflect, Clone, Debug, Default, PartialEq)]
 #[reflect(Resource, Debug, Default)]
 pub struct Wind {
@@ -21,11 +28,42 @@ pub struct Wind {
     /// [`MAX_ACCELERATION`](crate::settings::MAX_ACCELERATION) is reported once and the last
     /// good one stays in effect.
     pub base: Vec3,
-    /// The `base` in effect: the last one that passed the check.
+    /// The air's velocity, m/s. Checked with [`base`](Self::base): a value that is not finite
+    /// or is past [`MAX_WIND_SPEED`] on an axis is reported once and the last good one stays in
+    /// effect.
+    pub air_velocity: Vec3,
+    /// The `base` and `air_velocity` in effect: the last ones that passed the check.
     #[reflect(ignore)]
-    applied_base: Vec3,
+    applied: [Vec3; 2],
     #[reflect(ignore)]
     gusts: GustTrain,
+}
+
+/// The fastest air a [`Wind`] may be given, m/s, on each axis: past a hurricane's 70 m/s.
+pub const MAX_WIND_SPEED: f32 = 100.0;
+
+/// What the air around a volume does to its air, in world space, as seen from the volume: the
+/// [`Wind`]'s push and velocity, less the volume's own motion
+/// ([`FireMotion`]), so that a volume carried through still air leaves its
+/// air behind.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurroundingAir {
+    /// Acceleration on the volume's air, m/s²: the wind's push, and the volume's own
+    /// acceleration reversed (the fictitious force of its frame).
+    pub acceleration: Vec3,
+    /// Velocity of the air around the volume relative to it, m/s, which drag relaxes the
+    /// volume's air to.
+    pub velocity: Vec3,
+}
+
+impl SurroundingAir {
+    /// The air a volume moving with `motion` sees in `wind`.
+    pub fn seen_from(wind: &Wind, motion: &FireMotion) -> Self {
+        Self {
+            acceleration: wind.acceleration() - motion.acceleration,
+            velocity: wind.velocity() - motion.linear,
+        }
+    }
 }
 
 /// The gusts blowing in one place (the whole air, or one [`WindZone`]) and their sum.
@@ -62,25 +100,51 @@ impl GustTrain {
 }
 
 impl Wind {
-    /// A steady wind. A base that fails [`validate`](Self::validate) is not put into effect:
-    /// the air stays still, and the plugin reports it once, as for a base written later.
+    /// A steady push of `base`, m/s². A base that fails [`validate`](Self::validate) is not put
+    /// into effect: the air stays still, and the plugin reports it once, as for a base written
+    /// later.
     pub fn steady(base: Vec3) -> Self {
-        let mut wind = Self { base, ..default() };
-        if wind.validate().is_ok() {
-            wind.applied_base = base;
-        }
-        wind
+        Self { base, ..default() }.applied_if_valid()
     }
 
-    /// Checks [`base`](Self::base): finite, and within
-    /// [`MAX_ACCELERATION`](crate::settings::MAX_ACCELERATION) on every axis.
+    /// Air blowing at `air_velocity`, m/s. A velocity that fails [`validate`](Self::validate)
+    /// is not put into effect, as with [`steady`](Self::steady).
+    pub fn blowing(air_velocity: Vec3) -> Self {
+        Self {
+            air_velocity,
+            ..default()
+        }
+        .applied_if_valid()
+    }
+
+    fn applied_if_valid(mut self) -> Self {
+        if self.validate().is_ok() {
+            self.applied = [self.base, self.air_velocity];
+        }
+        self
+    }
+
+    /// Checks [`base`](Self::base) (finite, and within
+    /// [`MAX_ACCELERATION`](crate::settings::MAX_ACCELERATION) on every axis) and
+    /// [`air_velocity`](Self::air_velocity) (finite, and within [`MAX_WIND_SPEED`]).
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_vec(
             "Wind",
             ["base.x", "base.y", "base.z"],
             self.base,
             Rule::Acceleration,
+        )?;
+        check_vec(
+            "Wind",
+            ["air_velocity.x", "air_velocity.y", "air_velocity.z"],
+            self.air_velocity,
+            Rule::Range(-MAX_WIND_SPEED, MAX_WIND_SPEED),
         )
+    }
+
+    /// The air's velocity in effect, m/s.
+    pub fn velocity(&self) -> Vec3 {
+        self.applied[1]
     }
 
     /// The acceleration from gusts alone, as of this frame.
@@ -90,7 +154,7 @@ impl Wind {
 
     /// The total acceleration the air feels this frame: the base in effect plus gusts.
     pub fn acceleration(&self) -> Vec3 {
-        self.applied_base + self.gusts.sum
+        self.applied[0] + self.gusts.sum
     }
 
     /// Number of gusts still blowing.
@@ -123,7 +187,8 @@ pub enum ZoneShape {
 
 /// A local draught: wind that blows where the zone is, on top of the global [`Wind`], such as
 /// the air that comes in through an open window, strongest at the window and weaker across
-/// the room.
+/// the room. Like the [`Wind`] it has an air speed, m/s (air that moves, [`blowing`](Self::blowing)),
+/// and a push, m/s² (for gameplay, [`new`](Self::new)); both fade together beyond the shape.
 ///
 /// Its entity's `GlobalTransform` places and turns it; the transform's scale multiplies the
 /// shape's sizes (as it does a [`FireVolume`](crate::FireVolume)'s) but not the push. Every
@@ -137,9 +202,14 @@ pub struct WindZone {
     pub shape: ZoneShape,
     /// Direction the air is pushed, in its entity's frame (normalised when used).
     pub direction: Vec3,
-    /// Acceleration inside the shape, m/s². With [`FireSettings::air_drag`](crate::FireSettings::air_drag)
-    /// `d`, air held in it moves at `strength / d`.
+    /// Push inside the shape, m/s², for gameplay. With
+    /// [`FireSettings::air_drag`](crate::FireSettings::air_drag) `d`, air held in it moves at
+    /// `strength / d`.
     pub strength: f32,
+    /// Speed of the air inside the shape along [`direction`](Self::direction), m/s, on top of
+    /// the [`Wind`]'s `air_velocity`: the draught as air that moves, which a volume's air comes
+    /// to move at within a few `1/d` seconds, whatever its drag `d`. At most [`MAX_WIND_SPEED`].
+    pub air_speed: f32,
     /// Distance beyond the shape's surface, m, over which the push fades to nothing, as
     /// `(1 − d/falloff)²`; 0 stops it at the surface.
     pub falloff: f32,
@@ -156,9 +226,19 @@ impl WindZone {
             shape,
             direction,
             strength,
+            air_speed: 0.0,
             falloff: 0.0,
             enabled: true,
             gusts: GustTrain::default(),
+        }
+    }
+
+    /// A zone of `shape` whose air moves along `direction` at `air_speed` m/s, with no push and
+    /// no falloff.
+    pub fn blowing(shape: ZoneShape, direction: Vec3, air_speed: f32) -> Self {
+        Self {
+            air_speed,
+            ..Self::new(shape, direction, 0.0)
         }
     }
 
@@ -187,6 +267,12 @@ impl WindZone {
             Rule::Finite,
         )?;
         check(OWNER, "strength", self.strength, Rule::Acceleration)?;
+        check(
+            OWNER,
+            "air_speed",
+            self.air_speed,
+            Rule::Range(-MAX_WIND_SPEED, MAX_WIND_SPEED),
+        )?;
         check(OWNER, "falloff", self.falloff, Rule::NonNegative)
     }
 
@@ -194,6 +280,11 @@ impl WindZone {
     pub fn acceleration(&self, transform: &GlobalTransform) -> Vec3 {
         let own = transform.rotation() * self.direction.normalize_or_zero() * self.strength;
         own + self.gusts.sum
+    }
+
+    /// The air's velocity inside the zone, world space, m/s.
+    pub fn air_velocity(&self, transform: &GlobalTransform) -> Vec3 {
+        transform.rotation() * self.direction.normalize_or_zero() * self.air_speed
     }
 
     /// Number of gusts blowing in it.
@@ -236,6 +327,7 @@ pub(crate) fn wind_zones_reaching<'a>(
                     radius,
                     falloff: zone.falloff,
                     acceleration: sim_from_world * zone.acceleration(transform),
+                    velocity: sim_from_world * zone.air_velocity(transform),
                 };
                 (gap, in_frame)
             })
@@ -376,16 +468,17 @@ pub fn update_wind(
     mut gusts: MessageReader<WindGust>,
     mut wind: ResMut<Wind>,
     mut zones: Query<(Entity, &mut WindZone)>,
-    mut reported: Local<Option<[u32; 3]>>,
+    mut reported: Local<Option<[[u32; 3]; 2]>>,
 ) {
-    // Compared bit for bit, so that a NaN base counts as unchanged once reported.
-    let base = wind.base.to_array().map(f32::to_bits);
-    if base != wind.applied_base.to_array().map(f32::to_bits) && *reported != Some(base) {
+    // Compared bit for bit, so that a NaN counts as unchanged once reported.
+    let bits = |values: [Vec3; 2]| values.map(|v| v.to_array().map(f32::to_bits));
+    let written = bits([wind.base, wind.air_velocity]);
+    if written != bits(wind.applied) && *reported != Some(written) {
         match wind.validate() {
-            Ok(()) => wind.applied_base = wind.base,
+            Ok(()) => wind.applied = [wind.base, wind.air_velocity],
             Err(error) => {
-                error!("{error}; the wind keeps its last good base");
-                *reported = Some(base);
+                error!("{error}; the wind keeps its last good value");
+                *reported = Some(written);
             }
         }
     }

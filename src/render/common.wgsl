@@ -25,6 +25,9 @@ struct GpuSimParams {
     mass: f32,
     external_acceleration: vec3<f32>,
     rest_density: f32,
+    // The surrounding air's velocity, which drag relaxes to.
+    air_velocity: vec3<f32>,
+    air_drag: f32,
     stiffness: f32,
     viscosity: f32,
     thermal_diffusivity: f32,
@@ -33,7 +36,6 @@ struct GpuSimParams {
     max_speed: f32,
     background_pressure: f32,
     cooling_rate: f32,
-    air_drag: f32,
     heat_box_count: u32,
     flame_threshold: f32,
     kernel_norm: f32,
@@ -58,14 +60,16 @@ struct GpuHeatBox {
     temperature: f32,
 }
 
-// A local draught (src/sim/mod.rs `VolumeWindZone`): `acceleration` inside a box of
-// `half_extents` rounded by `radius`, fading as (1 - d/falloff)^2 over the distance d beyond it.
+// A local draught (src/sim/mod.rs `VolumeWindZone`): `acceleration` and the air's `velocity`
+// inside a box of `half_extents` rounded by `radius`, fading as (1 - d/falloff)^2 over the
+// distance d beyond it.
 struct GpuWindZone {
     volume_to_zone: mat4x4<f32>,
     half_extents: vec3<f32>,
     radius: f32,
     acceleration: vec3<f32>,
     falloff: f32,
+    velocity: vec3<f32>,
 }
 
 // Every wind zone of a volume, in a uniform (MAX_WIND_ZONES is `wind::MAX_WIND_ZONES`).
@@ -247,7 +251,7 @@ fn neighbor_row(p: GpuSimParams, x: vec3<f32>, base: vec3<i32>, row: u32) -> vec
 
 // The push of `zone` on air at `x`, measured from x itself (the zone is a place in the world,
 // not tiled with the periodic box).
-fn wind_zone_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
+fn wind_zone_weight(zone: GpuWindZone, x: vec3<f32>) -> f32 {
     let local = (zone.volume_to_zone * vec4<f32>(x, 1.0)).xyz;
     let d = max(length(max(abs(local) - zone.half_extents, vec3<f32>(0.0))) - zone.radius, 0.0);
     var weight = 0.0;
@@ -257,7 +261,7 @@ fn wind_zone_acceleration(zone: GpuWindZone, x: vec3<f32>) -> vec3<f32> {
         let w = max(1.0 - d / zone.falloff, 0.0);
         weight = w * w;
     }
-    return zone.acceleration * weight;
+    return weight;
 }
 
 // Air at x moving at u after the solid: moved out to its surface if inside, and without its

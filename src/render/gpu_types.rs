@@ -113,6 +113,10 @@ pub struct GpuSimParams {
     pub external_acceleration: [f32; 3],
     /// Reference density `ρ_0`.
     pub rest_density: f32,
+    /// Velocity of the surrounding air in the volume's frame, which drag relaxes to.
+    pub air_velocity: [f32; 3],
+    /// Air drag, 1/s.
+    pub air_drag: f32,
     /// Pressure stiffness `k`.
     pub stiffness: f32,
     /// Kinematic viscosity `ν`.
@@ -130,8 +134,6 @@ pub struct GpuSimParams {
     pub background_pressure: f32,
     /// Cooling rate, 1/s.
     pub cooling_rate: f32,
-    /// Air drag, 1/s.
-    pub air_drag: f32,
     /// Entries of the heat-box buffer in use.
     pub heat_box_count: u32,
     /// Temperature above which a particle is flame.
@@ -155,7 +157,7 @@ pub struct GpuSimParams {
     /// Rows of the neighbour table in its first page (see [`NeighborTable`]).
     pub neighbor_page_rows: u32,
     /// Pads the uniform to its WGSL size (the struct's 16-byte alignment).
-    pub padding: [u32; 2],
+    pub padding: [u32; 3],
 }
 
 impl GpuSimParams {
@@ -175,6 +177,8 @@ impl GpuSimParams {
             mass: params.mass,
             external_acceleration: params.external_acceleration.to_array(),
             rest_density: params.rest_density,
+            air_velocity: params.air_velocity.to_array(),
+            air_drag: params.air_drag,
             stiffness: params.stiffness,
             viscosity: params.viscosity,
             thermal_diffusivity: params.thermal_diffusivity,
@@ -183,7 +187,6 @@ impl GpuSimParams {
             max_speed: params.max_speed,
             background_pressure: params.background_pressure,
             cooling_rate: params.cooling_rate,
-            air_drag: params.air_drag,
             heat_box_count: 0,
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
@@ -193,7 +196,7 @@ impl GpuSimParams {
             collider_count: 0,
             neighbor_capacity: 0,
             neighbor_page_rows: 1,
-            padding: [0; 2],
+            padding: [0; 3],
         }
     }
 
@@ -258,6 +261,10 @@ pub struct GpuWindZone {
     pub acceleration: [f32; 3],
     /// Distance beyond the surface over which the push fades.
     pub falloff: f32,
+    /// The air's velocity inside, in the volume's frame.
+    pub velocity: [f32; 3],
+    /// Pads the zone to its WGSL size (the struct's 16-byte alignment).
+    pub padding: u32,
 }
 
 impl From<&VolumeWindZone> for GpuWindZone {
@@ -268,6 +275,8 @@ impl From<&VolumeWindZone> for GpuWindZone {
             radius: zone.radius,
             acceleration: zone.acceleration.to_array(),
             falloff: zone.falloff,
+            velocity: zone.velocity.to_array(),
+            padding: 0,
         }
     }
 }

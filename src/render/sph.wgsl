@@ -16,7 +16,7 @@
     GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
-    kernel_gradient, gradient_from_derivative, wind_zone_acceleration, resolve_collider,
+    kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
     ResolvedAir
 }
 
@@ -84,6 +84,11 @@ fn sections() -> u32 {
     return select(1u, 2u, params.collider_count > 0u);
 }
 
+// Whether `d`, the offset from y to x, reaches y's image across an open face of the volume.
+fn is_across_open_face(x: vec3<f32>, y: vec3<f32>, d: vec3<f32>) -> bool {
+    return any((d != x - y) & open_axes(params));
+}
+
 // Eqs. (8)-(9): density and pressure of every particle, how many neighbours it has, and which
 // (as many as its list holds).
 @compute @workgroup_size(PARTICLE_WORKGROUP)
@@ -107,7 +112,9 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
                 let j = candidate(candidates, t);
                 let d = periodic_offset(params, x, sorted[j].position);
                 let r2 = dot(d, d);
-                if r2 < support2 {
+                // A solid is never found across an open face (`without_images_across_open_faces`).
+                let solid_across = section == 1u && is_across_open_face(x, sorted[j].position, d);
+                if r2 < support2 && !solid_across {
                     weight += kernel_value(params, sqrt(r2));
                     // The particle is in its own density sum, not in its list.
                     if section == 0u && j != i {
@@ -219,12 +226,15 @@ fn add_neighbor_forces(
     let dw = kernel_derivative(params, r);
     let inv_density = 1.0 / sorted[j].density;
     let volume = params.mass * inv_density;
-    let c = 2.0 * volume * (-r * dw) / (r2 + eta2);
-    // A neighbour across an open face stands in for the room's air beyond it.
-    let across_open_face = any((d != me.position - sorted[j].position) & open_axes(params));
-    let t_j = select(sorted[j].temperature, params.ambient_temperature, across_open_face);
+    // Pair-symmetric (`laplacian_weights`): what me gains from j, j loses to me.
+    let c = params.mass * (1.0 / me.density + inv_density) * (-r * dw) / (r2 + eta2);
+    // Nothing crosses an open face with a neighbour found across it: for heat it stands in for
+    // the room's air, and it exchanges no momentum (`velocity_and_temperature_laplacians`).
+    let open_air = is_across_open_face(me.position, sorted[j].position, d);
+    let t_j = select(sorted[j].temperature, params.ambient_temperature, open_air);
+    let u_j = select(sorted[j].velocity, me.velocity, open_air);
     (*sums).temperature_laplacian += c * (t_j - me.temperature);
-    (*sums).velocity_laplacian += c * (sorted[j].velocity - me.velocity);
+    (*sums).velocity_laplacian += c * (u_j - me.velocity);
     let gradient = gradient_from_derivative(params, d, r, dw);
     (*sums).pressure +=
         (own_pressure + sorted[j].pressure * inv_density * inv_density) * gradient;
@@ -251,6 +261,16 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = cell_coord(params, me.position);
     let confined = params.vorticity_confinement > 0.0;
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
+    // The wind zones' pushes, and the velocity of the air around the particle: the
+    // surrounding air's and the zones' (`WindAt`).
+    var zone_push = vec3<f32>(0.0);
+    var air = params.air_velocity;
+    for (var z = 0u; z < params.wind_zone_count; z++) {
+        let zone = wind_zones.zones[z];
+        let weight = wind_zone_weight(zone, me.position);
+        zone_push += zone.acceleration * weight;
+        air += zone.velocity * weight;
+    }
     var sums = ForceSums();
     if is_listed(i) {
         for (var n = 0u; n < neighbors[i]; n++) {
@@ -284,7 +304,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
                 let j = candidate(candidates, t);
                 let d = periodic_offset(params, me.position, sorted[j].position);
                 let r2 = dot(d, d);
-                if r2 >= support2 {
+                if r2 >= support2 || is_across_open_face(me.position, sorted[j].position, d) {
                     continue;
                 }
                 let r = sqrt(r2);
@@ -314,26 +334,24 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
     let buoyancy = params.buoyancy * ((t0 - t) / t);
-    var zone_push = vec3<f32>(0.0);
-    for (var z = 0u; z < params.wind_zone_count; z++) {
-        zone_push += wind_zone_acceleration(wind_zones.zones[z], me.position);
-    }
     let acceleration = params.viscosity * sums.velocity_laplacian - params.mass * sums.pressure
         + buoyancy + params.external_acceleration + zone_push + confinement;
-    var u = (me.velocity + acceleration * dt) * drag;
+    // Implicit drag towards the air around it.
+    var u = air + (me.velocity + acceleration * dt - air) * drag;
     let speed = length(u);
     if speed > params.max_speed {
         u *= params.max_speed / speed;
     }
-    // Air that leaves through an open face comes back in at the opposite one as fresh ambient
-    // air, keeping its velocity (the flow is continuous across the faces).
+    // Air that leaves through an open face comes back in at the opposite one as fresh air
+    // from around the volume, at the ambient temperature and the velocity of the air there.
     // No air ends a step inside a solid: where it moved to, nor where it comes back in if it
     // wrapped round.
     let moved = out_of_solids(me.position + u * dt, u);
     let half = params.domain_size * 0.5;
     let outside = (moved.position < -half) | (moved.position >= half);
     let recycled = any(outside & open_axes(params));
-    let back = out_of_solids(wrap_position(params, moved.position), moved.velocity);
+    let inflow = select(moved.velocity, air, recycled);
+    let back = out_of_solids(wrap_position(params, moved.position), inflow);
     particles[i] = GpuParticle(
         wrap_position(params, back.position),
         select(temperature, params.ambient_temperature, recycled),

@@ -257,7 +257,7 @@ impl SolidBoundary {
                 .collect(),
             positions,
             skipped,
-            grid: UniformGrid::new(domain, support),
+            grid: UniformGrid::new(domain, support).without_images_across_open_faces(),
         };
         unsorted.sorted_into(unsorted.grid.clone())
     }

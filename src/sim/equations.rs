@@ -46,8 +46,16 @@ pub fn pressure_acceleration(
 }
 
 /// The weights `c_ij ≥ 0` of an SPH Laplacian, `∇²A_i ≈ Σ_j c_ij (A_j − A_i)`, in Morris's
-/// (1997) form `c_ij = 2 (m/ρ_j) (−x_ij·∇w_ij) / (|x_ij|² + η²)`, `η² =`
+/// (1997) form with the pair's densities symmetrised,
+/// `c_ij = m (1/ρ_i + 1/ρ_j) (−x_ij·∇w_ij) / (|x_ij|² + η²)`, `η² =`
 /// [`LAPLACIAN_SOFTENING`]` · s²`.
+///
+/// `c_ij = c_ji`, so what `i` gains from `j` is what `j` loses to `i`: with equal masses,
+/// viscosity conserves momentum and diffusion heat, pair by pair, however uneven the
+/// densities (the form of Morris, Fox and Zhu for a dynamic viscosity `μ = ρν`, and of Cleary
+/// and Monaghan for a conductivity `k = ρ c κ`). Where the density is uniform it is Morris's
+/// `2 (m/ρ_j) …`, which weighs the pair by `j`'s density alone and so exchanges unequal
+/// amounts where the densities differ.
 ///
 /// The paper's eq. (11) uses the kernel's own Laplacian, which for the cubic spline is negative
 /// for every `r < s`: close pairs would then push their velocities apart instead of evening
@@ -59,16 +67,18 @@ pub fn pressure_acceleration(
 pub fn laplacian_weights<'a>(
     mass: f32,
     kernel: &'a impl SmoothingKernel,
+    i: usize,
     neighbors: &'a [Neighbor],
     densities: &'a [f32],
 ) -> impl Iterator<Item = (&'a Neighbor, f32)> + 'a {
     let eta2 = LAPLACIAN_SOFTENING * (0.5 * kernel.support()).powi(2);
+    let own = 1.0 / densities[i];
     neighbors.iter().map(move |n| {
         let r = n.distance();
         let radial = -r * kernel.derivative(r);
         (
             n,
-            2.0 * mass / densities[n.index()] * radial / (r * r + eta2),
+            mass * (own + 1.0 / densities[n.index()]) * radial / (r * r + eta2),
         )
     })
 }
@@ -76,9 +86,13 @@ pub fn laplacian_weights<'a>(
 /// Eq. (11)'s `∇²u_i` and the temperature's `∇²T_i`, with [`laplacian_weights`], in one pass
 /// over them (as the force shader takes them). The viscous acceleration is `ν ∇²u_i`, and
 /// thermal diffusion `dT_i/dt = κ ∇²T_i`, with the diffusivity `κ` in m²/s whatever the step
-/// and spacing (Cleary & Monaghan's form of the paper's eq. 12). A neighbour across an open
-/// face stands in for the room's air beyond it, at `open_air_temperature`, so no heat leaks
-/// round to the opposite face.
+/// and spacing (Cleary & Monaghan's form of the paper's eq. 12).
+///
+/// A neighbour found across an open face is the air at the box's other side, not the room's
+/// air beyond the face, so nothing crosses with it: for heat it stands in for the room's air
+/// at `open_air_temperature`, and it exchanges no momentum (the zero-gradient condition of an
+/// outflow, so a plume leaving through the top is not dragged by the air entering at the
+/// bottom, nor that air by the plume).
 #[allow(clippy::too_many_arguments)]
 pub fn velocity_and_temperature_laplacians(
     mass: f32,
@@ -90,17 +104,17 @@ pub fn velocity_and_temperature_laplacians(
     temperatures: &[f32],
     open_air_temperature: f32,
 ) -> (Vec3, f32) {
-    laplacian_weights(mass, kernel, neighbors, densities).fold(
+    laplacian_weights(mass, kernel, i, neighbors, densities).fold(
         (Vec3::ZERO, 0.0),
         |(u, t), (n, c)| {
             let j = n.index();
-            let t_j = if n.across_open_face() {
-                open_air_temperature
+            let (u_j, t_j) = if n.across_open_face() {
+                (velocities[i], open_air_temperature)
             } else {
-                temperatures[j]
+                (velocities[j], temperatures[j])
             };
             (
-                u + c * (velocities[j] - velocities[i]),
+                u + c * (u_j - velocities[i]),
                 t + c * (t_j - temperatures[i]),
             )
         },
@@ -269,6 +283,7 @@ mod tests {
     use super::*;
     use crate::sim::grid::{Domain, NeighborList, UniformGrid};
     use crate::sim::kernel::CubicSpline;
+    use crate::sim::unit_hash;
     use std::f32::consts::PI;
 
     const S: f32 = 0.5;
@@ -311,23 +326,16 @@ mod tests {
         assert!((a0 + a1).length() < 1e-5, "equal and opposite");
     }
 
-    #[test]
-    fn pressure_forces_conserve_momentum_on_a_random_cloud() {
+    /// 300 particles at independent uniform positions in a periodic 3 m box (an integer hash
+    /// per coordinate), their neighbour lists and their densities, which vary from particle
+    /// to particle as a random cloud's do.
+    fn random_cloud() -> (Vec<Vec3>, NeighborList, Vec<f32>, CubicSpline) {
         let k = CubicSpline::new(S);
         let domain = Domain::periodic(Vec3::splat(3.0));
-        // 300 independent uniform positions (an integer hash per coordinate).
-        let uniform = |seed: u32| {
-            let mut x = seed.wrapping_mul(0x9e37_79b9) ^ 0x85eb_ca6b;
-            x ^= x >> 15;
-            x = x.wrapping_mul(0x2c1b_3c6d);
-            x ^= x >> 12;
-            x = x.wrapping_mul(0x297a_2d39);
-            x ^= x >> 15;
-            x as f32 / 4_294_967_296.0 - 0.5
-        };
         let positions: Vec<Vec3> = (0..300u32)
             .map(|i| {
-                let p = Vec3::new(uniform(3 * i), uniform(3 * i + 1), uniform(3 * i + 2));
+                let p =
+                    Vec3::new(unit_hash(3 * i), unit_hash(3 * i + 1), unit_hash(3 * i + 2)) - 0.5;
                 domain.wrap_position(p * 3.0)
             })
             .collect();
@@ -341,6 +349,12 @@ mod tests {
         let densities: Vec<f32> = (0..positions.len())
             .map(|i| density(M, &k, list.of(i)))
             .collect();
+        (positions, list, densities, k)
+    }
+
+    #[test]
+    fn pressure_forces_conserve_momentum_on_a_random_cloud() {
+        let (positions, list, densities, k) = random_cloud();
         let pressures: Vec<f32> = densities.iter().map(|&d| pressure(10.0, d, 8.0)).collect();
         let total: Vec3 = (0..positions.len())
             .map(|i| pressure_acceleration(M, &k, i, list.of(i), &densities, &pressures))
@@ -349,6 +363,61 @@ mod tests {
             .map(|i| pressure_acceleration(M, &k, i, list.of(i), &densities, &pressures).length())
             .sum();
         assert!(total.length() < 1e-4 * scale, "net {total} of {scale}");
+    }
+
+    #[test]
+    fn viscosity_and_diffusion_conserve_momentum_and_heat_on_an_uneven_cloud() {
+        let (positions, list, densities, k) = random_cloud();
+        let n = positions.len();
+        let (lo, hi) = densities
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+        println!("densities from {lo:.3} to {hi:.3}");
+        assert!(hi > 2.0 * lo, "an uneven cloud: {lo} to {hi}");
+        let velocities: Vec<Vec3> = (0..n as u32)
+            .map(|i| Vec3::new(unit_hash(7 * i), unit_hash(7 * i + 1), unit_hash(7 * i + 2)) - 0.5)
+            .collect();
+        let temperatures: Vec<f32> = (0..n as u32)
+            .map(|i| 25.0 + 1000.0 * unit_hash(7 * i + 3))
+            .collect();
+        let terms: Vec<(Vec3, f32)> = (0..n)
+            .map(|i| {
+                velocity_and_temperature_laplacians(
+                    M,
+                    &k,
+                    i,
+                    list.of(i),
+                    &densities,
+                    &velocities,
+                    &temperatures,
+                    25.0,
+                )
+            })
+            .collect();
+        // Equal masses: the totals of m ∇²u and m ∇²T are the momentum and heat exchanged.
+        let momentum: Vec3 = terms.iter().map(|(u, _)| *u).sum();
+        let heat: f32 = terms.iter().map(|(_, t)| *t).sum();
+        let momentum_scale: f32 = terms.iter().map(|(u, _)| u.length()).sum();
+        let heat_scale: f32 = terms.iter().map(|(_, t)| t.abs()).sum();
+        println!(
+            "net momentum {:.2e} of {momentum_scale:.3e}, net heat {:.2e} of {heat_scale:.3e}",
+            momentum.length(),
+            heat.abs()
+        );
+        assert!(momentum.length() < 1e-5 * momentum_scale, "{momentum}");
+        assert!(heat.abs() < 1e-5 * heat_scale, "{heat}");
+        // Morris's weights by the neighbour's density alone exchange unequal amounts here.
+        let eta2 = LAPLACIAN_SOFTENING * (0.5 * k.support()).powi(2);
+        let one_sided: f32 = (0..n)
+            .flat_map(|i| list.of(i).iter().map(move |nb| (i, nb)))
+            .map(|(i, nb)| {
+                let r = nb.distance();
+                let c = 2.0 * M / densities[nb.index()] * -r * k.derivative(r) / (r * r + eta2);
+                c * (temperatures[nb.index()] - temperatures[i])
+            })
+            .sum();
+        println!("with weights 2m/ρ_j: net heat {one_sided:.3e}");
+        assert!(one_sided.abs() > 1e-3 * heat_scale, "{one_sided}");
     }
 
     /// An interior particle of a cubic lattice with spacing `a`, its neighbours and the
@@ -421,7 +490,7 @@ mod tests {
             &temperatures,
             0.0,
         );
-        let weight: f32 = laplacian_weights(M, &k, neighbors, &densities)
+        let weight: f32 = laplacian_weights(M, &k, i, neighbors, &densities)
             .map(|(_, c)| c)
             .sum();
         // The coarse lattice (s = 1.2 spacings) sums to 15 % under the continuum integral the

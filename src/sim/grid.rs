@@ -234,6 +234,8 @@ pub struct UniformGrid {
     /// Positions in cell order, so a cell's candidates are read contiguously.
     sorted_positions: Vec<Vec3A>,
     cell_of_particle: Vec<u32>,
+    /// Whether a search finds the images of this grid's points across an open face.
+    across_open_faces: bool,
 }
 
 impl UniformGrid {
@@ -248,7 +250,16 @@ impl UniformGrid {
             sorted: Vec::new(),
             sorted_positions: Vec::new(),
             cell_of_particle: Vec::new(),
+            across_open_faces: true,
         }
+    }
+
+    /// This grid, whose searches find none of its points across an open face of the domain:
+    /// for what is not air, such as a solid's boundary particles, which beyond an open face
+    /// are the solid at the box's other side, not anything in the room there.
+    pub fn without_images_across_open_faces(mut self) -> Self {
+        self.across_open_faces = false;
+        self
     }
 
     /// Number of cells on each axis.
@@ -394,6 +405,9 @@ impl UniformGrid {
                             );
                             let image = Vec3A::from(past.as_vec3()) * size;
                             let across = (past.cmpne(IVec3::ZERO) & self.domain.open).any();
+                            if across && !self.across_open_faces {
+                                continue;
+                            }
                             visit.push((self.cell_index(c), image, across));
                         }
                     }
@@ -408,7 +422,7 @@ impl UniformGrid {
                     .zip(&self.sorted_positions[range])
                 {
                     if scanned_whole.any() {
-                        push_if_near(&self.domain, p, j, q, support, out);
+                        push_if_near(&self.domain, p, j, q, support, self.across_open_faces, out);
                         continue;
                     }
                     let offset = p - (q + image);
@@ -425,18 +439,23 @@ impl UniformGrid {
 /// Records `j` (at position `q`) as a neighbour of the particle at `p` if its minimum image
 /// is within `support`.
 #[inline]
-fn push_if_near(domain: &Domain, p: Vec3A, j: u32, q: Vec3A, support: f32, out: &mut NeighborRows) {
+fn push_if_near(
+    domain: &Domain,
+    p: Vec3A,
+    j: u32,
+    q: Vec3A,
+    support: f32,
+    across_open_faces: bool,
+    out: &mut NeighborRows,
+) {
     let size = Vec3A::from(domain.size);
     let half = size * 0.5;
     let raw = p - q;
     let d = Vec3A::select(raw.cmpgt(half), raw - size, raw);
     let offset = Vec3A::select(d.cmplt(-half), d + size, d);
-    if offset.length_squared() < support * support {
-        out.entries.push(Neighbor::new(
-            j,
-            offset.into(),
-            (offset.cmpne(raw) & glam::BVec3A::from(<[bool; 3]>::from(domain.open))).any(),
-        ));
+    let across = (offset.cmpne(raw) & glam::BVec3A::from(<[bool; 3]>::from(domain.open))).any();
+    if offset.length_squared() < support * support && (across_open_faces || !across) {
+        out.entries.push(Neighbor::new(j, offset.into(), across));
     }
 }
 
@@ -447,7 +466,7 @@ pub fn all_pairs(domain: &Domain, positions: &[Vec3], support: f32, out: &mut Ne
     let rows = &mut out.reset(&order, positions.len())[0];
     for &p in positions {
         for (j, &q) in positions.iter().enumerate() {
-            push_if_near(domain, p.into(), j as u32, q.into(), support, rows);
+            push_if_near(domain, p.into(), j as u32, q.into(), support, true, rows);
         }
         rows.end_row();
     }

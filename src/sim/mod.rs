@@ -56,12 +56,56 @@ pub struct SphParams {
     /// Rate (1/s) at which temperature relaxes to ambient, the heat the air loses to its
     /// surroundings. Not in the paper; 0 turns it off.
     pub cooling_rate: f32,
-    /// Rate (1/s) at which velocity relaxes to still air, the drag of the room around the
-    /// volume. Not in the paper; 0 turns it off.
+    /// Rate (1/s) at which velocity relaxes to [`air_velocity`](Self::air_velocity), the drag
+    /// of the air around the volume. Not in the paper; 0 turns it off.
     pub air_drag: f32,
+    /// Velocity of the air around the volume, in its frame: the wind, less the volume's own
+    /// motion. Zero in still air around a volume at rest.
+    pub air_velocity: Vec3,
     /// Vorticity confinement strength `ε`, 1/s
     /// ([`vorticity_confinement`](equations::vorticity_confinement)); 0 turns it off.
     pub vorticity_confinement: f32,
+}
+
+/// A repeatable value in `[0, 1)` from an integer hash of `seed`: random-looking scenes
+/// (a stirred lattice, a random cloud) that are the same on every run and machine.
+pub fn unit_hash(seed: u32) -> f32 {
+    let mut x = seed.wrapping_mul(0x9e37_79b9).wrapping_add(0x7f4a_7c15);
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x85eb_ca6b);
+    x ^= x >> 13;
+    x = x.wrapping_mul(0xc2b2_ae35);
+    x ^= x >> 16;
+    x as f32 / 4_294_967_296.0
+}
+
+/// The wind where a particle is: the wind zones' pushes, and the velocity of the air around
+/// it, the surrounding air's ([`SphParams::air_velocity`]) and the zones' together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindAt {
+    /// The zones' push, m/s².
+    pub push: Vec3,
+    /// The air's velocity, m/s, which drag relaxes the particle to.
+    pub air: Vec3,
+}
+
+impl WindAt {
+    /// The wind at the volume-local position `p`.
+    pub fn new(params: &SphParams, zones: &[VolumeWindZone], p: Vec3) -> Self {
+        zones.iter().fold(
+            Self {
+                push: Vec3::ZERO,
+                air: params.air_velocity,
+            },
+            |wind, zone| {
+                let weight = zone.weight_at(p);
+                Self {
+                    push: wind.push + zone.acceleration * weight,
+                    air: wind.air + zone.velocity * weight,
+                }
+            },
+        )
+    }
 }
 
 /// A box heat source in the volume's frame (paper §3.3): particles inside it take its
@@ -89,7 +133,7 @@ impl HeatBox {
 }
 
 /// A local draught in the volume's frame (see [`WindZone`](crate::WindZone)): `acceleration`
-/// inside a box of `half_extents` rounded by `radius` (a box when the radius is 0, a sphere
+/// and an air `velocity` inside a box of `half_extents` rounded by `radius` (a box when the radius is 0, a sphere
 /// when the extents are), fading as `(1 − d/falloff)²` over the distance `d` beyond its
 /// surface. The zone is a place in the world, so it is measured from a particle's own
 /// position, not from a periodic image: air that wraps around a periodic face leaves it.
@@ -106,6 +150,9 @@ pub struct VolumeWindZone {
     pub falloff: f32,
     /// The push inside, in the volume's frame, m/s².
     pub acceleration: Vec3,
+    /// The air's velocity inside, in the volume's frame, m/s, on top of the surrounding air's
+    /// ([`SphParams::air_velocity`]): what drag relaxes the air to there.
+    pub velocity: Vec3,
 }
 
 impl VolumeWindZone {
@@ -115,17 +162,22 @@ impl VolumeWindZone {
         ((local.abs() - self.half_extents).max(Vec3::ZERO).length() - self.radius).max(0.0)
     }
 
-    /// The acceleration it gives air at `p`.
-    pub fn acceleration_at(&self, p: Vec3) -> Vec3 {
+    /// How much of its push and velocity air at `p` gets: all of them inside, fading as
+    /// `(1 − d/falloff)²` beyond.
+    pub fn weight_at(&self, p: Vec3) -> f32 {
         let d = self.distance_outside(p);
-        let weight = if d <= 0.0 {
+        if d <= 0.0 {
             1.0
         } else if self.falloff > 0.0 {
             (1.0 - d / self.falloff).max(0.0).powi(2)
         } else {
             0.0
-        };
-        self.acceleration * weight
+        }
+    }
+
+    /// The acceleration it gives air at `p`.
+    pub fn acceleration_at(&self, p: Vec3) -> Vec3 {
+        self.acceleration * self.weight_at(p)
     }
 }
 
@@ -319,6 +371,7 @@ mod tests {
             radius,
             falloff,
             acceleration: Vec3::new(0.0, 3.0, 0.0),
+            velocity: Vec3::ZERO,
         };
         // A box 2 × 2 × 2 around x = 4, fading over 2 m.
         let cube = zone(Vec3::ONE, 0.0, 2.0);

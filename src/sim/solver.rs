@@ -223,7 +223,7 @@ impl FireSolver {
             self.compute_vorticity(params, kernel);
         }
         self.compute_forces(params, kernel, wind_zones);
-        self.integrate(params.time_step, params.ambient_temperature);
+        self.integrate(params, wind_zones);
     }
 
     /// Each particle's vorticity, for the confinement of the forces (the `compute_vorticity`
@@ -289,6 +289,7 @@ impl FireSolver {
         let dt = params.time_step;
         let neighbors = self.neighbors.of(i);
         let solid = self.boundary_neighbors_of(i);
+        let wind = WindAt::new(params, wind_zones, p.positions[i]);
         let (velocity_laplacian, temperature_laplacian) = self.laplacians(i, params, kernel);
         let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
         let t_new = params.ambient_temperature
@@ -331,13 +332,11 @@ impl FireSolver {
                 t_new,
             )
             + params.external_acceleration
-            + wind_zones
-                .iter()
-                .map(|zone| zone.acceleration_at(p.positions[i]))
-                .sum::<Vec3>()
+            + wind.push
             + confinement;
+        // Implicit drag towards the air around it: stable at any rate.
         let drag = 1.0 / (1.0 + params.air_drag * dt);
-        let u = (p.velocities[i] + acceleration * dt) * drag;
+        let u = wind.air + (p.velocities[i] + acceleration * dt - wind.air) * drag;
         (
             equations::clamp_speed(u, params.max_speed),
             t_new,
@@ -389,8 +388,11 @@ impl FireSolver {
 
     /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of
     /// the solids, and through the faces, where air that leaves through an open one comes back
-    /// in at the opposite one as fresh ambient air.
-    fn integrate(&mut self, dt: f32, ambient: f32) {
+    /// in at the opposite one as fresh air from around the volume, at the ambient temperature
+    /// and the velocity of the air there ([`WindAt`]): nothing of what left, neither its heat
+    /// nor its momentum, comes back with it.
+    fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
+        let dt = params.time_step;
         let p = &mut self.particles;
         for ((x, u), t) in p
             .positions
@@ -404,10 +406,9 @@ impl FireSolver {
             if let Some(boundary) = &self.boundary {
                 (unwrapped, *u) = boundary.resolve(unwrapped, *u);
             }
-            // Air that leaves through an open face comes back in at the opposite one as fresh
-            // ambient air, keeping its velocity (the flow is continuous across the faces).
             if self.domain.leaves_through_open_face(unwrapped) {
-                *t = ambient;
+                let air = WindAt::new(params, wind_zones, *x).air;
+                (*t, *u) = (params.ambient_temperature, air);
             }
             *x = self.domain.wrap_position(unwrapped);
             if let Some(boundary) = &self.boundary {
@@ -477,11 +478,13 @@ pub(super) fn for_each_chunk<T: Send>(
 mod tests {
     use super::*;
     #[test]
-    fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
+    fn air_leaving_through_an_open_face_comes_back_in_as_the_surrounding_air() {
         let settings = crate::FireSettings::default();
         let size = Vec3::splat(4.0);
+        let surrounding = Vec3::new(0.3, 0.0, -0.1);
         let params = SphParams {
             gravity: Vec3::ZERO,
+            air_velocity: surrounding,
             ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
         };
         // Two hot particles about to leave through the top, one fast enough to cross it in a
@@ -498,16 +501,19 @@ mod tests {
             solver.particles().clone()
         };
         let open_top = run(glam::BVec3::new(false, true, false));
-        // It wrapped to the bottom, still rising, as ambient air.
+        // It wrapped to the bottom as the air around the volume: at its temperature and
+        // velocity, with nothing of the heat or the rise it left with.
         assert!(open_top.positions[0].y < -1.9, "{}", open_top.positions[0]);
-        assert!(open_top.velocities[0].y > 0.9);
+        assert_eq!(open_top.velocities[0], surrounding);
         assert_eq!(open_top.temperatures[0], settings.ambient_temperature);
-        // The one that stayed inside only cooled.
+        // The one that stayed inside only cooled, and drifts towards the surrounding air.
         assert!(open_top.temperatures[1] > 500.0);
-        // Through a periodic face the air comes back as hot as it left.
+        assert_ne!(open_top.velocities[1], surrounding);
+        // Through a periodic face the air comes back as hot and fast as it left.
         let open_sides = run(glam::BVec3::new(true, false, false));
         assert!(open_sides.positions[0].y < -1.9);
         assert!(open_sides.temperatures[0] > 500.0);
+        assert!(open_sides.velocities[0].y > 0.9);
     }
 
     #[test]

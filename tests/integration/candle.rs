@@ -44,11 +44,11 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
     };
     sample(&mut app, 120);
     let upright = sample(&mut app, 60);
-    let (strength, gust) = window_draught(true, window_zone);
+    let (air_speed, gust) = window_draught(true, window_zone);
     app.world_mut()
         .get_mut::<WindZone>(window_zone)
         .unwrap()
-        .strength = strength;
+        .air_speed = air_speed;
     app.world_mut().write_message(gust);
     sample(&mut app, 60);
     let open = sample(&mut app, 120);
@@ -188,4 +188,52 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
         dragged * 1e3,
         wander * 1e3
     );
+}
+
+/// The candle room's fire (window shut) at `fps` frames a second: its mean flame height and
+/// flame particle count over 5 s after 3 s (the count of a flame of about 55 particles
+/// wanders by a few percent over shorter spans).
+fn candle_at(fps: f32) -> (f32, f32) {
+    let mut app = create_app(candle_settings());
+    set_frame_time(&mut app, 1.0 / fps);
+    let (volume, _) = spawn_candle_fire(app.world_mut());
+    spawn_room_colliders(app.world_mut());
+    let frames = |seconds: f32| (seconds * fps).round() as u32;
+    for _ in 0..frames(3.0) {
+        app.update();
+    }
+    let samples: Vec<FireStats> = (0..frames(5.0))
+        .map(|_| {
+            app.update();
+            *app.world().get::<FireStats>(volume).unwrap()
+        })
+        .collect();
+    assert!(samples.iter().all(|s| s.is_lit()), "at {fps} fps");
+    (
+        mean(samples.iter().map(|s| s.size().y)),
+        mean(samples.iter().map(|s| s.flame_particles as f32)),
+    )
+}
+
+#[test]
+fn the_candle_burns_the_same_flame_at_30_60_and_144_frames_a_second() {
+    let rates = [30.0, 60.0, 144.0];
+    let flames = rates.map(candle_at);
+    for (fps, (height, count)) in rates.iter().zip(&flames) {
+        println!(
+            "{fps} fps: mean flame height {:.2} mm, {count:.1} flame particles",
+            height * 1e3
+        );
+    }
+    let (height, count) = flames[1];
+    for (fps, (h, c)) in rates.iter().zip(&flames) {
+        assert!(
+            (h / height - 1.0).abs() < 0.05,
+            "{fps} fps: height {h} against {height}"
+        );
+        assert!(
+            (c / count - 1.0).abs() < 0.05,
+            "{fps} fps: {c} flame particles against {count}"
+        );
+    }
 }

@@ -154,8 +154,6 @@ impl Scene {
     }
 }
 
-/// The mean of `values`, which must not be empty: a check that "the air stays still" over a
-/// filter that selects nothing would otherwise pass on a mean of 0.
 /// A component of `volume`'s render entity (its [`FireVolumeRenderState`]), if it has one.
 ///
 /// [`FireVolumeRenderState`]: bevy_sph_fire::render_world::FireVolumeRenderState
@@ -169,6 +167,8 @@ pub fn render_component<T: Component>(app: &App, volume: Entity) -> Option<&T> {
         .get::<T>(render_entity)
 }
 
+/// The mean of `values`, which must not be empty: a check that "the air stays still" over a
+/// filter that selects nothing would otherwise pass on a mean of 0.
 pub fn mean(values: impl IntoIterator<Item = f32>) -> f32 {
     mean_of_at_least(values, 1)
 }

@@ -13,7 +13,7 @@ use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::render_world::CELLS_PER_SUPPORT;
 use bevy_sph_fire::render_world::NeighborTable;
 use bevy_sph_fire::sim::grid::{Domain, UniformGrid};
-use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
+use bevy_sph_fire::sim::{FireSolver, Particles, SphParams, lattice_fill, unit_hash};
 use bevy_sph_fire::{FireGpuMemory, GpuFireStatus};
 use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 
@@ -52,17 +52,6 @@ fn relative_error(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> f32 {
         (d.max(a.distance(b)), s.max(b.length()))
     });
     diff / scale.max(f32::MIN_POSITIVE)
-}
-
-/// A repeatable value in `[0, 1)` (integer hash).
-fn unit_hash(seed: u32) -> f32 {
-    let mut x = seed.wrapping_mul(0x9e37_79b9).wrapping_add(0x7f4a_7c15);
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x85eb_ca6b);
-    x ^= x >> 13;
-    x = x.wrapping_mul(0xc2b2_ae35);
-    x ^= x >> 16;
-    x as f32 / 4_294_967_296.0
 }
 
 /// One step from a stirred, unevenly heated state (random velocities up to 1.5 m/s a side,
@@ -154,24 +143,40 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
         buoyancy_scale: if buoyancy { full.buoyancy_scale } else { 0.0 },
         ..full.clone()
     };
+    // Still air in the periodic box, and a wind through the box with every face open: air
+    // leaving comes back in as the wind, and neighbours across a face exchange no momentum.
+    let still = (VolumeBoundary::Periodic, Vec3::ZERO);
+    let windy = (VolumeBoundary::Open, Vec3::new(0.4, 0.0, -0.2));
     let cases = [
-        ("every term", full.clone()),
-        ("pressure alone", only(true, false, false)),
-        ("viscosity alone", only(false, true, false)),
-        ("buoyancy alone", only(false, false, true)),
+        ("every term", full.clone(), still),
+        ("pressure alone", only(true, false, false), still),
+        ("viscosity alone", only(false, true, false), still),
+        ("buoyancy alone", only(false, false, true), still),
         (
             "vorticity confinement alone",
             FireSettings {
                 vorticity_confinement: 5.0,
                 ..only(false, false, false)
             },
+            still,
+        ),
+        ("every term, open faces in a wind", full.clone(), windy),
+        (
+            "viscosity alone, open faces in a wind",
+            only(false, true, false),
+            windy,
         ),
     ];
-    for (case, settings) in cases {
+    for (case, settings, (boundary, wind)) in cases {
         app.insert_resource(settings.clone());
-        app.world_mut()
-            .entity_mut(entity)
-            .insert(FireParticleUpload::new(upload.clone()));
+        app.insert_resource(Wind::blowing(wind));
+        app.world_mut().entity_mut(entity).insert((
+            FireVolume {
+                boundary,
+                ..volume.clone()
+            },
+            FireParticleUpload::new(upload.clone()),
+        ));
         settle(&mut app, 3);
         step_once(&mut app);
         let readback = read_particles(&mut app, entity, 1);
@@ -180,9 +185,12 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
             "{case}: the readback is of the first step"
         );
 
-        let mut cpu = FireSolver::new(domain, start.clone());
+        let mut cpu = FireSolver::new(boundary.domain(volume.size), start.clone());
         cpu.step(
-            &settings.sph_params(settings.gravity, settings.external_acceleration),
+            &SphParams {
+                air_velocity: wind,
+                ..settings.sph_params(settings.gravity, settings.external_acceleration)
+            },
             &settings.kernel(),
             &[],
             &[],

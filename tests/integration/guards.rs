@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy_sph_fire::CpuSimulation;
 use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
-use bevy_sph_fire::{ColliderMotion, ConfigProblem, VolumeRefusal};
+use bevy_sph_fire::{ConfigProblem, FireMotion, VolumeRefusal};
 use bevy_sph_fire::{
     FireParticleUpload, FireParticlesReadback, GpuParticle, ReadbackFireParticles,
 };
@@ -139,7 +139,7 @@ fn a_collider_teleported_in_one_frame_does_not_push_the_air() {
         .unwrap()
         .translation = near;
     scene.app.update();
-    let jumped = *scene.app.world().get::<ColliderMotion>(collider).unwrap();
+    let jumped = *scene.app.world().get::<FireMotion>(collider).unwrap();
     assert_eq!(jumped.linear, Vec3::ZERO, "the jump is no motion");
     // Carried at half a spacing a step: that is motion.
     scene
@@ -149,7 +149,7 @@ fn a_collider_teleported_in_one_frame_does_not_push_the_air() {
         .unwrap()
         .translation = near + Vec3::X * 0.5 * spacing;
     scene.app.update();
-    let carried = *scene.app.world().get::<ColliderMotion>(collider).unwrap();
+    let carried = *scene.app.world().get::<FireMotion>(collider).unwrap();
     let expected = 0.5 * spacing / dt;
     assert!(
         (carried.linear.x - expected).abs() < 1e-3 * expected,

@@ -1,6 +1,7 @@
 //! Integration tests of bevy_sph_fire: one binary (each links all of Bevy), one module per
 //! area.
 
+mod air;
 mod benches;
 mod boundaries;
 mod candle;

@@ -19,14 +19,14 @@ pub const WICK: Vec3 = Vec3::new(0.0, 0.945, 0.0);
 /// The window is in the +x wall; air comes in through it towards −x.
 pub const DRAUGHT: Vec3 = Vec3::NEG_X;
 /// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
-/// 2 m), fading over 3 m beyond it, so at the candle, 1.5 m from it, the push is a quarter
-/// of the window's.
+/// 2 m), fading over 3 m beyond it, so at the candle, 1.5 m from it, the air moves at a
+/// quarter of the window's speed.
 pub const DRAUGHT_ZONE_CENTRE: Vec3 = Vec3::new(1.75, 1.2, 0.0);
 pub const DRAUGHT_ZONE_SIZE: Vec3 = Vec3::new(0.5, 1.0, 1.0);
 pub const DRAUGHT_FALLOFF: f32 = 3.0;
-/// Steady acceleration of the air in the window's opening while it is open, m/s² (2.5 at the
-/// candle).
-pub const DRAUGHT_STRENGTH: f32 = 10.0;
+/// Speed of the air coming in at the window while it is open, m/s: a draught through an open
+/// window on a breezy day, 0.5 m/s at the candle.
+pub const DRAUGHT_AIR_SPEED: f32 = 2.0;
 
 /// A camera circling a point: its distance, and its yaw and pitch (radians) from looking
 /// along −z.
@@ -247,12 +247,12 @@ pub fn spawn_room_colliders(world: &mut World) {
     ));
 }
 
-/// Opens or shuts the window: the draught's steady strength, and the gust of air that moves
-/// as the window swings (a push in, or a last puff as it shuts), blowing in its zone.
+/// Opens or shuts the window: the draught's steady air speed, m/s, and the gust of air that
+/// moves as the window swings (a push in, or a last puff as it shuts), blowing in its zone.
 pub fn window_draught(open: bool, window_zone: Entity) -> (f32, WindGust) {
     if open {
         (
-            DRAUGHT_STRENGTH,
+            DRAUGHT_AIR_SPEED,
             WindGust::new(DRAUGHT, 24.0)
                 .with_envelope(0.3, 0.7, 1.0)
                 .in_zone(window_zone),

@@ -263,6 +263,8 @@ fn rust_structs_match_their_wgsl_layout() {
             mass,
             external_acceleration,
             rest_density,
+            air_velocity,
+            air_drag,
             stiffness,
             viscosity,
             thermal_diffusivity,
@@ -271,7 +273,6 @@ fn rust_structs_match_their_wgsl_layout() {
             max_speed,
             background_pressure,
             cooling_rate,
-            air_drag,
             heat_box_count,
             flame_threshold,
             kernel_norm,
@@ -291,7 +292,14 @@ fn rust_structs_match_their_wgsl_layout() {
     assert_layout!(
         common,
         GpuWindZone,
-        [volume_to_zone, half_extents, radius, acceleration, falloff]
+        [
+            volume_to_zone,
+            half_extents,
+            radius,
+            acceleration,
+            falloff,
+            velocity
+        ]
     );
     assert_layout!(common, GpuWindZones, [zones]);
     assert_layout!(

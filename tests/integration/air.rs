@@ -1,0 +1,381 @@
+//! Air that moves: a wind given as the air's velocity moves a volume's air at that speed,
+//! whatever its drag; a volume carried through still air leaves its air behind, so a carried
+//! torch's flame trails and stands again when the torch stops (both backends); and air that
+//! leaves through an open face comes back with nothing of the heat or momentum it carried.
+//!
+//! `cargo test --test integration air -- --nocapture` prints the figures.
+
+use crate::common::{
+    Scene, create_app, create_gpu_app, mean, read_particles, scene_in, set_frame_time,
+};
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+
+const FRAME: f32 = 1.0 / 60.0;
+
+/// `preset`'s fire in a box with `boundary`'s faces, in `app` at 60 frames a second.
+fn preset_scene(mut app: App, preset: FirePreset, boundary: VolumeBoundary) -> Scene {
+    set_frame_time(&mut app, FRAME);
+    let (wick, wick_size) = preset.heat_source();
+    let volume = FireVolume {
+        boundary,
+        ..preset.volume()
+    };
+    let mut scene = scene_in(app, volume, wick, wick_size);
+    scene
+        .app
+        .world_mut()
+        .entity_mut(scene.volume)
+        .insert(VolumeFireSettings(preset.settings()));
+    scene
+}
+
+/// The torch preset's air alone (no heat source), with its drag times `drag_factor`, in a
+/// wind of `wind` m/s along x and a wind zone around the whole volume whose air moves at
+/// `zone` m/s along x on top: the mean velocity of its air after `seconds`.
+fn air_in_wind(mut app: App, wind: f32, zone: f32, drag_factor: f32, seconds: f32) -> Vec3 {
+    set_frame_time(&mut app, FRAME);
+    let preset = FirePreset::Torch;
+    let mut settings = preset.settings();
+    settings.air_drag *= drag_factor;
+    let volume = app
+        .world_mut()
+        .spawn((preset.volume(), VolumeFireSettings(settings)))
+        .id();
+    app.insert_resource(Wind::blowing(Vec3::X * wind));
+    app.world_mut().spawn(WindZone::blowing(
+        ZoneShape::Box(2.0 * preset.volume_size()),
+        Vec3::X,
+        zone,
+    ));
+    for _ in 0..(seconds / FRAME) as u32 {
+        app.update();
+    }
+    let readback = read_particles(&mut app, volume, 1);
+    readback
+        .particles
+        .iter()
+        .map(|p| p.velocity())
+        .sum::<Vec3>()
+        / readback.particles.len() as f32
+}
+
+fn check_wind_speed(backend: &str, make_app: impl Fn() -> Option<App>) {
+    let drag = FirePreset::Torch.settings().air_drag;
+    // Half a metre a second in all: the wind's, at two drags, and the wind's and a zone's.
+    for (wind, zone, factor) in [(0.5, 0.0, 1.0), (0.5, 0.0, 0.25), (0.2, 0.3, 1.0)] {
+        // Five relaxation times of the drag.
+        let seconds = 5.0 / (drag * factor);
+        let Some(app) = make_app() else {
+            return;
+        };
+        let air = air_in_wind(app, wind, zone, factor, seconds);
+        let speed = wind + zone;
+        println!(
+            "{backend}: drag {:.2}/s, after {seconds:.2} s the air moves at {air:.3} m/s in a \
+             {wind} m/s wind and a {zone} m/s zone",
+            drag * factor
+        );
+        assert!(
+            (air.x - speed).abs() < 0.03 * speed,
+            "{backend}: {air} at drag {}",
+            drag * factor
+        );
+        assert!(
+            air.y.abs() < 0.03 * speed && air.z.abs() < 0.03 * speed,
+            "{air}"
+        );
+    }
+}
+
+#[test]
+fn wind_and_zones_of_half_a_metre_a_second_move_the_air_at_that_speed_whatever_the_drag_on_the_cpu()
+{
+    check_wind_speed("cpu", || Some(create_app(FireSettings::default())));
+}
+
+#[test]
+fn wind_and_zones_of_half_a_metre_a_second_move_the_air_at_that_speed_whatever_the_drag_on_the_gpu()
+{
+    check_wind_speed("gpu", || create_gpu_app(FireSettings::default()));
+}
+
+/// The torch preset's flame carried along +x at `speed` m/s for `carried` seconds after
+/// `settle` seconds at rest, then held still for `rest` seconds: its mean lean against the
+/// direction of travel (degrees from upright, positive when it trails) while carried, in its
+/// last second, and at rest again, in the last second.
+fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
+    let Scene {
+        mut app,
+        volume,
+        source,
+        ..
+    } = preset_scene(app, FirePreset::Torch, VolumeBoundary::Periodic);
+    // The heat source is carried with the volume.
+    app.world_mut().entity_mut(volume).add_child(source);
+    // The flame's lean each frame, `None` while it is out.
+    let lean = |app: &mut App, frames: u32, speed: f32| -> Vec<Option<f32>> {
+        (0..frames)
+            .map(|_| {
+                app.world_mut()
+                    .get_mut::<Transform>(volume)
+                    .unwrap()
+                    .translation
+                    .x += speed * FRAME;
+                app.update();
+                let stats = *app.world().get::<FireStats>(volume).unwrap();
+                let at = app
+                    .world()
+                    .get::<GlobalTransform>(source)
+                    .unwrap()
+                    .translation();
+                let d = stats.centroid - at;
+                stats.is_lit().then(|| (-d.x).atan2(d.y).to_degrees())
+            })
+            .collect()
+    };
+    let settled = lean(&mut app, 180, 0.0);
+    let carried = lean(&mut app, 120, speed);
+    let stopped = lean(&mut app, 120, 0.0);
+    let last_second = |phase: &str, v: &[Option<f32>]| {
+        let out = v.iter().filter(|lean| lean.is_none()).count();
+        println!("{phase}: out in {out} of {} frames", v.len());
+        assert_eq!(out, 0, "{phase}: the torch stays lit");
+        mean(v[v.len() - 60..].iter().flatten().copied())
+    };
+    (
+        last_second("settled", &settled[60..]),
+        last_second("carried", &carried),
+        last_second("stopped", &stopped),
+    )
+}
+
+fn check_carried_torch(backend: &str, app: Option<App>) {
+    let Some(app) = app else {
+        return;
+    };
+    let (settled, carried, stopped) = carried_torch(app, 1.4);
+    println!(
+        "{backend}: the torch leans {settled:.1}° at rest, trails {carried:.1}° carried at \
+         1.4 m/s, {stopped:.1}° stopped again"
+    );
+    assert!(
+        settled.abs() < 5.0,
+        "{backend}: upright at rest, {settled}°"
+    );
+    assert!(carried > 20.0, "{backend}: trails, {carried}°");
+    assert!(stopped.abs() < 8.0, "{backend}: stands again, {stopped}°");
+}
+
+#[test]
+fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_cpu() {
+    check_carried_torch("cpu", Some(create_app(FireSettings::default())));
+}
+
+#[test]
+fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_gpu() {
+    check_carried_torch("gpu", create_gpu_app(FireSettings::default()));
+}
+
+/// What the air crossing the top face of a box open on `boundary`'s faces carries round:
+/// the torch preset burns in still air for 3 s, then over 2 s every particle that went out
+/// through the top in a frame (from the top fifth of the box to the bottom fifth) is
+/// followed: the mean of its upward speed and temperature rise over ambient in the frame
+/// before, and in the frame after, when it is back in at the bottom.
+fn carried_round(boundary: VolumeBoundary) -> ([f32; 2], [f32; 2], usize) {
+    let preset = FirePreset::Torch;
+    let size = preset.volume_size();
+    let ambient = preset.settings().ambient_temperature;
+    let mut scene = preset_scene(create_app(FireSettings::default()), preset, boundary);
+    for _ in 0..180 {
+        scene.app.update();
+    }
+    let particles = |scene: &Scene| scene.simulation().solver().particles().clone();
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for _ in 0..120 {
+        let last = particles(&scene);
+        scene.app.update();
+        let now = particles(&scene);
+        for i in 0..now.positions.len() {
+            if last.positions[i].y > 0.3 * size.y && now.positions[i].y < -0.3 * size.y {
+                before.push((last.velocities[i].y, last.temperatures[i] - ambient));
+                after.push((now.velocities[i].y, now.temperatures[i] - ambient));
+            }
+        }
+    }
+    let means = |v: &[(f32, f32)]| {
+        [
+            mean(v.iter().map(|(u, _)| *u)),
+            mean(v.iter().map(|(_, t)| *t)),
+        ]
+    };
+    (means(&before), means(&after), before.len())
+}
+
+#[test]
+fn air_that_leaves_through_an_open_top_comes_back_with_nothing_of_what_it_carried() {
+    let (out_periodic, in_periodic, n_periodic) = carried_round(VolumeBoundary::Periodic);
+    let (out_open, in_open, n_open) = carried_round(VolumeBoundary::Open);
+    for (name, out, back, n) in [
+        ("periodic", out_periodic, in_periodic, n_periodic),
+        ("open", out_open, in_open, n_open),
+    ] {
+        println!(
+            "{name}: {n} particles left through the top in 2 s, rising at {:.3} m/s and \
+             {:.0} °C over ambient; a frame later, back in at the bottom, {:.3} m/s and {:.0} °C",
+            out[0], out[1], back[0], back[1]
+        );
+    }
+    // A periodic box gives the plume back under the flame; an open one gives back the room's
+    // still air (at rest as it comes in: `air_leaving_through_an_open_face_comes_back_in_as_
+    // the_surrounding_air`), which the flame has started to draw up by the frame's end.
+    assert!(in_periodic[0] > 0.7 * out_periodic[0], "{in_periodic:?}");
+    assert!(in_periodic[1] > 0.7 * out_periodic[1], "{in_periodic:?}");
+    assert!(
+        in_open[0] < 0.5 * out_open[0],
+        "{in_open:?} of {out_open:?}"
+    );
+    assert!(
+        in_open[1] < 0.05 * out_open[1],
+        "{in_open:?} of {out_open:?}"
+    );
+}
+
+/// One fire's air, as issue "Air that behaves like air" asks it measured: over the flame
+/// particles of every frame of a second, the share within 2 % of the speed limit and the 95th
+/// percentile Mach number `|u| / √k`; over every particle of every frame, the mean and the
+/// 99th percentile of the density error `|ρ/ρ₀ − 1|`; the flame's mean height and width; its
+/// mean tilt (degrees downwind).
+#[derive(Debug, Default)]
+struct AirFigures {
+    clamp_share: f32,
+    mach_95: f32,
+    density_error: f32,
+    density_error_99: f32,
+    height: f32,
+    width: f32,
+    tilt: f32,
+}
+
+/// A fire to measure: its settings (the world's), and a function that makes its scene.
+struct MeasuredFire {
+    name: &'static str,
+    settings: FireSettings,
+    scene: fn(App) -> Scene,
+}
+
+/// `fire` in a wind of `wind` m/s along x, measured over a second after two.
+fn measure_air(fire: &MeasuredFire, wind: f32) -> AirFigures {
+    let settings = &fire.settings;
+    let mut scene = (fire.scene)(create_app(settings.clone()));
+    scene.app.insert_resource(Wind::blowing(Vec3::X * wind));
+    for _ in 0..120 {
+        scene.app.update();
+    }
+    let (limit, sound) = (settings.max_speed(), settings.pressure_stiffness.sqrt());
+    let (mut clamped, mut machs, mut errors) = (0usize, Vec::new(), Vec::new());
+    let mut figures = AirFigures::default();
+    let (mut heights, mut widths, mut tilts) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..60 {
+        scene.app.update();
+        let p = scene.simulation().solver().particles();
+        for (u, _) in p
+            .velocities
+            .iter()
+            .zip(&p.temperatures)
+            .filter(|(_, t)| **t > settings.flame_threshold)
+        {
+            clamped += usize::from(u.length() >= 0.98 * limit);
+            machs.push(u.length() / sound);
+        }
+        errors.extend(
+            p.densities
+                .iter()
+                .map(|d| (d / settings.rest_density - 1.0).abs()),
+        );
+        let stats = scene.stats();
+        if stats.is_lit() {
+            heights.push(stats.size().y);
+            widths.push(stats.size().x.max(stats.size().z));
+            let d = stats.centroid - scene.wick;
+            tilts.push(d.x.atan2(d.y).to_degrees());
+        }
+    }
+    machs.sort_by(f32::total_cmp);
+    errors.sort_by(f32::total_cmp);
+    figures.clamp_share = clamped as f32 / machs.len().max(1) as f32;
+    figures.mach_95 = machs.get(machs.len() * 95 / 100).copied().unwrap_or(0.0);
+    figures.density_error = mean(errors.iter().copied());
+    figures.density_error_99 = errors[errors.len() * 99 / 100];
+    figures.height = mean(heights);
+    figures.width = mean(widths);
+    figures.tilt = mean(tilts);
+    figures
+}
+
+/// The table of the issue's report, for the three presets (in open boxes) and the candle
+/// room's fire: `cargo test --test integration air_report -- --ignored --nocapture`.
+#[test]
+#[ignore = "a report: a few minutes; run with --ignored --nocapture"]
+fn air_report() {
+    fn open(app: App, preset: FirePreset) -> Scene {
+        preset_scene(app, preset, VolumeBoundary::Open)
+    }
+    let fires = [
+        MeasuredFire {
+            name: "candle preset",
+            settings: FirePreset::Candle.settings(),
+            scene: |app| open(app, FirePreset::Candle),
+        },
+        MeasuredFire {
+            name: "torch preset",
+            settings: FirePreset::Torch.settings(),
+            scene: |app| open(app, FirePreset::Torch),
+        },
+        MeasuredFire {
+            name: "campfire preset",
+            settings: FirePreset::Campfire.settings(),
+            scene: |app| open(app, FirePreset::Campfire),
+        },
+        MeasuredFire {
+            name: "candle room",
+            settings: crate::candle::candle_fire::candle_settings(),
+            scene: |mut app| {
+                use crate::candle::candle_fire::{WICK, spawn_candle_fire, spawn_room_colliders};
+                set_frame_time(&mut app, FRAME);
+                let (volume, _) = spawn_candle_fire(app.world_mut());
+                spawn_room_colliders(app.world_mut());
+                Scene {
+                    app,
+                    volume,
+                    source: Entity::PLACEHOLDER,
+                    wick: WICK,
+                }
+            },
+        },
+    ];
+    println!(
+        "| fire | speed limit m/s | sound speed m/s | wind m/s | clamp share | Mach p95 | \
+         density error mean / p99 | height mm | width mm | tilt ° |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for fire in &fires {
+        for wind in [0.0, 0.5, 1.0, 2.0, 4.0] {
+            let f = measure_air(fire, wind);
+            println!(
+                "| {} | {:.2} | {:.2} | {wind} | {:.0} % | {:.2} | {:.1} / {:.1} % | {:.1} | \
+                 {:.1} | {:.1} |",
+                fire.name,
+                fire.settings.max_speed(),
+                fire.settings.pressure_stiffness.sqrt(),
+                100.0 * f.clamp_share,
+                f.mach_95,
+                100.0 * f.density_error,
+                100.0 * f.density_error_99,
+                1000.0 * f.height,
+                1000.0 * f.width,
+                f.tilt
+            );
+        }
+    }
+}
