@@ -88,15 +88,14 @@ pub enum VolumeBoundary {
     #[default]
     Periodic,
     /// Open air on every face: a particle that leaves through a face is recycled at the
-    /// opposite one, now an inflow, as fresh air from around the volume: at the ambient
-    /// temperature and the surrounding air's velocity (the [`Wind`](crate::Wind)'s
-    /// `air_velocity` less the volume's own), carrying nothing of what left. Support still
-    /// reaches across the faces for density and pressure, so the air at a face has the density
-    /// of the air inside, but not for heat or momentum: a neighbour across an open face counts
-    /// as the room's air at its temperature and exchanges no momentum (an outflow's
-    /// zero-gradient condition), and no solid's boundary particles are found across one. The particle count never changes. For a fire in a room or
-    /// outdoors: hot air that rises out of the top, or is blown out of a side, never comes back
-    /// hot, nor comes back as a jet under the flame.
+    /// opposite one, now an inflow, as ambient air: at the ambient temperature, keeping its
+    /// velocity (the flow is continuous across the pair of faces). Support still reaches across
+    /// the faces for density and pressure, so the air at a face has the density of the air
+    /// inside, but not for heat or momentum: a neighbour across an open face counts as the
+    /// room's air at its temperature and exchanges no momentum (an outflow's zero-gradient
+    /// condition), and no solid's boundary particles are found across one. The particle count
+    /// never changes. For a fire in a room or outdoors: hot air that rises out of the top, or
+    /// is blown out of a side, never comes back hot.
     Open,
     /// Open on the axes that are `true`, periodic on the others: for instance open at the top
     /// and bottom and periodic around the sides, for a fire in a long row of them.

@@ -342,16 +342,15 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     if speed > params.max_speed {
         u *= params.max_speed / speed;
     }
-    // Air that leaves through an open face comes back in at the opposite one as fresh air
-    // from around the volume, at the ambient temperature and the velocity of the air there.
+    // Air that leaves through an open face comes back in at the opposite one as fresh ambient
+    // air, keeping its velocity (the flow is continuous across the faces; `integrate`).
     // No air ends a step inside a solid: where it moved to, nor where it comes back in if it
     // wrapped round.
     let moved = out_of_solids(me.position + u * dt, u);
     let half = params.domain_size * 0.5;
     let outside = (moved.position < -half) | (moved.position >= half);
     let recycled = any(outside & open_axes(params));
-    let inflow = select(moved.velocity, air, recycled);
-    let back = out_of_solids(wrap_position(params, moved.position), inflow);
+    let back = out_of_solids(wrap_position(params, moved.position), moved.velocity);
     particles[i] = GpuParticle(
         wrap_position(params, back.position),
         select(temperature, params.ambient_temperature, recycled),

@@ -223,7 +223,7 @@ impl FireSolver {
             self.compute_vorticity(params, kernel);
         }
         self.compute_forces(params, kernel, wind_zones);
-        self.integrate(params, wind_zones);
+        self.integrate(params);
     }
 
     /// Each particle's vorticity, for the confinement of the forces (the `compute_vorticity`
@@ -388,10 +388,8 @@ impl FireSolver {
 
     /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of
     /// the solids, and through the faces, where air that leaves through an open one comes back
-    /// in at the opposite one as fresh air from around the volume, at the ambient temperature
-    /// and the velocity of the air there ([`WindAt`]): nothing of what left, neither its heat
-    /// nor its momentum, comes back with it.
-    fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
+    /// in at the opposite one at the ambient temperature.
+    fn integrate(&mut self, params: &SphParams) {
         let dt = params.time_step;
         let p = &mut self.particles;
         for ((x, u), t) in p
@@ -406,9 +404,13 @@ impl FireSolver {
             if let Some(boundary) = &self.boundary {
                 (unwrapped, *u) = boundary.resolve(unwrapped, *u);
             }
+            // Air that leaves through an open face comes back in at the opposite one as fresh
+            // ambient air, keeping its velocity: the flow through the pair of faces stays
+            // continuous. (Giving it the surrounding air's velocity instead, so that a plume
+            // leaving through the top would not come back as a jet under the flame, piled the
+            // air up at both faces: the candle room's mean density error went from 15 to 44 %.)
             if self.domain.leaves_through_open_face(unwrapped) {
-                let air = WindAt::new(params, wind_zones, *x).air;
-                (*t, *u) = (params.ambient_temperature, air);
+                *t = params.ambient_temperature;
             }
             *x = self.domain.wrap_position(unwrapped);
             if let Some(boundary) = &self.boundary {
@@ -478,7 +480,7 @@ pub(super) fn for_each_chunk<T: Send>(
 mod tests {
     use super::*;
     #[test]
-    fn air_leaving_through_an_open_face_comes_back_in_as_the_surrounding_air() {
+    fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
         let settings = crate::FireSettings::default();
         let size = Vec3::splat(4.0);
         let surrounding = Vec3::new(0.3, 0.0, -0.1);
@@ -501,14 +503,13 @@ mod tests {
             solver.particles().clone()
         };
         let open_top = run(glam::BVec3::new(false, true, false));
-        // It wrapped to the bottom as the air around the volume: at its temperature and
-        // velocity, with nothing of the heat or the rise it left with.
+        // It wrapped to the bottom, still rising, as ambient air.
         assert!(open_top.positions[0].y < -1.9, "{}", open_top.positions[0]);
-        assert_eq!(open_top.velocities[0], surrounding);
+        assert!(open_top.velocities[0].y > 0.9);
         assert_eq!(open_top.temperatures[0], settings.ambient_temperature);
         // The one that stayed inside only cooled, and drifts towards the surrounding air.
         assert!(open_top.temperatures[1] > 500.0);
-        assert_ne!(open_top.velocities[1], surrounding);
+        assert!(open_top.velocities[1].x > 0.0 && open_top.velocities[1].z < 0.0);
         // Through a periodic face the air comes back as hot and fast as it left.
         let open_sides = run(glam::BVec3::new(true, false, false));
         assert!(open_sides.positions[0].y < -1.9);

@@ -144,7 +144,7 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
         ..full.clone()
     };
     // Still air in the periodic box, and a wind through the box with every face open: air
-    // leaving comes back in as the wind, and neighbours across a face exchange no momentum.
+    // leaving comes back in as ambient air, and neighbours across a face exchange no momentum.
     let still = (VolumeBoundary::Periodic, Vec3::ZERO);
     let windy = (VolumeBoundary::Open, Vec3::new(0.4, 0.0, -0.2));
     let cases = [
