@@ -191,7 +191,7 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
 }
 
 /// The candle room's fire (window shut) at `fps` frames a second: its mean flame height and
-/// flame particle count over 5 s after 3 s (the count of a flame of about 55 particles
+/// flame particle count over 5 s after 2 s (the count of a flame of about 55 particles
 /// wanders by a few percent over shorter spans).
 fn candle_at(fps: f32) -> (f32, f32) {
     let mut app = create_app(candle_settings());
@@ -199,7 +199,7 @@ fn candle_at(fps: f32) -> (f32, f32) {
     let (volume, _) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
     let frames = |seconds: f32| (seconds * fps).round() as u32;
-    for _ in 0..frames(3.0) {
+    for _ in 0..frames(2.0) {
         app.update();
     }
     let samples: Vec<FireStats> = (0..frames(5.0))

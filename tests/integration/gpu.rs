@@ -127,6 +127,19 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
     }
     let upload = GpuParticle::from_particles(&start);
     let entity = app.world_mut().spawn(volume.clone()).id();
+    // The one step below is lost if the compute pipelines are still compiling (lavapipe takes
+    // a while on a loaded machine): wait for the first stats, which come once they run.
+    set_frame_time(&mut app, 0.0);
+    for _ in 0..600 {
+        if app.world().get::<GpuFireStatus>(entity).is_some() {
+            break;
+        }
+        app.update();
+    }
+    assert!(
+        app.world().get::<GpuFireStatus>(entity).is_some(),
+        "the pipelines never became ready"
+    );
 
     let only = |stiffness: bool, viscosity: bool, buoyancy: bool| FireSettings {
         pressure_stiffness: if stiffness {
