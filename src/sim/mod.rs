@@ -174,11 +174,6 @@ impl VolumeWindZone {
             0.0
         }
     }
-
-    /// The acceleration it gives air at `p`.
-    pub fn acceleration_at(&self, p: Vec3) -> Vec3 {
-        self.acceleration * self.weight_at(p)
-    }
 }
 
 /// How the solver finds neighbours.
@@ -363,6 +358,13 @@ pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    impl VolumeWindZone {
+        /// Its push on air at `p`, as `WindAt` takes it.
+        fn push_at(&self, p: Vec3) -> Vec3 {
+            self.acceleration * self.weight_at(p)
+        }
+    }
     #[test]
     fn a_draught_pushes_inside_its_shape_and_fades_over_its_falloff() {
         let zone = |half_extents: Vec3, radius: f32, falloff: f32| VolumeWindZone {
@@ -375,20 +377,20 @@ mod tests {
         };
         // A box 2 × 2 × 2 around x = 4, fading over 2 m.
         let cube = zone(Vec3::ONE, 0.0, 2.0);
-        assert_eq!(cube.acceleration_at(Vec3::new(4.5, 0.9, -0.9)).y, 3.0);
+        assert_eq!(cube.push_at(Vec3::new(4.5, 0.9, -0.9)).y, 3.0);
         // 1 m beyond the +x face: (1 − 1/2)² = 1/4 of the push.
-        let beyond = cube.acceleration_at(Vec3::new(4.0, 2.0, 0.0));
+        let beyond = cube.push_at(Vec3::new(4.0, 2.0, 0.0));
         assert!((beyond.y - 0.75).abs() < 1e-6, "{beyond}");
         // Past the falloff: nothing, however a periodic box would wrap the position.
-        assert_eq!(cube.acceleration_at(Vec3::new(0.5, 0.0, 0.0)), Vec3::ZERO);
-        assert_eq!(cube.acceleration_at(Vec3::new(-4.5, 0.0, 0.0)), Vec3::ZERO);
+        assert_eq!(cube.push_at(Vec3::new(0.5, 0.0, 0.0)), Vec3::ZERO);
+        assert_eq!(cube.push_at(Vec3::new(-4.5, 0.0, 0.0)), Vec3::ZERO);
         // Diagonally past a corner the distance is Euclidean: (1, 1, 0) beyond → √2.
         let corner = cube.distance_outside(Vec3::new(6.0, 2.0, 0.0));
         assert!((corner - 2f32.sqrt()).abs() < 1e-5, "{corner}");
         // A sphere of radius 1.5 with no falloff stops at its surface.
         let ball = zone(Vec3::ZERO, 1.5, 0.0);
-        assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.4, 0.0)).y, 3.0);
-        assert_eq!(ball.acceleration_at(Vec3::new(4.0, 1.6, 0.0)), Vec3::ZERO);
+        assert_eq!(ball.push_at(Vec3::new(4.0, 1.4, 0.0)).y, 3.0);
+        assert_eq!(ball.push_at(Vec3::new(4.0, 1.6, 0.0)), Vec3::ZERO);
     }
 
     #[test]
