@@ -16,7 +16,10 @@ fi
 
 ./scripts/install_deps.sh
 
-cargo test --all-targets
+# The library's unit tests and the integration binary. The examples are not linked here (each
+# link of a Bevy binary costs about 15 s on two cores): clippy's `--all-targets` checks every
+# one of them below, and the candle room is built to run.
+cargo test --lib --tests
 cargo test --doc
 # The candle room's scripted mode renders a few frames off screen, opening the window on the
 # way, and must exit 0.

@@ -101,6 +101,12 @@ pub struct FireDescription {
     /// Rate, 1/s, at which air loses heat to the surroundings (see
     /// [`FireSettings::cooling_rate`]).
     pub cooling_rate: f32,
+    /// Planck-mean absorption coefficient of the hot gas, 1/m, with which it radiates its heat
+    /// away (see [`FireSettings::radiative_absorption`]).
+    pub radiative_absorption: f32,
+    /// How far hot gas expands, 0 to 1 (an ideal gas; see
+    /// [`FireSettings::thermal_expansion`]).
+    pub thermal_expansion: f32,
     /// Rate, 1/s, at which air velocity relaxes to rest (see [`FireSettings::air_drag`]).
     pub air_drag: f32,
     /// Vorticity confinement strength, 1/s (see [`FireSettings::vorticity_confinement`]).
@@ -126,6 +132,8 @@ impl Default for FireDescription {
             resolution: FireResolution::AcrossHeatSource(3.0),
             flame_threshold: 800.0,
             cooling_rate: 10.0,
+            radiative_absorption: 0.0,
+            thermal_expansion: 0.0,
             air_drag: 5.0,
             vorticity_confinement: 0.0,
         }
@@ -175,6 +183,8 @@ impl FireDescription {
             ("viscosity", self.viscosity),
             ("thermal_diffusivity", self.thermal_diffusivity),
             ("cooling_rate", self.cooling_rate),
+            ("radiative_absorption", self.radiative_absorption),
+            ("thermal_expansion", self.thermal_expansion),
             ("air_drag", self.air_drag),
             ("vorticity_confinement", self.vorticity_confinement),
         ] {
@@ -296,6 +306,8 @@ impl FireDescription {
             heat_source_temperature: self.heat_source_temperature,
             flame_threshold: self.flame_threshold,
             cooling_rate: self.cooling_rate,
+            radiative_absorption: self.radiative_absorption,
+            thermal_expansion: self.thermal_expansion,
             air_drag: self.air_drag,
             vorticity_confinement: self.vorticity_confinement,
         };

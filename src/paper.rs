@@ -109,6 +109,8 @@ impl TestBench {
             heat_source_temperature: 2000.0,
             flame_threshold: 800.0,
             cooling_rate: 1.0,
+            radiative_absorption: 0.0,
+            thermal_expansion: 0.0,
             air_drag: 1.5,
             vorticity_confinement: 0.0,
         }

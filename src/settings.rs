@@ -45,6 +45,10 @@ pub const MAX_DIAMETER_PER_SMOOTHING: f32 = 2.5;
 /// pressure force carries a particle across its whole kernel in a step.
 pub const MAX_ACOUSTIC_NUMBER: f32 = 4.0;
 
+/// The largest [`FireSettings::radiative_absorption`] accepted, 1/m: a thousand times a sooty
+/// flame's (about 1/m), where a centimetre of gas is already black.
+pub const MAX_RADIATIVE_ABSORPTION: f32 = 1_000.0;
+
 /// Most solver steps one `Δt` is split into (see [`FireSettings::solver_steps_per_step`]); settings that
 /// would need more are refused.
 pub const MAX_SUBSTEPS_PER_STEP: u32 = 64;
@@ -135,6 +139,16 @@ pub struct FireSettings {
     /// Rate (1/s) at which particles lose heat to the surroundings, relaxing to `T_0`. Not in
     /// the paper: without it a closed periodic box only ever gains heat from its sources.
     pub cooling_rate: f32,
+    /// Planck-mean absorption coefficient `a`, 1/m, of the hot gas: it radiates
+    /// `4 a σ (T⁴ − T_0⁴)` W per m³ of emitting gas, heat that leaves the fire
+    /// ([`radiative_cooling_rate`](equations::radiative_cooling_rate)). A flame of depth `L`
+    /// has emissivity `1 − e^(−a L)`. Not in the paper; 0 (the benches') turns it off.
+    pub radiative_absorption: f32,
+    /// How far hot gas expands, from 0 (not at all, the paper's air) to 1 (an ideal gas, which
+    /// at `T` occupies `T/T_0` of its cold volume, on absolute temperatures): eq. (9)'s rest
+    /// density at each particle's temperature
+    /// ([`expanded_rest_density`](equations::expanded_rest_density)).
+    pub thermal_expansion: f32,
     /// Rate (1/s) at which air velocity relaxes to rest, the drag of the still room around the
     /// volume. Not in the paper: without it a periodic box keeps every bit of momentum a gust
     /// gives it and the flame never straightens. A steady wind `a` gives air speed `a / drag`.
@@ -180,7 +194,7 @@ impl FireSettings {
         use Rule::{AboveAbsoluteZero, NonNegative, Positive};
         let s = self;
         #[rustfmt::skip]
-        let fields: [(&'static str, f32, Rule); 17] = [
+        let fields: [(&'static str, f32, Rule); 19] = [
             ("particle_mass", s.particle_mass, Positive),
             ("particle_diameter", s.particle_diameter, Positive),
             ("pressure_stiffness", s.pressure_stiffness, NonNegative),
@@ -195,6 +209,8 @@ impl FireSettings {
             ("heat_source_temperature", s.heat_source_temperature, AboveAbsoluteZero),
             ("flame_threshold", s.flame_threshold, AboveAbsoluteZero),
             ("cooling_rate", s.cooling_rate, NonNegative),
+            ("radiative_absorption", s.radiative_absorption, Rule::Range(0.0, MAX_RADIATIVE_ABSORPTION)),
+            ("thermal_expansion", s.thermal_expansion, Rule::Range(0.0, 1.0)),
             ("air_drag", s.air_drag, NonNegative),
             ("vorticity_confinement", s.vorticity_confinement, Rule::Range(0.0, MAX_ACCELERATION)),
             ("particle_count", s.particle_count as f32, Positive),
@@ -312,6 +328,9 @@ impl FireSettings {
             time_step: self.time_step * root,
             max_steps_per_frame: (self.max_steps_per_frame as f32 / root).ceil().max(1.0) as u32,
             cooling_rate: self.cooling_rate / root,
+            // Radiation cools at a rate in proportion to `a`: kept in step with the rates
+            // (a fire of that size with the same soot would be optically thicker).
+            radiative_absorption: self.radiative_absorption / root,
             air_drag: self.air_drag / root,
             vorticity_confinement: self.vorticity_confinement / root,
             ..self.clone()
@@ -371,6 +390,8 @@ impl FireSettings {
             time_step: self.solver_step(),
             max_speed: self.max_speed(),
             cooling_rate: self.cooling_rate,
+            radiative_absorption: self.radiative_absorption,
+            thermal_expansion: self.thermal_expansion,
             air_drag: self.air_drag,
             air_velocity: Vec3::ZERO,
             vorticity_confinement: self.vorticity_confinement,

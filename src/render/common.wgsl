@@ -36,6 +36,10 @@ struct GpuSimParams {
     max_speed: f32,
     background_pressure: f32,
     cooling_rate: f32,
+    // The hot gas's Planck-mean absorption coefficient, 1/m.
+    radiative_absorption: f32,
+    // How far hot gas expands, 0 to 1.
+    thermal_expansion: f32,
     heat_box_count: u32,
     flame_threshold: f32,
     kernel_norm: f32,
@@ -106,6 +110,10 @@ struct GpuColliders {
 const PARTICLE_WORKGROUP: u32 = #{PARTICLE_WORKGROUP}u;
 const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
+// `equations::STEFAN_BOLTZMANN` and `equations::AIR_HEAT_CAPACITY_KELVIN` (the term-by-term
+// parity test with radiation on holds them equal).
+const STEFAN_BOLTZMANN: f32 = 5.670374e-8;
+const AIR_HEAT_CAPACITY_KELVIN: f32 = 405935.38;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
 const NEIGHBOR_REACH: i32 = #{NEIGHBOR_REACH};
@@ -298,4 +306,20 @@ fn resolve_collider(solid: GpuCollider, x: vec3<f32>, u: vec3<f32>) -> ResolvedA
     let wall = solid.velocity + cross(solid.angular_velocity, moved - solid.centre);
     let into = dot(u - wall, n);
     return ResolvedAir(moved, select(u, u - n * into, into < 0.0));
+}
+
+// The rest density of eq. (9) for gas at `temperature` (`equations::expanded_rest_density`).
+fn expanded_rest_density(p: GpuSimParams, temperature: f32) -> f32 {
+    let t0 = p.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
+    let t = temperature - ABSOLUTE_ZERO_CELSIUS;
+    return p.rest_density / max(1.0 + p.thermal_expansion * (t - t0) / t0, 1.1920929e-7);
+}
+
+// The rate at which gas at `temperature` cools by radiating, 1/s
+// (`equations::radiative_cooling_rate`).
+fn radiative_cooling_rate(p: GpuSimParams, temperature: f32) -> f32 {
+    let t0 = p.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
+    let t = max(temperature - ABSOLUTE_ZERO_CELSIUS, 0.0);
+    return 4.0 * p.radiative_absorption * STEFAN_BOLTZMANN * (t + t0) * (t * t + t0 * t0) * t
+        / AIR_HEAT_CAPACITY_KELVIN;
 }

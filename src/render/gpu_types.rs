@@ -134,6 +134,10 @@ pub struct GpuSimParams {
     pub background_pressure: f32,
     /// Cooling rate, 1/s.
     pub cooling_rate: f32,
+    /// The hot gas's Planck-mean absorption coefficient, 1/m (radiative cooling).
+    pub radiative_absorption: f32,
+    /// How far hot gas expands, 0 to 1 (the rest density at each particle's temperature).
+    pub thermal_expansion: f32,
     /// Entries of the heat-box buffer in use.
     pub heat_box_count: u32,
     /// Temperature above which a particle is flame.
@@ -157,7 +161,7 @@ pub struct GpuSimParams {
     /// Rows of the neighbour table in its first page (see [`NeighborTable`]).
     pub neighbor_page_rows: u32,
     /// Pads the uniform to its WGSL size (the struct's 16-byte alignment).
-    pub padding: [u32; 3],
+    pub padding: [u32; 1],
 }
 
 impl GpuSimParams {
@@ -187,6 +191,8 @@ impl GpuSimParams {
             max_speed: params.max_speed,
             background_pressure: params.background_pressure,
             cooling_rate: params.cooling_rate,
+            radiative_absorption: params.radiative_absorption,
+            thermal_expansion: params.thermal_expansion,
             heat_box_count: 0,
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
@@ -196,7 +202,7 @@ impl GpuSimParams {
             collider_count: 0,
             neighbor_capacity: 0,
             neighbor_page_rows: 1,
-            padding: [0; 3],
+            padding: [0; 1],
         }
     }
 

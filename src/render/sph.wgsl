@@ -17,7 +17,7 @@
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
-    ResolvedAir
+    ResolvedAir, expanded_rest_density, radiative_cooling_rate
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -129,8 +129,9 @@ fn compute_density(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let density = params.mass * weight;
     sorted[i].density = density;
+    let rest_density = expanded_rest_density(params, sorted[i].temperature);
     sorted[i].pressure =
-        params.stiffness * (density - params.rest_density) + params.background_pressure;
+        params.stiffness * (density - rest_density) + params.background_pressure;
     neighbors[i] = count;
 }
 
@@ -325,11 +326,12 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             * cross(sums.vorticity_gradient / gradient_length, own_vorticity);
     }
     let dt = params.time_step;
-    let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
     let drag = 1.0 / (1.0 + params.air_drag * dt);
+    // Cooling, the knob and radiation, relaxes to ambient implicitly (`forces_on`).
+    let mixed = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
+    let rate = params.cooling_rate + radiative_cooling_rate(params, mixed);
     let temperature = params.ambient_temperature
-        + (me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian
-            - params.ambient_temperature) * cooling;
+        + (mixed - params.ambient_temperature) / (1.0 + rate * dt);
 
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;

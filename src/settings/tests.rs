@@ -179,6 +179,19 @@ fn impossible_values_are_rejected_with_the_field_and_reason() {
             max: MAX_SOLVER_STEPS_PER_FRAME as f32,
         },
     );
+    reject(
+        |s| s.radiative_absorption = -1.0,
+        "radiative_absorption",
+        ConfigProblem::OutOfRange {
+            min: 0.0,
+            max: MAX_RADIATIVE_ABSORPTION,
+        },
+    );
+    reject(
+        |s| s.thermal_expansion = 1.5,
+        "thermal_expansion",
+        ConfigProblem::OutOfRange { min: 0.0, max: 1.0 },
+    );
     let mut cold_but_fine = base.clone();
     cold_but_fine.ambient_temperature = -40.0;
     assert_eq!(cold_but_fine.validate(), Ok(()), "below 0 °C is allowed");

@@ -24,6 +24,51 @@ pub fn pressure(stiffness: f32, density: f32, rest_density: f32) -> f32 {
     stiffness * (density - rest_density)
 }
 
+/// The rest density of gas at `temperature_celsius` that expands by `expansion` (0 none, 1 an
+/// ideal gas at constant pressure): `ρ_0 / (1 + e (T − T_0)/T_0)` on absolute temperatures,
+/// `ρ_0 T_0 / T` for an ideal gas. Eq. (9) relaxes a particle's density to it, so hot gas
+/// occupies about `T/T_0` of its cold volume while the speed of sound `√k` stays the same
+/// (the time step does not shrink in the flame).
+pub fn expanded_rest_density(
+    rest_density: f32,
+    expansion: f32,
+    ambient_celsius: f32,
+    temperature_celsius: f32,
+) -> f32 {
+    let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
+    let t = temperature_celsius - ABSOLUTE_ZERO_CELSIUS;
+    // Air colder than ambient contracts no further than to absolute zero's bound.
+    rest_density / (1.0 + expansion * (t - t0) / t0).max(f32::EPSILON)
+}
+
+/// The Stefan–Boltzmann constant `σ`, W/(m² K⁴).
+pub const STEFAN_BOLTZMANN: f32 = 5.670_374e-8;
+
+/// The volumetric heat capacity `ρ c_p` of air at absolute temperature `T` is
+/// `AIR_HEAT_CAPACITY_KELVIN / T`, J/(m³ K): the ideal gas at one atmosphere
+/// (`ρ = p / (R T)`, `p = 101,325 Pa`, `R = 287.05 J/(kg K)`) with `c_p = 1,150 J/(kg K)`,
+/// the mean of air's over 300–2,300 K (1,005 at 300 K, about 1,290 at 2,300 K). It is the gas's
+/// own, not the solver's rest density: the benches' `ρ_0` only scales the particle mass.
+pub const AIR_HEAT_CAPACITY_KELVIN: f32 = 101_325.0 / 287.05 * 1_150.0;
+
+/// The rate `λ(T)`, 1/s, at which optically thin hot gas of Planck-mean absorption
+/// coefficient `a` (1/m) cools by radiating: its loss `4 a σ (T⁴ − T_0⁴)` W per m³ of
+/// emitting gas, over the gas's heat capacity `ρ c_p` (see [`AIR_HEAT_CAPACITY_KELVIN`]),
+/// written as a relaxation `dT/dt = −λ(T) (T − T_0)` so that the step can take it implicitly
+/// and never cools below ambient:
+/// `λ(T) = 4 a σ (T + T_0)(T² + T_0²) / (ρ c_p)`, with `ρ c_p` taken at `T`.
+/// A flame of depth `L` has emissivity `ε = 1 − e^(−a L)`.
+pub fn radiative_cooling_rate(
+    absorption: f32,
+    ambient_celsius: f32,
+    temperature_celsius: f32,
+) -> f32 {
+    let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
+    let t = (temperature_celsius - ABSOLUTE_ZERO_CELSIUS).max(0.0);
+    4.0 * absorption * STEFAN_BOLTZMANN * (t + t0) * (t * t + t0 * t0) * t
+        / AIR_HEAT_CAPACITY_KELVIN
+}
+
 /// Eq. (10), as the acceleration it causes:
 /// `−∇p_i/ρ_i = −m Σ_j (p_i/ρ_i² + p_j/ρ_j²) ∇w(x_i − x_j)`.
 pub fn pressure_acceleration(

@@ -56,6 +56,13 @@ pub struct SphParams {
     /// Rate (1/s) at which temperature relaxes to ambient, the heat the air loses to its
     /// surroundings. Not in the paper; 0 turns it off.
     pub cooling_rate: f32,
+    /// Planck-mean absorption coefficient `a`, 1/m, of the hot gas's radiative loss
+    /// ([`radiative_cooling_rate`](equations::radiative_cooling_rate)); 0 turns it off.
+    pub radiative_absorption: f32,
+    /// How far hot gas expands, from 0 (not at all, as in the paper) to 1 (an ideal gas): the
+    /// rest density of eq. (9) at each particle's temperature
+    /// ([`expanded_rest_density`](equations::expanded_rest_density)).
+    pub thermal_expansion: f32,
     /// Rate (1/s) at which velocity relaxes to [`air_velocity`](Self::air_velocity), the drag
     /// of the air around the volume. Not in the paper; 0 turns it off.
     pub air_drag: f32,

@@ -172,7 +172,8 @@ impl FireSolver {
         }
     }
 
-    /// Eqs. (8)–(9) for every particle, boundary particles included in the density sum.
+    /// Eqs. (8)–(9) for every particle, boundary particles included in the density sum, the
+    /// rest density that of each particle's temperature where hot gas expands.
     /// Needs [`FireSolver::find_neighbors`] first.
     pub fn compute_density_pressure(&mut self, params: &SphParams, kernel: &impl SmoothingKernel) {
         let mut rows = std::mem::take(&mut self.density_rows);
@@ -186,7 +187,13 @@ impl FireSolver {
                 let i = order[start + k] as usize;
                 let rho = equations::density(params.mass, kernel, this.neighbors.of(i))
                     + equations::density(params.mass, kernel, this.boundary_neighbors_of(i));
-                let p = equations::pressure(params.stiffness, rho, params.rest_density);
+                let rest = equations::expanded_rest_density(
+                    params.rest_density,
+                    params.thermal_expansion,
+                    params.ambient_temperature,
+                    this.particles.temperatures[i],
+                );
+                let p = equations::pressure(params.stiffness, rho, rest);
                 *row = (rho, p + params.background_pressure);
             }
         });
@@ -199,7 +206,7 @@ impl FireSolver {
     }
 
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
-    /// diffusion (12, as `κ∇²T`) and cooling, acceleration (14) with explicit viscosity
+    /// diffusion (12, as `κ∇²T`) and cooling (radiation and the knob), acceleration (14) with explicit viscosity
     /// (11, `ν∇²u`) and the local `wind_zones`, drag, the CFL clamp (15) and integration (1),
     /// with periodic wrap-around; air that wraps through an open face of the domain comes back
     /// in at ambient temperature. The solids of [`set_boundary`](Self::set_boundary) add to
@@ -275,7 +282,7 @@ impl FireSolver {
     }
 
     /// Particle `i`'s velocity, temperature and acceleration after this step: heat diffusion
-    /// (12) and cooling, then viscosity (11), pressure (10), buoyancy (13), the external
+    /// (12) and cooling (radiation and the knob), then viscosity (11), pressure (10), buoyancy (13), the external
     /// acceleration and wind zones (14), vorticity confinement, drag and the CFL clamp (15),
     /// with the solids' share of each sum.
     fn forces_on(
@@ -291,11 +298,17 @@ impl FireSolver {
         let solid = self.boundary_neighbors_of(i);
         let wind = WindAt::new(params, wind_zones, p.positions[i]);
         let (velocity_laplacian, temperature_laplacian) = self.laplacians(i, params, kernel);
-        let cooling = 1.0 / (1.0 + params.cooling_rate * dt);
-        let t_new = params.ambient_temperature
-            + (p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian
-                - params.ambient_temperature)
-                * cooling;
+        // Cooling (the closed benches' knob and radiation) is a relaxation to ambient, taken
+        // implicitly so that no rate can cool the air below it.
+        let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian;
+        let rate = params.cooling_rate
+            + equations::radiative_cooling_rate(
+                params.radiative_absorption,
+                params.ambient_temperature,
+                mixed,
+            );
+        let t_new =
+            params.ambient_temperature + (mixed - params.ambient_temperature) / (1.0 + rate * dt);
         let confinement = if params.vorticity_confinement > 0.0 {
             equations::vorticity_confinement(
                 params.vorticity_confinement,

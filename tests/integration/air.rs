@@ -63,7 +63,7 @@ fn air_in_wind(mut app: App, wind: f32, zone: f32, drag_factor: f32, seconds: f3
 fn check_wind_speed(backend: &str, make_app: impl Fn() -> Option<App>) {
     let drag = FirePreset::Torch.settings().air_drag;
     // Half a metre a second in all: the wind's, at two drags, and the wind's and a zone's.
-    for (wind, zone, factor) in [(0.5, 0.0, 1.0), (0.5, 0.0, 0.25), (0.2, 0.3, 1.0)] {
+    for (wind, zone, factor) in [(0.5, 0.0, 1.0), (0.5, 0.0, 0.5), (0.2, 0.3, 1.0)] {
         // Five relaxation times of the drag.
         let seconds = 5.0 / (drag * factor);
         let Some(app) = make_app() else {

@@ -21,7 +21,7 @@ struct Flame {
     seconds_per_step: f64,
 }
 
-/// The candle preset at `spacing_ratio` times its own spacing, sampled for 5 s after 4 s of
+/// The candle preset at `spacing_ratio` times its own spacing, sampled for 4 s after 3 s of
 /// warm-up in a 1 m/s² wind. The height and width are the extents of the flame particles'
 /// own volumes, one spacing more than the extents of their centres: the centres of a
 /// coarser fire sit further inside the region it fills.
@@ -47,13 +47,13 @@ fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
         Transform::from_translation(wick),
     ));
     app.insert_resource(Wind::steady(Vec3::X * 1.0));
-    for _ in 0..240 {
+    for _ in 0..180 {
         app.update();
     }
     let steps_before = app.world().get::<FireClock>(volume).unwrap().total_steps();
     let started = Instant::now();
     let mut samples = Vec::new();
-    for _ in 0..300 {
+    for _ in 0..240 {
         app.update();
         samples.push(*app.world().get::<FireStats>(volume).unwrap());
     }

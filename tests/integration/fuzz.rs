@@ -123,6 +123,8 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.heat_source_temperature" => |w, r| float!(w.resource_mut::<FireSettings>().heat_source_temperature, r),
         "FireSettings.flame_threshold" => |w, r| float!(w.resource_mut::<FireSettings>().flame_threshold, r),
         "FireSettings.cooling_rate" => |w, r| float!(w.resource_mut::<FireSettings>().cooling_rate, r),
+        "FireSettings.radiative_absorption" => |w, r| float!(w.resource_mut::<FireSettings>().radiative_absorption, r),
+        "FireSettings.thermal_expansion" => |w, r| float!(w.resource_mut::<FireSettings>().thermal_expansion, r),
         "FireSettings.air_drag" => |w, r| float!(w.resource_mut::<FireSettings>().air_drag, r),
         "Wind.base" => |w, r| {
             let axis = r.below(3);

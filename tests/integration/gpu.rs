@@ -65,8 +65,8 @@ fn relative_error(pairs: impl Iterator<Item = (Vec3, Vec3)>) -> f32 {
 /// of the largest term. Density sums positive terms: 1e-5. Pressure `k(ρ − ρ_0) + p_b`, the
 /// diffusive temperature change and the pressure and viscous accelerations are sums of terms
 /// that largely cancel, which amplifies that rounding about tenfold: 1e-4, for the velocity
-/// too. Positions move by `u dt` from the same start: 1e-5 m. Cooling is off, so that the
-/// temperature change is diffusion alone.
+/// too. Positions move by `u dt` from the same start: 1e-5 m. Cooling is off but in the case
+/// that radiates, so that elsewhere the temperature change is diffusion alone.
 #[test]
 fn one_gpu_step_matches_the_cpu_solver_term_by_term_from_a_stirred_hot_state() {
     check_one_step_term_by_term(|settings, _| create_gpu_app(settings));
@@ -178,6 +178,17 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
             "viscosity alone, open faces in a wind",
             only(false, true, false),
             windy,
+        ),
+        // The hot gas radiates (about 17/s at 2000 °C with a = 1/m) and rests at its
+        // temperature's density.
+        (
+            "every term, radiating and expanding",
+            FireSettings {
+                radiative_absorption: 1.0,
+                thermal_expansion: 1.0,
+                ..full.clone()
+            },
+            still,
         ),
     ];
     for (case, settings, (boundary, wind)) in cases {

@@ -1,13 +1,15 @@
 //! Each term of the equations against the physics it stands for, at two spacings and two
 //! time steps, on the CPU solver and on the GPU: a shear wave decays at `ν k²`, a temperature
-//! wave at `κ k²`, and a hot blob starts to rise at `g (T − T_0)/T` whatever the particle mass.
+//! wave at `κ k²`, a hot blob starts to rise at `g (T − T_0)/T` whatever the particle mass, and
+//! hot gas expands to `T/T_0` of its cold volume.
 //!
 //! `cargo test --test integration physics -- --nocapture` prints the measured `ν` and `κ`
 //! against the values set.
 
-use crate::common::{create_gpu_app, read_particles, set_frame_time, settle};
+use crate::common::{create_gpu_app, mean_of_at_least, read_particles, set_frame_time, settle};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::sim::equations;
 use bevy_sph_fire::sim::grid::Domain;
 use bevy_sph_fire::sim::{FireSolver, Particles, lattice_fill};
 use bevy_sph_fire::{FireParticleUpload, GpuParticle};
@@ -49,6 +51,8 @@ fn settings(spacing: f32, time_step: f32) -> FireSettings {
         heat_source_temperature: 2000.0,
         flame_threshold: 800.0,
         cooling_rate: 0.0,
+        radiative_absorption: 0.0,
+        thermal_expansion: 0.0,
         air_drag: 0.0,
         vorticity_confinement: 0.0,
     }
@@ -119,6 +123,7 @@ fn run_on_gpu(settings: &FireSettings, particles: &Particles, seconds: f32) -> O
     for (i, p) in gpu.iter().enumerate() {
         particles.velocities[i] = p.velocity();
         particles.temperatures[i] = p.temperature;
+        particles.densities[i] = p.density;
         particles.accelerations[i] = p.acceleration();
     }
     Some(Run {
@@ -257,4 +262,97 @@ fn a_hot_blob_rises_at_the_same_rate_at_two_spacings_on_the_cpu() {
 #[test]
 fn a_hot_blob_rises_at_the_same_rate_at_two_spacings_on_the_gpu() {
     check_blob(true);
+}
+
+/// A slab of gas at 600 °C, a fifth of the particles, across the middle of the closed box of
+/// 25 °C gas, with an ideal gas's expansion and no diffusion (each particle keeps its
+/// temperature) comes to rest at one pressure. Eq. (9) with the rest density of each
+/// particle's temperature then gives the hot gas the density `ρ_0 T_0/T + (ρ_c − ρ_0)`, `ρ_c`
+/// the cold gas's: in the open air, where the cold gas is at rest density, `T/T_0` of the
+/// cold's volume per particle; in a closed box, which the slab compresses, a little less.
+/// Measured on the SPH density, and on the volume the slab fills (its width, to midway between
+/// its outermost particle and the cold gas's innermost, over its count).
+fn check_expansion(on_gpu: bool) -> Option<()> {
+    let (spacing, hot) = (0.06, 600.0);
+    let stiffness = 4.0;
+    let base = settings(spacing, 0.01);
+    let settings = FireSettings {
+        pressure_stiffness: stiffness,
+        background_pressure: 0.5 * stiffness * base.rest_density,
+        thermal_diffusivity: 0.0,
+        air_drag: 2.0,
+        thermal_expansion: 1.0,
+        ..base
+    };
+    let particles = initial(spacing, |p| {
+        let t = if p.x.abs() < BOX / 10.0 { hot } else { AMBIENT };
+        (Vec3::ZERO, t)
+    });
+    let seconds = 3.0;
+    let run = if on_gpu {
+        run_on_gpu(&settings, &particles, seconds)?
+    } else {
+        run_on_cpu(&settings, particles, seconds)
+    };
+    let p = &run.particles;
+    let is_hot = |i: usize| p.temperatures[i] > hot - 1.0;
+    let n = p.len();
+    let hot_count = (0..n).filter(|&i| is_hot(i)).count();
+    let extent = (0..n)
+        .filter(|&i| is_hot(i))
+        .map(|i| p.positions[i].x.abs())
+        .fold(0.0f32, f32::max);
+    let cold_edge = (0..n)
+        .filter(|&i| !is_hot(i))
+        .map(|i| p.positions[i].x.abs())
+        .fold(f32::INFINITY, f32::min);
+    let half_width = 0.5 * (extent + cold_edge);
+    let support = settings.kernel_support();
+    let hot_density = mean_of_at_least(
+        (0..n)
+            .filter(|&i| is_hot(i) && p.positions[i].x.abs() < extent - support)
+            .map(|i| p.densities[i]),
+        100,
+    );
+    let cold_density = mean_of_at_least(
+        (0..n)
+            .filter(|&i| !is_hot(i) && p.positions[i].x.abs() > extent + support)
+            .map(|i| p.densities[i]),
+        100,
+    );
+    let kelvin = |c: f32| c - equations::ABSOLUTE_ZERO_CELSIUS;
+    let ratio = kelvin(hot) / kelvin(AMBIENT);
+    let rho0 = settings.rest_density;
+    let expected = rho0 / ratio + (cold_density - rho0);
+    let slab =
+        (2.0 * half_width / hot_count as f32) / ((BOX - 2.0 * half_width) / (n - hot_count) as f32);
+    println!(
+        "expansion on the {}: hot gas {hot_density:.3} kg/m³ against {expected:.3} \
+         (ρ_0 T_0/T + the cold's excess), cold {cold_density:.3} (ρ_0 {rho0}); volume per \
+         particle hot/cold {:.2} from the densities, {slab:.2} from the slab's width; \
+         T/T_0 {ratio:.2}, {:.2} at the cold's compression",
+        if on_gpu { "GPU" } else { "CPU" },
+        cold_density / hot_density,
+        cold_density / expected,
+    );
+    assert!(
+        (hot_density / expected - 1.0).abs() < 0.05,
+        "hot {hot_density} against {expected}"
+    );
+    assert!(
+        (slab / (cold_density / expected) - 1.0).abs() < 0.1,
+        "the slab's volume per particle {slab} against {}",
+        cold_density / expected
+    );
+    Some(())
+}
+
+#[test]
+fn hot_gas_expands_to_its_temperature_ratio_at_one_pressure_on_the_cpu() {
+    check_expansion(false);
+}
+
+#[test]
+fn hot_gas_expands_to_its_temperature_ratio_at_one_pressure_on_the_gpu() {
+    check_expansion(true);
 }

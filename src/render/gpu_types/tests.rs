@@ -273,6 +273,8 @@ fn rust_structs_match_their_wgsl_layout() {
             max_speed,
             background_pressure,
             cooling_rate,
+            radiative_absorption,
+            thermal_expansion,
             heat_box_count,
             flame_threshold,
             kernel_norm,

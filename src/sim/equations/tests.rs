@@ -397,3 +397,68 @@ fn cfl_speed_limit_and_clamp() {
         Vec3::new(0.1, 0.0, 0.0)
     );
 }
+
+#[test]
+fn hot_gas_rests_at_the_ideal_gas_density_of_its_temperature() {
+    let t0 = 25.0;
+    let twice = 2.0 * (t0 - ABSOLUTE_ZERO_CELSIUS) + ABSOLUTE_ZERO_CELSIUS;
+    assert!(close(expanded_rest_density(8.0, 1.0, t0, t0), 8.0, 1e-6));
+    // Twice the absolute temperature, half the density; a quarter of the expansion, 1/1.25.
+    assert!(close(expanded_rest_density(8.0, 1.0, t0, twice), 4.0, 1e-5));
+    assert!(close(
+        expanded_rest_density(8.0, 0.25, t0, twice),
+        6.4,
+        1e-5
+    ));
+    assert_eq!(expanded_rest_density(8.0, 0.0, t0, 2000.0), 8.0);
+    // Far below absolute zero's bound it stays finite and positive.
+    let cold = expanded_rest_density(8.0, 1.0, t0, -1000.0);
+    assert!(cold.is_finite() && cold > 0.0, "{cold}");
+}
+
+/// `dT/dt = −4 a σ (T⁴ − T_0⁴) / (ρ c_p)` with the ideal gas's `ρ = p/(R T)`, in f64 from
+/// the constants written out, against the relaxation rate, at 2,000 K.
+#[test]
+fn radiative_cooling_is_the_stefan_boltzmann_loss_over_the_gas_heat_capacity() {
+    let (a, t0_c, t) = (0.5_f64, 25.0_f64, 2000.0_f64);
+    let t0 = t0_c + 273.15;
+    let loss = 4.0 * a * 5.670374e-8 * (t.powi(4) - t0.powi(4));
+    let heat_capacity = 101_325.0 / (287.05 * t) * 1_150.0;
+    let expected = loss / heat_capacity;
+    let rate = radiative_cooling_rate(a as f32, t0_c as f32, (t - 273.15) as f32) as f64;
+    assert!(
+        ((rate * (t - t0)) - expected).abs() < 1e-5 * expected,
+        "{} K/s against {expected} K/s",
+        rate * (t - t0)
+    );
+    assert_eq!(radiative_cooling_rate(0.0, 25.0, 2000.0), 0.0);
+}
+
+/// The implicit relaxation the step takes, `T ← T_0 + (T − T_0)/(1 + λ(T) Δt)`, converges to
+/// the radiative cooling law as `Δt` shrinks (against a fine explicit integration in f64),
+/// and at a coarse step stays above ambient.
+#[test]
+fn an_implicit_radiative_step_follows_the_cooling_law_and_never_undershoots() {
+    let (a, t0) = (2.0_f32, 25.0_f32);
+    let law = |t: f64| {
+        let (tk, t0k) = (t + 273.15, t0 as f64 + 273.15);
+        -4.0 * a as f64 * 5.670374e-8 * (tk.powi(4) - t0k.powi(4)) * tk
+            / (101_325.0 / 287.05 * 1_150.0)
+    };
+    let mut exact = 2000.0_f64;
+    for _ in 0..200_000 {
+        exact += 1e-6 * law(exact);
+    }
+    let relax = |dt: f32, steps: u32| {
+        (0..steps).fold(2000.0_f32, |t, _| {
+            t0 + (t - t0) / (1.0 + radiative_cooling_rate(a, t0, t) * dt)
+        })
+    };
+    let fine = relax(1e-4, 2_000) as f64;
+    assert!(
+        (fine - exact).abs() < 0.01 * (exact - t0 as f64),
+        "{fine} °C after 0.2 s, the law gives {exact} °C"
+    );
+    let coarse = relax(0.1, 2);
+    assert!(coarse > t0 && coarse < 2000.0, "{coarse}");
+}
