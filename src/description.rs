@@ -22,6 +22,16 @@ pub const AIR_DENSITY: f32 = 1.2;
 /// up with game time at 30 frames per second or faster.
 pub const DESCRIPTION_FRAME_TIME: f32 = 1.0 / 30.0;
 
+/// A candle flame's Planck-mean absorption coefficient, 1/m: its soot, at a volume fraction
+/// `f_v` of about one part per million in the luminous zone, absorbs as
+/// `κ_P ≈ 3.83 f_v C_0 T / C_2` (Modest, *Radiative Heat Transfer*, on soot's Planck mean; `C_0 ≈ 4.9`
+/// for soot's optical constants, `C_2 = 1.4388 × 10⁻² m K`), 2.6/m at 2,000 K, and the water
+/// vapour and carbon dioxide it burns to add about 0.3/m at one atmosphere (the optically thin
+/// model of the TNF workshop, Barlow et al. 2001). With it and no cooling knob, the described
+/// candle's flame (gas over 800 °C) stood 55 mm tall with 2/m and 73 mm with 1/m, 2.5 to 3 s
+/// after lighting.
+pub const CANDLE_ABSORPTION: f32 = 3.0;
+
 /// The force time-step number `λ_f` of `Δt ≤ λ_f √(h / a)` (Monaghan 1992): a particle under
 /// the strongest buoyancy moves a sixteenth of a spacing per step from rest.
 const FORCE_STEP_NUMBER: f32 = 0.25;
@@ -99,13 +109,18 @@ pub struct FireDescription {
     /// Particles hotter than this, °C, are flame (the paper's 800 °C by default).
     pub flame_threshold: f32,
     /// Rate, 1/s, at which air loses heat to the surroundings (see
-    /// [`FireSettings::cooling_rate`]).
+    /// [`FireSettings::cooling_rate`]): a knob for closed boxes, 0 by default, where the hot
+    /// gas loses its heat by mixing and radiation instead.
     pub cooling_rate: f32,
     /// Planck-mean absorption coefficient of the hot gas, 1/m, with which it radiates its heat
-    /// away (see [`FireSettings::radiative_absorption`]).
+    /// away (see [`FireSettings::radiative_absorption`]). The default,
+    /// [`CANDLE_ABSORPTION`], is a sooty candle flame's.
     pub radiative_absorption: f32,
     /// How far hot gas expands, 0 to 1 (an ideal gas; see
-    /// [`FireSettings::thermal_expansion`]).
+    /// [`FireSettings::thermal_expansion`]). Off by default: at three particles across the
+    /// hot zone the kernel cannot resolve a sevenfold density contrast (with 1, the described
+    /// candle's density was 15 % from its temperature's rest density on average and 64 % at
+    /// the 99th percentile, against 0.4 and 1.3 % without).
     pub thermal_expansion: f32,
     /// Rate, 1/s, at which air velocity relaxes to rest (see [`FireSettings::air_drag`]).
     pub air_drag: f32,
@@ -115,8 +130,9 @@ pub struct FireDescription {
 
 impl Default for FireDescription {
     /// A candle: a 12 mm hot zone at 2000 °C in 25 °C air, its gases rising at 0.3 m/s, three
-    /// particles across the hot zone, the candle preset's effective viscosity, diffusivity and
-    /// cooling, and a third of its drag (the preset's buoyancy is twice the physical one, the
+    /// particles across the hot zone, the candle preset's effective viscosity and diffusivity,
+    /// a sooty flame's radiation ([`CANDLE_ABSORPTION`]) in place of the cooling knob, and a
+    /// third of the preset's drag (the preset's buoyancy is twice the physical one, the
     /// paper's division by the mass; with the preset's drag as well this candle's flame was
     /// only 1.5 times taller than wide).
     fn default() -> Self {
@@ -131,8 +147,8 @@ impl Default for FireDescription {
             sound_speed_ratio: 10.0,
             resolution: FireResolution::AcrossHeatSource(3.0),
             flame_threshold: 800.0,
-            cooling_rate: 10.0,
-            radiative_absorption: 0.0,
+            cooling_rate: 0.0,
+            radiative_absorption: CANDLE_ABSORPTION,
             thermal_expansion: 0.0,
             air_drag: 5.0,
             vorticity_confinement: 0.0,

@@ -148,7 +148,7 @@ pub mod wind;
 pub use clock::FireClock;
 pub use collider::{ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use cpu::{CpuSimulation, FireCpuThreads};
-pub use description::{FireDescription, FireResolution};
+pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use inputs::FireVolumeInputs;
 pub use motion::{FireMotion, MAX_MOTION_SPEED};

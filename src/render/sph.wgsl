@@ -330,8 +330,8 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     // Cooling, the knob and radiation, relaxes to ambient implicitly (`forces_on`).
     let mixed = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
     let rate = params.cooling_rate + radiative_cooling_rate(params, mixed);
-    let temperature = params.ambient_temperature
-        + (mixed - params.ambient_temperature) / (1.0 + rate * dt);
+    let cooling = 1.0 / (1.0 + rate * dt);
+    let temperature = params.ambient_temperature + (mixed - params.ambient_temperature) * cooling;
 
     let t = temperature - ABSOLUTE_ZERO_CELSIUS;
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;

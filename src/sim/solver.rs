@@ -307,8 +307,9 @@ impl FireSolver {
                 params.ambient_temperature,
                 mixed,
             );
-        let t_new =
-            params.ambient_temperature + (mixed - params.ambient_temperature) / (1.0 + rate * dt);
+        // As a factor, as before radiation: with it off, the benches step bit for bit as they did.
+        let cooling = 1.0 / (1.0 + rate * dt);
+        let t_new = params.ambient_temperature + (mixed - params.ambient_temperature) * cooling;
         let confinement = if params.vorticity_confinement > 0.0 {
             equations::vorticity_confinement(
                 params.vorticity_confinement,

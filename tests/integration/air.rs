@@ -10,6 +10,7 @@ use crate::common::{
 };
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::sim::equations;
 
 const FRAME: f32 = 1.0 / 60.0;
 
@@ -240,7 +241,8 @@ fn air_that_leaves_through_an_open_top_comes_back_with_none_of_its_heat() {
 /// One fire's air, as issue "Air that behaves like air" asks it measured: over the flame
 /// particles of every frame of a second, the share within 2 % of the speed limit and the 95th
 /// percentile Mach number `|u| / √k`; over every particle of every frame, the mean and the
-/// 99th percentile of the density error `|ρ/ρ₀ − 1|`; the flame's mean height and width; its
+/// 99th percentile of the density error `|ρ/ρ₀(T) − 1|` (the rest density of the particle's
+/// temperature where the gas expands); the flame's mean height and width; its
 /// mean tilt (degrees downwind).
 #[derive(Debug, Default)]
 struct AirFigures {
@@ -284,11 +286,16 @@ fn measure_air(fire: &MeasuredFire, wind: f32) -> AirFigures {
             clamped += usize::from(u.length() >= 0.98 * limit);
             machs.push(u.length() / sound);
         }
-        errors.extend(
-            p.densities
-                .iter()
-                .map(|d| (d / settings.rest_density - 1.0).abs()),
-        );
+        // Against the rest density of each particle's temperature, where hot gas expands.
+        errors.extend(p.densities.iter().zip(&p.temperatures).map(|(d, t)| {
+            let rest = equations::expanded_rest_density(
+                settings.rest_density,
+                settings.thermal_expansion,
+                settings.ambient_temperature,
+                *t,
+            );
+            (d / rest - 1.0).abs()
+        }));
         let stats = scene.stats();
         if stats.is_lit() {
             heights.push(stats.size().y);
@@ -309,8 +316,8 @@ fn measure_air(fire: &MeasuredFire, wind: f32) -> AirFigures {
     figures
 }
 
-/// The table of the issue's report, for the three presets (in open boxes) and the candle
-/// room's fire: `cargo test --test integration air_report -- --ignored --nocapture`.
+/// The table of the issue's report, for the three presets (in open boxes), the described
+/// candle ([`FireDescription::default`], open on every face) and the candle room's fire: `cargo test --test integration air_report -- --ignored --nocapture`.
 #[test]
 #[ignore = "a report: a few minutes; run with --ignored --nocapture"]
 fn air_report() {
@@ -332,6 +339,20 @@ fn air_report() {
             name: "campfire preset",
             settings: FirePreset::Campfire.settings(),
             scene: |app| open(app, FirePreset::Campfire),
+        },
+        MeasuredFire {
+            name: "described candle",
+            settings: FireDescription::default().settings().unwrap(),
+            scene: |mut app| {
+                set_frame_time(&mut app, FRAME);
+                let candle = FireDescription::default();
+                scene_in(
+                    app,
+                    candle.volume(),
+                    candle.heat_source_position(),
+                    candle.heat_source_size,
+                )
+            },
         },
         MeasuredFire {
             name: "candle room",
@@ -356,7 +377,8 @@ fn air_report() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for fire in &fires {
-        for wind in [0.0, 0.5, 1.0, 2.0, 4.0] {
+        // At rest and in the 2 m/s of the issue's bounds.
+        for wind in [0.0, 2.0] {
             let f = measure_air(fire, wind);
             println!(
                 "| {} | {:.2} | {:.2} | {wind} | {:.0} % | {:.2} | {:.1} / {:.1} % | {:.1} | \
