@@ -281,8 +281,8 @@ impl FireDescription {
         let h = self.spacing();
         let c = self.sound_speed();
         let smoothing_length = SMOOTHING_PER_SPACING * h;
-        let ambient_kelvin = self.ambient_temperature - equations::ABSOLUTE_ZERO_CELSIUS;
-        let source_kelvin = self.heat_source_temperature - equations::ABSOLUTE_ZERO_CELSIUS;
+        let ambient_kelvin = equations::kelvin(self.ambient_temperature);
+        let source_kelvin = equations::kelvin(self.heat_source_temperature);
         let lift = self.gravity.length() * (source_kelvin - ambient_kelvin) / source_kelvin;
         let acoustic = equations::max_speed(h, 1.0) / c;
         let force = FORCE_STEP_NUMBER * (h / lift).sqrt();

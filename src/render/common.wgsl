@@ -110,10 +110,11 @@ struct GpuColliders {
 const PARTICLE_WORKGROUP: u32 = #{PARTICLE_WORKGROUP}u;
 const LAPLACIAN_SOFTENING: f32 = 0.01;
 const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
-// `equations::STEFAN_BOLTZMANN` and `equations::AIR_HEAT_CAPACITY_KELVIN` (the term-by-term
-// parity test with radiation on holds them equal).
+// `equations::STEFAN_BOLTZMANN` and `equations::AIR_HEAT_CAPACITY_KELVIN`, as literals (a
+// shader def carries no float); `wgsl_constants_are_the_rust_ones`
+// holds them equal.
 const STEFAN_BOLTZMANN: f32 = 5.670374e-8;
-const AIR_HEAT_CAPACITY_KELVIN: f32 = 405935.38;
+const AIR_HEAT_CAPACITY_KELVIN: f32 = 405935.40625;
 // Grid cells per kernel support on each axis: a particle's neighbours lie within this many
 // cells of its own, in NEIGHBOR_ROWS rows of x-adjacent cells.
 const NEIGHBOR_REACH: i32 = #{NEIGHBOR_REACH};

@@ -11,6 +11,12 @@ use glam::Vec3;
 /// Absolute zero in degrees Celsius.
 pub const ABSOLUTE_ZERO_CELSIUS: f32 = -273.15;
 
+/// A temperature in °C as an absolute temperature, K: the ratios of buoyancy, expansion and
+/// radiation are taken on these.
+pub fn kelvin(celsius: f32) -> f32 {
+    celsius - ABSOLUTE_ZERO_CELSIUS
+}
+
 /// Eq. (8): `ρ_i = m Σ_j w(|x_i − x_j|)`, the particle itself included.
 pub fn density(mass: f32, kernel: &impl SmoothingKernel, neighbors: &[Neighbor]) -> f32 {
     mass * neighbors
@@ -35,8 +41,7 @@ pub fn expanded_rest_density(
     ambient_celsius: f32,
     temperature_celsius: f32,
 ) -> f32 {
-    let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
-    let t = temperature_celsius - ABSOLUTE_ZERO_CELSIUS;
+    let (t0, t) = (kelvin(ambient_celsius), kelvin(temperature_celsius));
     // Air colder than ambient contracts no further than to absolute zero's bound.
     rest_density / (1.0 + expansion * (t - t0) / t0).max(f32::EPSILON)
 }
@@ -63,8 +68,10 @@ pub fn radiative_cooling_rate(
     ambient_celsius: f32,
     temperature_celsius: f32,
 ) -> f32 {
-    let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
-    let t = (temperature_celsius - ABSOLUTE_ZERO_CELSIUS).max(0.0);
+    let (t0, t) = (
+        kelvin(ambient_celsius),
+        kelvin(temperature_celsius).max(0.0),
+    );
     4.0 * absorption * STEFAN_BOLTZMANN * (t + t0) * (t * t + t0 * t0) * t
         / AIR_HEAT_CAPACITY_KELVIN
 }
@@ -256,8 +263,7 @@ pub fn buoyancy_acceleration(
     ambient_celsius: f32,
     temperature_celsius: f32,
 ) -> Vec3 {
-    let t = temperature_celsius - ABSOLUTE_ZERO_CELSIUS;
-    let t0 = ambient_celsius - ABSOLUTE_ZERO_CELSIUS;
+    let (t0, t) = (kelvin(ambient_celsius), kelvin(temperature_celsius));
     gravity * (scale * (t0 - t) / t)
 }
 

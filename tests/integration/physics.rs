@@ -320,8 +320,7 @@ fn check_expansion(on_gpu: bool) -> Option<()> {
             .map(|i| p.densities[i]),
         100,
     );
-    let kelvin = |c: f32| c - equations::ABSOLUTE_ZERO_CELSIUS;
-    let ratio = kelvin(hot) / kelvin(AMBIENT);
+    let ratio = equations::kelvin(hot) / equations::kelvin(AMBIENT);
     let rho0 = settings.rest_density;
     let expected = rho0 / ratio + (cold_density - rho0);
     let slab =

@@ -194,6 +194,14 @@ fn wgsl_constants_are_the_rust_ones() {
         ABSOLUTE_ZERO_CELSIUS as f64
     );
     assert_eq!(
+        wgsl_constant("", "STEFAN_BOLTZMANN"),
+        crate::sim::equations::STEFAN_BOLTZMANN as f64
+    );
+    assert_eq!(
+        wgsl_constant("", "AIR_HEAT_CAPACITY_KELVIN"),
+        crate::sim::equations::AIR_HEAT_CAPACITY_KELVIN as f64
+    );
+    assert_eq!(
         wgsl_constant("", "NEIGHBOR_REACH"),
         CELLS_PER_SUPPORT as f64
     );

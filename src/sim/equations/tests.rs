@@ -416,15 +416,22 @@ fn hot_gas_rests_at_the_ideal_gas_density_of_its_temperature() {
     assert!(cold.is_finite() && cold > 0.0, "{cold}");
 }
 
-/// `dT/dt = −4 a σ (T⁴ − T_0⁴) / (ρ c_p)` with the ideal gas's `ρ = p/(R T)`, in f64 from
-/// the constants written out, against the relaxation rate, at 2,000 K.
+/// The radiative cooling law in f64 from the constants written out, K/s:
+/// `dT/dt = −4 a σ (T⁴ − T_0⁴) / (ρ c_p)` with the ideal gas's `ρ = p/(R T)`, temperatures in
+/// °C.
+fn radiative_cooling_law(a: f64, ambient_celsius: f64, celsius: f64) -> f64 {
+    let (t, t0) = (celsius + 273.15, ambient_celsius + 273.15);
+    let loss = 4.0 * a * 5.670374e-8 * (t.powi(4) - t0.powi(4));
+    let heat_capacity = 101_325.0 / (287.05 * t) * 1_150.0;
+    -loss / heat_capacity
+}
+
+/// The law against the relaxation rate, at 2,000 K.
 #[test]
 fn radiative_cooling_is_the_stefan_boltzmann_loss_over_the_gas_heat_capacity() {
     let (a, t0_c, t) = (0.5_f64, 25.0_f64, 2000.0_f64);
     let t0 = t0_c + 273.15;
-    let loss = 4.0 * a * 5.670374e-8 * (t.powi(4) - t0.powi(4));
-    let heat_capacity = 101_325.0 / (287.05 * t) * 1_150.0;
-    let expected = loss / heat_capacity;
+    let expected = -radiative_cooling_law(a, t0_c, t - 273.15);
     let rate = radiative_cooling_rate(a as f32, t0_c as f32, (t - 273.15) as f32) as f64;
     assert!(
         ((rate * (t - t0)) - expected).abs() < 1e-5 * expected,
@@ -440,14 +447,9 @@ fn radiative_cooling_is_the_stefan_boltzmann_loss_over_the_gas_heat_capacity() {
 #[test]
 fn an_implicit_radiative_step_follows_the_cooling_law_and_never_undershoots() {
     let (a, t0) = (2.0_f32, 25.0_f32);
-    let law = |t: f64| {
-        let (tk, t0k) = (t + 273.15, t0 as f64 + 273.15);
-        -4.0 * a as f64 * 5.670374e-8 * (tk.powi(4) - t0k.powi(4)) * tk
-            / (101_325.0 / 287.05 * 1_150.0)
-    };
     let mut exact = 2000.0_f64;
     for _ in 0..200_000 {
-        exact += 1e-6 * law(exact);
+        exact += 1e-6 * radiative_cooling_law(a as f64, t0 as f64, exact);
     }
     let relax = |dt: f32, steps: u32| {
         (0..steps).fold(2000.0_f32, |t, _| {
