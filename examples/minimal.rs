@@ -15,7 +15,7 @@ fn main() {
 }
 
 fn setup(mut commands: Commands) {
-    // A torch-sized flame (about 14 cm tall) in its own box of air, 22 × 48 cm.
+    // A torch: a 6 cm head, its flame about 10 cm tall, in its own box of air, 24 × 48 cm.
     let torch = FirePreset::Torch;
     let (wick, wick_size) = torch.heat_source();
     commands.spawn((torch.volume(), VolumeFireSettings(torch.settings())));

@@ -152,6 +152,7 @@ pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution};
 pub use heat::HeatSource;
 pub use inputs::FireVolumeInputs;
 pub use motion::{FireMotion, MAX_MOTION_SPEED};
+pub use presets::WOOD_FIRE_ABSORPTION;
 pub use quality::{ActiveFireQuality, FireQuality};
 pub use render::simulation::FIRE_GPU_STAGES;
 pub use render::{

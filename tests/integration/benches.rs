@@ -324,20 +324,26 @@ fn flame_clusters(scene: &Scene, threshold: f32, support: f32) -> usize {
         .count()
 }
 
-/// The campfire with and without vorticity confinement: its height's relative spread and how
-/// often (the share of frames) the flame is split into tongues.
+/// Bench 2 at 0.3 of its size under real gravity (a campfire of the paper's parameters, as
+/// the campfire preset was before it was described in SI units: confinement needs the paper's
+/// compressible air, and the physical campfire's flame is a few dozen particles) with and
+/// without vorticity confinement: its height's relative spread and how often (the share of
+/// frames) the flame is split into tongues.
 fn campfire_flicker(confinement: f32) -> (f32, f32, f32) {
-    let preset = FirePreset::Campfire;
+    let scale = 0.3;
     let settings = FireSettings {
         vorticity_confinement: confinement,
-        ..preset.settings()
+        ..FireSettings::default().at_length_scale(scale)
     };
-    let (wick, wick_size) = preset.heat_source();
+    let (wick, wick_size) = TestBench::Bench2.heat_source();
     let mut scene = crate::common::scene_in(
         crate::common::create_app(settings.clone()),
-        FireVolume::new(preset.volume_size(), settings.particle_count),
-        wick,
-        wick_size,
+        FireVolume::new(
+            TestBench::Bench2.volume_size() * scale,
+            settings.particle_count,
+        ),
+        wick * scale,
+        wick_size * scale,
     );
     scene.run_seconds(4.0);
     let mut heights = Vec::new();

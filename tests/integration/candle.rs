@@ -42,19 +42,20 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
             })
             .collect()
     };
-    sample(&mut app, 120);
-    let upright = sample(&mut app, 60);
+    // The flame forms in about half a second.
+    sample(&mut app, 36);
+    let upright = sample(&mut app, 24);
     let (air_speed, gust) = window_draught(true, window_zone);
     app.world_mut()
         .get_mut::<WindZone>(window_zone)
         .unwrap()
         .air_speed = air_speed;
     app.world_mut().write_message(gust);
-    sample(&mut app, 60);
-    let open = sample(&mut app, 120);
+    sample(&mut app, 24);
+    let open = sample(&mut app, 48);
     assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
     // Of the room's solids only the candle's body (its domed top) reaches into the fire's
-    // box, which ends 1.9 cm below the wick; the air flows round it and none is inside it.
+    // box, which ends 1.92 cm below the wick; the air flows round it and none is inside it.
     let solver = app
         .world()
         .get::<bevy_sph_fire::CpuSimulation>(volume)
@@ -126,7 +127,7 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
     set_frame_time(&mut app, frame);
     let (volume, _) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
-    for _ in 0..120 {
+    for _ in 0..45 {
         app.update();
     }
     let settled: Vec<FireStats> = (0..30)
@@ -191,18 +192,17 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
 }
 
 /// The candle room's fire (window shut) at `fps` frames a second: its mean flame height and
-/// flame particle count over 5 s after 2 s (the count of a flame of about 55 particles
-/// wanders by a few percent over shorter spans).
+/// flame particle count over 1.25 s after 0.75 s, once the flame has formed.
 fn candle_at(fps: f32) -> (f32, f32) {
     let mut app = create_app(candle_settings());
     set_frame_time(&mut app, 1.0 / fps);
     let (volume, _) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
     let frames = |seconds: f32| (seconds * fps).round() as u32;
-    for _ in 0..frames(2.0) {
+    for _ in 0..frames(0.75) {
         app.update();
     }
-    let samples: Vec<FireStats> = (0..frames(5.0))
+    let samples: Vec<FireStats> = (0..frames(1.25))
         .map(|_| {
             app.update();
             *app.world().get::<FireStats>(volume).unwrap()

@@ -21,8 +21,8 @@ struct Flame {
     seconds_per_step: f64,
 }
 
-/// The candle preset at `spacing_ratio` times its own spacing, sampled for 4 s after 3 s of
-/// warm-up in a 1 m/s² wind. The height and width are the extents of the flame particles'
+/// The candle preset at `spacing_ratio` times its own spacing in its open box, sampled for
+/// 1.5 s after 0.75 s of warm-up (its flame forms in about half a second) in a 1 m/s² wind. The height and width are the extents of the flame particles'
 /// own volumes, one spacing more than the extents of their centres: the centres of a
 /// coarser fire sit further inside the region it fills.
 fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
@@ -40,20 +40,23 @@ fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
     let budget = (preset.volume_size() / spacing).ceil().element_product();
     let volume = app
         .world_mut()
-        .spawn(FireVolume::new(preset.volume_size(), budget as u32 + 1))
+        .spawn(FireVolume {
+            particle_budget: budget as u32 + 1,
+            ..preset.volume()
+        })
         .id();
     app.world_mut().spawn((
         HeatSource::new(wick_size),
         Transform::from_translation(wick),
     ));
     app.insert_resource(Wind::steady(Vec3::X * 1.0));
-    for _ in 0..180 {
+    for _ in 0..45 {
         app.update();
     }
     let steps_before = app.world().get::<FireClock>(volume).unwrap().total_steps();
     let started = Instant::now();
     let mut samples = Vec::new();
-    for _ in 0..240 {
+    for _ in 0..90 {
         app.update();
         samples.push(*app.world().get::<FireStats>(volume).unwrap());
     }

@@ -13,5 +13,6 @@ mod fuzz;
 mod gpu;
 mod guards;
 mod physics;
+mod presets;
 mod render;
 mod wind_zones;

@@ -7,12 +7,11 @@
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 
-/// The candle's fire is the [`FirePreset::Candle`]: the paper's bench 2 at a hundredth of its
-/// size, a flame about 4 cm tall over a 1.2 cm hot zone, under real gravity, so it flickers
-/// ten times faster than the bench.
+/// The candle's fire is the [`FirePreset::Candle`]: a 12 mm hot zone at 2,000 °C in 25 °C
+/// air, radiating like a sooty wax flame, its sound ten times the 0.3 m/s its gases rise at.
 pub const FIRE: FirePreset = FirePreset::Candle;
 /// The wick: the heat source's centre, its hot zone's bottom 9 mm above the top of the
-/// candle (0.93 m). The fire's box (4.4 cm wide) then ends 1.9 cm below the wick, so the
+/// candle (0.93 m). The fire's box (4.8 cm wide) then ends 1.92 cm below the wick, so the
 /// candle's domed top reaches 4 mm into its floor but not its sides: air that wraps round
 /// from one side never comes back in inside the wax.
 pub const WICK: Vec3 = Vec3::new(0.0, 0.945, 0.0);
@@ -179,19 +178,9 @@ pub fn block_collider(size: Vec3, centre: Vec3) -> (FireCollider, Transform) {
     )
 }
 
-/// The fire's settings.
-///
-/// The air's drag (a damping with no counterpart in still air) is a tenth of the preset's:
-/// with the preset's, the rising gas is slowed so much that the drawn flame is only 1.5 to 1.9
-/// times taller than wide (measured on the torch-sized flame the room burned before, in the
-/// capture mode's frames at low quality); with a tenth, 2.7 to 3.0 times on this candle
-/// (`the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`), a candle's shape.
+/// The fire's settings: the candle preset's, with no changes for the room.
 pub fn candle_settings() -> FireSettings {
-    let preset = FIRE.settings();
-    FireSettings {
-        air_drag: preset.air_drag / 10.0,
-        ..preset
-    }
+    FIRE.settings()
 }
 
 /// The fire's heat source.

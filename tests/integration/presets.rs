@@ -1,0 +1,123 @@
+//! The presets against real flames, each in its own open box on the CPU solver: the candle's
+//! flame against a real candle's size, the campfire's puffing against the pool-fire law.
+//!
+//! `cargo test --test integration presets -- --nocapture` prints the figures.
+
+use crate::common::{create_app, mean, scene_in, set_frame_time};
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+
+const FRAME: f32 = 1.0 / 60.0;
+
+/// `preset` in its open box at 60 frames a second: the flame's stats each frame for `sampled`
+/// seconds after `settle` seconds.
+fn burn(preset: FirePreset, settle: f32, sampled: f32) -> Vec<FireStats> {
+    let mut app = create_app(preset.settings());
+    set_frame_time(&mut app, FRAME);
+    let (wick, wick_size) = preset.heat_source();
+    let mut scene = scene_in(app, preset.volume(), wick, wick_size);
+    for _ in 0..(settle / FRAME).round() as u32 {
+        scene.app.update();
+    }
+    (0..(sampled / FRAME).round() as u32)
+        .map(|_| {
+            scene.app.update();
+            scene.stats()
+        })
+        .collect()
+}
+
+/// A real candle's flame is 3 to 5 cm tall and about 1 cm wide (a paraffin candle in still
+/// air; Hamins, Bundy and Dillon, "Characterization of candle flames", *Journal of Fire
+/// Protection Engineering* 15, 2005, measured flames of that size). The preset's
+/// flame (gas over 800 °C, its particles' extents plus one spacing) is checked against that
+/// within a quarter: 2.25 to 6.25 cm tall, 0.5 to 2 cm wide.
+#[test]
+fn the_candle_preset_burns_a_flame_of_a_real_candles_size() {
+    let spacing = FirePreset::Candle.settings().rest_spacing();
+    let samples = burn(FirePreset::Candle, 0.75, 0.75);
+    assert!(samples.iter().all(|s| s.is_lit()), "the candle stays lit");
+    let height = mean(samples.iter().map(|s| s.size().y + spacing));
+    let width = mean(samples.iter().map(|s| s.size().x.max(s.size().z) + spacing));
+    println!(
+        "candle preset, 0.75 to 1.5 s: flame {:.1} mm tall, {:.1} mm wide (a real candle's: \
+         30 to 50 mm by about 10 mm)",
+        height * 1e3,
+        width * 1e3
+    );
+    assert!(
+        (0.0225..0.0625).contains(&height),
+        "{height} m tall against 3 to 5 cm"
+    );
+    assert!(
+        (0.005..0.02).contains(&width),
+        "{width} m wide against about 1 cm"
+    );
+}
+
+/// The strongest frequency, Hz, of `signal` sampled every `dt` seconds, between `low` and
+/// `high`: the peak of its periodogram (the mean removed), on a grid a tenth of the
+/// resolution `1 / duration`.
+fn dominant_frequency(signal: &[f32], dt: f32, low: f32, high: f32) -> f32 {
+    let mean = mean(signal.iter().copied());
+    let duration = signal.len() as f32 * dt;
+    let step = 0.1 / duration;
+    let power = |f: f32| {
+        let (mut re, mut im) = (0.0f32, 0.0f32);
+        for (k, &x) in signal.iter().enumerate() {
+            let phase = std::f32::consts::TAU * f * k as f32 * dt;
+            re += (x - mean) * phase.cos();
+            im += (x - mean) * phase.sin();
+        }
+        re * re + im * im
+    };
+    let count = ((high - low) / step) as u32;
+    (0..=count)
+        .map(|k| low + k as f32 * step)
+        .max_by(|&a, &b| power(a).total_cmp(&power(b)))
+        .unwrap()
+}
+
+#[test]
+fn dominant_frequency_finds_a_sine_in_noise() {
+    let dt = FRAME;
+    let signal: Vec<f32> = (0..360)
+        .map(|k| {
+            let t = k as f32 * dt;
+            3.0 + (std::f32::consts::TAU * 2.3 * t).sin() + 0.3 * ((k * 7919 % 13) as f32 / 13.0)
+        })
+        .collect();
+    let f = dominant_frequency(&signal, dt, 0.5, 10.0);
+    assert!((f - 2.3).abs() < 0.05, "{f}");
+}
+
+/// Pool fires puff: their flames shed a large vortex at `f ≈ 1.5 / √D` Hz over a source `D`
+/// metres wide (Cetegen and Ahmed, "Experiments on the periodic instability of buoyant plumes
+/// and pool fires", *Combustion and Flame* 93, 1993; Pagni's fit to fires from centimetres to
+/// tens of metres), 2.5 Hz for the campfire's 0.36 m bed. Its flame's top, sampled at 60
+/// frames a second for 6 s after 2 s, is checked against that within 30 %.
+///
+/// It fails at the preset's resolution: the flame is about 22 particles (three across the
+/// bed), its top's spectrum is broadband with no puffing peak, and its strongest frequency
+/// was 3.82 Hz, 53 % over the law.
+#[test]
+#[ignore = "fails at the preset's resolution (issue 26 keeps it open): 3.82 Hz against 2.50"]
+fn the_campfire_puffs_at_the_pool_fire_frequency() {
+    let (wick, size) = FirePreset::Campfire.heat_source();
+    let law = 1.5 / size.x.sqrt();
+    let samples = burn(FirePreset::Campfire, 2.0, 6.0);
+    assert!(samples.iter().all(|s| s.is_lit()), "the campfire stays lit");
+    let top: Vec<f32> = samples.iter().map(|s| s.max.y - wick.y).collect();
+    let f = dominant_frequency(&top, FRAME, 0.5, 10.0);
+    println!(
+        "campfire: its flame's top puffs at {f:.2} Hz; the pool-fire law 1.5/√D gives \
+         {law:.2} Hz for D = {:.2} m ({:+.0} %); mean top {:.2} m above the bed's centre",
+        size.x,
+        100.0 * (f / law - 1.0),
+        mean(top.iter().copied())
+    );
+    assert!(
+        (f / law - 1.0).abs() <= 0.3,
+        "{f} Hz against the law's {law} Hz"
+    );
+}
