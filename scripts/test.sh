@@ -19,7 +19,12 @@ fi
 # The library's unit tests and the integration binary. The examples are not linked here (each
 # link of a Bevy binary costs about 15 s on two cores): clippy's `--all-targets` checks every
 # one of them below, and the candle room is built to run.
-cargo test --lib --tests
+#
+# In two runs: the tests that need no GPU first, two at a time, then those that do (every one
+# has `gpu` in its name, or is a render test) one at a time. Beside another test, lavapipe's
+# worker threads slowed GPU tests tenfold: one took 33 s alone and 345 s beside a CPU test.
+cargo test --lib --tests -- --skip gpu --skip render::
+cargo test --lib --tests -- --test-threads 1 gpu render::
 cargo test --doc
 # The candle room's scripted mode renders a few frames off screen, opening the window on the
 # way, and must exit 0.

@@ -91,10 +91,11 @@ pub struct FireDescription {
     pub ambient_temperature: f32,
     /// The air's kinematic viscosity `ν`, m²/s. Still air's is 1.5 × 10⁻⁵; at the
     /// resolutions a game can afford, a flame's small eddies are not resolved, and a larger
-    /// effective (eddy) viscosity stands in for them: the default is the candle preset's.
+    /// effective (eddy) viscosity stands in for them: the default is a candle's (see
+    /// [`FirePreset`](crate::FirePreset) for the scaling to other sizes).
     pub viscosity: f32,
-    /// The air's thermal diffusivity `κ`, m²/s (still air's is 2.2 × 10⁻⁵; the default is the
-    /// candle preset's).
+    /// The air's thermal diffusivity `κ`, m²/s (still air's is 2.2 × 10⁻⁵; the default is a
+    /// candle's effective one).
     pub thermal_diffusivity: f32,
     /// Gravity, in world space, m/s².
     pub gravity: Vec3,
@@ -122,7 +123,9 @@ pub struct FireDescription {
     /// candle's density was 15 % from its temperature's rest density on average and 64 % at
     /// the 99th percentile, against 0.4 and 1.3 % without).
     pub thermal_expansion: f32,
-    /// Rate, 1/s, at which air velocity relaxes to rest (see [`FireSettings::air_drag`]).
+    /// Rate, 1/s, at which air velocity relaxes to the air around the volume (see
+    /// [`FireSettings::air_drag`]): in the described fire's open [`volume`](Self::volume),
+    /// only in the sponge along its faces.
     pub air_drag: f32,
     /// Vorticity confinement strength, 1/s (see [`FireSettings::vorticity_confinement`]).
     pub vorticity_confinement: f32,
@@ -130,11 +133,9 @@ pub struct FireDescription {
 
 impl Default for FireDescription {
     /// A candle: a 12 mm hot zone at 2000 °C in 25 °C air, its gases rising at 0.3 m/s, three
-    /// particles across the hot zone, the candle preset's effective viscosity and diffusivity,
-    /// a sooty flame's radiation ([`CANDLE_ABSORPTION`]) in place of the cooling knob, and a
-    /// third of the preset's drag (the preset's buoyancy is twice the physical one, the
-    /// paper's division by the mass; with the preset's drag as well this candle's flame was
-    /// only 1.5 times taller than wide).
+    /// particles across the hot zone, an effective viscosity and diffusivity of 1.3 × 10⁻³ and
+    /// 1.1 × 10⁻⁴ m²/s, a sooty flame's radiation ([`CANDLE_ABSORPTION`]) in place of the
+    /// cooling knob, and a drag of 5/s in the sponge along its open faces.
     fn default() -> Self {
         Self {
             heat_source_size: Vec3::splat(0.012),

@@ -16,8 +16,9 @@ pub const WOOD_FIRE_ABSORPTION: f32 = 0.8;
 /// (several can burn in one scene). Each is a [`FireDescription`]
 /// ([`description`](Self::description)): a hot zone of a real fire's size at the paper's
 /// 2,000 °C in 25 °C air under 9.81 m/s² of gravity, three particles across it, its gases
-/// expected to rise at `√(g D)` (the plume's Froude velocity over a source `D` wide), sound at
-/// ten times that, its heat leaving by radiation at its fuel's absorption coefficient and by
+/// expected to rise in proportion to `√D` from the candle's 0.3 m/s (as the plume's Froude
+/// velocity `√(g D)` over a source `D` wide does; the candle's is 0.87 of its `√(g D)`), sound
+/// at ten times that, its heat leaving by radiation at its fuel's absorption coefficient and by
 /// mixing. The air's effective (eddy) viscosity and diffusivity scale as `D^{3/2}` from the
 /// candle's, the scaling under which flames of different sizes are similar in gravity
 /// (viscosity ∝ length × velocity).
@@ -26,10 +27,10 @@ pub enum FirePreset {
     /// A candle: a 12 mm hot zone around the wick, its gases rising at 0.3 m/s, a sooty wax
     /// flame's radiation ([`FireDescription::default`]).
     Candle,
-    /// A torch: a 6 cm head of burning rag, its gases rising at 0.75 m/s, radiating like the
+    /// A torch: a 6 cm head of burning rag, its gases rising at 0.67 m/s, radiating like the
     /// candle (paraffin and kerosene soot alike).
     Torch,
-    /// A campfire: a 36 cm bed of embers 15 cm deep, its gases rising at 1.9 m/s, radiating
+    /// A campfire: a 36 cm bed of embers 15 cm deep, its gases rising at 1.64 m/s, radiating
     /// as a wood fire ([`WOOD_FIRE_ABSORPTION`]).
     Campfire,
 }

@@ -149,9 +149,13 @@ pub struct FireSettings {
     /// density at each particle's temperature
     /// ([`expanded_rest_density`](equations::expanded_rest_density)).
     pub thermal_expansion: f32,
-    /// Rate (1/s) at which air velocity relaxes to rest, the drag of the still room around the
-    /// volume. Not in the paper: without it a periodic box keeps every bit of momentum a gust
-    /// gives it and the flame never straightens. A steady wind `a` gives air speed `a / drag`.
+    /// Rate (1/s) at which air velocity relaxes to the air around the volume (at rest, or the
+    /// wind's), the drag of the room around it. Not in the paper: without it a periodic box
+    /// keeps every bit of momentum a gust gives it and the flame never straightens. In a volume
+    /// with open faces it acts only in a sponge layer one kernel support deep along them, in
+    /// full at the face and falling as the square of the depth
+    /// ([`Domain::sponge_weight`](crate::sim::grid::Domain::sponge_weight)): its air comes to
+    /// rest by leaving. A steady push `a` gives air speed `a / drag` where it acts.
     pub air_drag: f32,
     /// Vorticity confinement strength `ε`, 1/s (Fedkiw, Stam & Jensen 2001): spins the small
     /// eddies a fire larger than a candle needs back up, as the acceleration `ε s (N × ω)`.

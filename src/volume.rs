@@ -88,8 +88,10 @@ pub enum VolumeBoundary {
     #[default]
     Periodic,
     /// Open air on every face: a particle that leaves through a face is recycled at the
-    /// opposite one, now an inflow, as ambient air: at the ambient temperature, keeping its
-    /// velocity (the flow is continuous across the pair of faces). Support still reaches across
+    /// opposite one, now an inflow, as the room's air: at the ambient temperature and the
+    /// velocity of the air around the volume there (at rest in still air, the wind's upwind),
+    /// and the air's drag acts only in a sponge along the faces
+    /// ([`FireSettings::air_drag`](crate::FireSettings::air_drag)). Support still reaches across
     /// the faces for density and pressure, so the air at a face has the density of the air
     /// inside, but not for heat or momentum: a neighbour across an open face counts as the
     /// room's air at its temperature and exchanges no momentum (an outflow's zero-gradient

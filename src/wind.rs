@@ -13,9 +13,11 @@ use bevy::prelude::*;
 /// [`FireSettings::external_acceleration`](crate::FireSettings::external_acceleration).
 ///
 /// - [`air_velocity`](Wind::air_velocity), m/s, is the wind as a player knows it: air that
-///   moves. The air around every volume moves at it, and a volume's air, dragged by the air
-///   around it at [`FireSettings::air_drag`](crate::FireSettings::air_drag) `d`, comes to move
-///   at it too (within `1/d` seconds), whatever `d`. A volume that moves sees the air go by at
+///   moves. The air around every volume moves at it, and a volume's air comes to move at it
+///   too, whatever the drag `d` ([`FireSettings::air_drag`](crate::FireSettings::air_drag)):
+///   in a closed or periodic box dragged by the air around it, within a few `1/d` seconds; in
+///   an open one because the air that comes in upwind comes in at the wind's velocity, and
+///   the sponge along the faces holds them to it. A volume that moves sees the air go by at
 ///   the wind less its own velocity ([`FireMotion`]).
 /// - [`base`](Wind::base), m/s², is a push for gameplay: a steady acceleration `a` moves still
 ///   air at `a / d`. Send [`WindGust`] messages for passing gusts, which push the same way. The
@@ -208,7 +210,7 @@ pub struct WindZone {
     pub strength: f32,
     /// Speed of the air inside the shape along [`direction`](Self::direction), m/s, on top of
     /// the [`Wind`]'s `air_velocity`: the draught as air that moves, which a volume's air comes
-    /// to move at within a few `1/d` seconds, whatever its drag `d`. At most [`MAX_WIND_SPEED`].
+    /// to move at whatever its drag, as it does the wind's. At most [`MAX_WIND_SPEED`].
     pub air_speed: f32,
     /// Distance beyond the shape's surface, m, over which the push fades to nothing, as
     /// `(1 − d/falloff)²`; 0 stops it at the surface.

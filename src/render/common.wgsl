@@ -185,6 +185,19 @@ fn open_axes(p: GpuSimParams) -> vec3<bool> {
     return (vec3<u32>(p.open_faces) & vec3<u32>(1u, 2u, 4u)) != vec3<u32>(0u);
 }
 
+// How much of the drag acts at x: all of it without open faces, else only in a sponge one
+// kernel support deep inside them (`Domain::sponge_weight`).
+fn sponge_weight(p: GpuSimParams, x: vec3<f32>) -> f32 {
+    let open = open_axes(p);
+    if !any(open) {
+        return 1.0;
+    }
+    let inside = p.domain_size * 0.5 - abs(x);
+    let r = clamp(vec3<f32>(1.0) - inside / (2.0 * p.smoothing_length), vec3<f32>(0.0), vec3<f32>(1.0));
+    let w = select(vec3<f32>(0.0), r * r, open);
+    return max(w.x, max(w.y, w.z));
+}
+
 // The minimum-image offset a - b of two wrapped positions.
 fn periodic_offset(p: GpuSimParams, a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     let half = p.domain_size * 0.5;

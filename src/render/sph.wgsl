@@ -17,7 +17,7 @@
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
-    ResolvedAir, expanded_rest_density, radiative_cooling_rate
+    ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -87,6 +87,24 @@ fn sections() -> u32 {
 // Whether `d`, the offset from y to x, reaches y's image across an open face of the volume.
 fn is_across_open_face(x: vec3<f32>, y: vec3<f32>, d: vec3<f32>) -> bool {
     return any((d != x - y) & open_axes(params));
+}
+
+// The wind where a particle is (`WindAt`): the zones' pushes, and the velocity of the air
+// around it, the surrounding air's and the zones' together.
+struct WindAt {
+    push: vec3<f32>,
+    air: vec3<f32>,
+}
+
+fn wind_at(x: vec3<f32>) -> WindAt {
+    var wind = WindAt(vec3<f32>(0.0), params.air_velocity);
+    for (var z = 0u; z < params.wind_zone_count; z++) {
+        let zone = wind_zones.zones[z];
+        let weight = wind_zone_weight(zone, x);
+        wind.push += zone.acceleration * weight;
+        wind.air += zone.velocity * weight;
+    }
+    return wind;
 }
 
 // Eqs. (8)-(9): density and pressure of every particle, how many neighbours it has, and which
@@ -262,16 +280,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = cell_coord(params, me.position);
     let confined = params.vorticity_confinement > 0.0;
     let own_vorticity = select(vec3<f32>(0.0), me.acceleration, confined);
-    // The wind zones' pushes, and the velocity of the air around the particle: the
-    // surrounding air's and the zones' (`WindAt`).
-    var zone_push = vec3<f32>(0.0);
-    var air = params.air_velocity;
-    for (var z = 0u; z < params.wind_zone_count; z++) {
-        let zone = wind_zones.zones[z];
-        let weight = wind_zone_weight(zone, me.position);
-        zone_push += zone.acceleration * weight;
-        air += zone.velocity * weight;
-    }
+    let wind = wind_at(me.position);
     var sums = ForceSums();
     if is_listed(i) {
         for (var n = 0u; n < neighbors[i]; n++) {
@@ -326,7 +335,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
             * cross(sums.vorticity_gradient / gradient_length, own_vorticity);
     }
     let dt = params.time_step;
-    let drag = 1.0 / (1.0 + params.air_drag * dt);
+    let drag = 1.0 / (1.0 + params.air_drag * sponge_weight(params, me.position) * dt);
     // Cooling, the knob and radiation, relaxes to ambient implicitly (`forces_on`).
     let mixed = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
     let rate = params.cooling_rate + radiative_cooling_rate(params, mixed);
@@ -337,22 +346,26 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
     let buoyancy = params.buoyancy * ((t0 - t) / t);
     let acceleration = params.viscosity * sums.velocity_laplacian - params.mass * sums.pressure
-        + buoyancy + params.external_acceleration + zone_push + confinement;
+        + buoyancy + params.external_acceleration + wind.push + confinement;
     // Implicit drag towards the air around it.
-    var u = air + (me.velocity + acceleration * dt - air) * drag;
+    var u = wind.air + (me.velocity + acceleration * dt - wind.air) * drag;
     let speed = length(u);
     if speed > params.max_speed {
         u *= params.max_speed / speed;
     }
     // Air that leaves through an open face comes back in at the opposite one as fresh ambient
-    // air, keeping its velocity (the flow is continuous across the faces; `integrate`).
-    // No air ends a step inside a solid: where it moved to, nor where it comes back in if it
-    // wrapped round.
+    // air, moving as the air around it there does (`integrate`). No air ends a step inside a
+    // solid: where it moved to, nor where it comes back in if it wrapped round.
     let moved = out_of_solids(me.position + u * dt, u);
     let half = params.domain_size * 0.5;
     let outside = (moved.position < -half) | (moved.position >= half);
     let recycled = any(outside & open_axes(params));
-    let back = out_of_solids(wrap_position(params, moved.position), moved.velocity);
+    let entering = wrap_position(params, moved.position);
+    var entering_velocity = moved.velocity;
+    if recycled {
+        entering_velocity = wind_at(entering).air;
+    }
+    let back = out_of_solids(entering, entering_velocity);
     particles[i] = GpuParticle(
         wrap_position(params, back.position),
         select(temperature, params.ambient_temperature, recycled),

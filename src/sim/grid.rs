@@ -51,6 +51,20 @@ impl Domain {
         (outside & self.open).any()
     }
 
+    /// How much of the air's drag acts at `p`: everywhere in full in a box with no open face
+    /// (closed benches, periodic tiles); in a box with open faces only in a sponge layer
+    /// `depth` deep inside them, in full at an open face and falling as the square of the
+    /// distance from it to nothing at `depth`. Air in an open box comes to rest by leaving,
+    /// and the sponge takes up what reaches the faces.
+    pub fn sponge_weight(&self, p: Vec3, depth: f32) -> f32 {
+        if !self.open.any() {
+            return 1.0;
+        }
+        let inside = self.size * 0.5 - p.abs();
+        let r = (Vec3::ONE - inside / depth).clamp(Vec3::ZERO, Vec3::ONE);
+        Vec3::select(self.open, r * r, Vec3::ZERO).max_element()
+    }
+
     /// Brings a position back into `[-size/2, size/2)` on every axis.
     pub fn wrap_position(&self, p: Vec3) -> Vec3 {
         let half = self.size * 0.5;
@@ -475,6 +489,30 @@ pub fn all_pairs(domain: &Domain, positions: &[Vec3], support: f32, out: &mut Ne
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_drag_acts_everywhere_in_a_closed_box_and_only_in_the_sponge_of_an_open_one() {
+        let size = Vec3::new(2.0, 4.0, 2.0);
+        let depth = 0.5;
+        let periodic = Domain::periodic(size);
+        let open_top = periodic.with_open_faces(BVec3::new(false, true, false));
+        for p in [Vec3::ZERO, Vec3::new(0.99, 1.99, 0.0)] {
+            assert_eq!(periodic.sponge_weight(p, depth), 1.0);
+        }
+        // Nothing deeper than the sponge, nor beside a periodic face.
+        assert_eq!(
+            open_top.sponge_weight(Vec3::new(0.99, 1.4, 0.99), depth),
+            0.0
+        );
+        // Half way through it a quarter; all of it at the face, top or bottom.
+        let half_way = open_top.sponge_weight(Vec3::new(0.0, 1.75, 0.0), depth);
+        assert!((half_way - 0.25).abs() < 1e-6, "{half_way}");
+        assert_eq!(
+            open_top.sponge_weight(Vec3::new(0.0, -2.0, 0.0), depth),
+            1.0
+        );
+    }
+
     use std::collections::BTreeSet;
 
     fn pseudo_random_positions(domain: &Domain, n: usize, seed: u32) -> Vec<Vec3> {

@@ -64,7 +64,9 @@ pub struct SphParams {
     /// ([`expanded_rest_density`](equations::expanded_rest_density)).
     pub thermal_expansion: f32,
     /// Rate (1/s) at which velocity relaxes to [`air_velocity`](Self::air_velocity), the drag
-    /// of the air around the volume. Not in the paper; 0 turns it off.
+    /// of the air around the volume: in a box with open faces only in the sponge along them
+    /// ([`Domain::sponge_weight`](grid::Domain::sponge_weight), a kernel support deep). Not in
+    /// the paper; 0 turns it off.
     pub air_drag: f32,
     /// Velocity of the air around the volume, in its frame: the wind, less the volume's own
     /// motion. Zero in still air around a volume at rest.

@@ -230,7 +230,7 @@ impl FireSolver {
             self.compute_vorticity(params, kernel);
         }
         self.compute_forces(params, kernel, wind_zones);
-        self.integrate(params);
+        self.integrate(params, wind_zones);
     }
 
     /// Each particle's vorticity, for the confinement of the forces (the `compute_vorticity`
@@ -348,8 +348,10 @@ impl FireSolver {
             + params.external_acceleration
             + wind.push
             + confinement;
-        // Implicit drag towards the air around it: stable at any rate.
-        let drag = 1.0 / (1.0 + params.air_drag * dt);
+        // Implicit drag towards the air around it, stable at any rate; in an open box only in
+        // the sponge along its open faces.
+        let sponge = self.domain.sponge_weight(p.positions[i], kernel.support());
+        let drag = 1.0 / (1.0 + params.air_drag * sponge * dt);
         let u = wind.air + (p.velocities[i] + acceleration * dt - wind.air) * drag;
         (
             equations::clamp_speed(u, params.max_speed),
@@ -403,7 +405,7 @@ impl FireSolver {
     /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of
     /// the solids, and through the faces, where air that leaves through an open one comes back
     /// in at the opposite one at the ambient temperature.
-    fn integrate(&mut self, params: &SphParams) {
+    fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
         let dt = params.time_step;
         let p = &mut self.particles;
         for ((x, u), t) in p
@@ -419,14 +421,14 @@ impl FireSolver {
                 (unwrapped, *u) = boundary.resolve(unwrapped, *u);
             }
             // Air that leaves through an open face comes back in at the opposite one as fresh
-            // ambient air, keeping its velocity: the flow through the pair of faces stays
-            // continuous. (Giving it the surrounding air's velocity instead, so that a plume
-            // leaving through the top would not come back as a jet under the flame, piled the
-            // air up at both faces: the candle room's mean density error went from 15 to 44 %.)
-            if self.domain.leaves_through_open_face(unwrapped) {
-                *t = params.ambient_temperature;
-            }
+            // ambient air, moving as the air around it does there: the room's air, entering
+            // at the wind's speed upwind and at rest under a plume, not the jet that left.
+            let recycled = self.domain.leaves_through_open_face(unwrapped);
             *x = self.domain.wrap_position(unwrapped);
+            if recycled {
+                *t = params.ambient_temperature;
+                *u = WindAt::new(params, wind_zones, *x).air;
+            }
             if let Some(boundary) = &self.boundary {
                 let (moved, v) = boundary.resolve(*x, *u);
                 (*x, *u) = (self.domain.wrap_position(moved), v);
@@ -494,7 +496,7 @@ pub(super) fn for_each_chunk<T: Send>(
 mod tests {
     use super::*;
     #[test]
-    fn air_leaving_through_an_open_face_comes_back_in_at_ambient_temperature() {
+    fn air_leaving_through_an_open_face_comes_back_in_as_the_surrounding_air() {
         let settings = crate::FireSettings::default();
         let size = Vec3::splat(4.0);
         let surrounding = Vec3::new(0.3, 0.0, -0.1);
@@ -503,11 +505,11 @@ mod tests {
             air_velocity: surrounding,
             ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
         };
-        // Two hot particles about to leave through the top, one fast enough to cross it in a
-        // step; open only along y, then only along x.
+        // Two hot particles near the top, one fast enough to cross it in a step, the other in
+        // the sponge beneath it; open only along y, then only along x.
         let run = |open: glam::BVec3| {
             let mut particles = Particles::at_rest(
-                vec![Vec3::new(0.0, 1.99, 0.0), Vec3::new(1.0, 1.0, 1.0)],
+                vec![Vec3::new(0.0, 1.99, 0.0), Vec3::new(1.0, 1.8, 1.0)],
                 600.0,
             );
             particles.velocities[0] = Vec3::Y * 1.0;
@@ -517,11 +519,12 @@ mod tests {
             solver.particles().clone()
         };
         let open_top = run(glam::BVec3::new(false, true, false));
-        // It wrapped to the bottom, still rising, as ambient air.
+        // It wrapped to the bottom as the surrounding air: at its temperature and velocity.
         assert!(open_top.positions[0].y < -1.9, "{}", open_top.positions[0]);
-        assert!(open_top.velocities[0].y > 0.9);
+        assert_eq!(open_top.velocities[0], surrounding);
         assert_eq!(open_top.temperatures[0], settings.ambient_temperature);
-        // The one that stayed inside only cooled, and drifts towards the surrounding air.
+        // The one that stayed inside only cooled, and the sponge's drag moves it towards the
+        // surrounding air.
         assert!(open_top.temperatures[1] > 500.0);
         assert!(open_top.velocities[1].x > 0.0 && open_top.velocities[1].z < 0.0);
         // Through a periodic face the air comes back as hot and fast as it left.

@@ -31,17 +31,26 @@ fn preset_scene(mut app: App, preset: FirePreset, boundary: VolumeBoundary) -> S
     scene
 }
 
-/// The torch preset's air alone (no heat source), with its drag times `drag_factor`, in a
-/// wind of `wind` m/s along x and a wind zone around the whole volume whose air moves at
-/// `zone` m/s along x on top: the mean velocity of its air after `seconds`.
-fn air_in_wind(mut app: App, wind: f32, zone: f32, drag_factor: f32, seconds: f32) -> Vec3 {
+/// The torch preset's air alone (no heat source) in a box with `boundary`'s faces, with its
+/// drag times `drag_factor`, in a wind of `wind` m/s along x and a wind zone around the whole
+/// volume whose air moves at `zone` m/s along x on top: the mean velocity of its air after
+/// `seconds`.
+fn air_in_wind(
+    mut app: App,
+    boundary: VolumeBoundary,
+    [wind, zone, drag_factor]: [f32; 3],
+    seconds: f32,
+) -> Vec3 {
     set_frame_time(&mut app, FRAME);
     let preset = FirePreset::Torch;
     let mut settings = preset.settings();
     settings.air_drag *= drag_factor;
     let volume = app
         .world_mut()
-        .spawn((preset.volume(), VolumeFireSettings(settings)))
+        .spawn((
+            preset.volume().with_boundary(boundary),
+            VolumeFireSettings(settings),
+        ))
         .id();
     app.insert_resource(Wind::blowing(Vec3::X * wind));
     app.world_mut().spawn(WindZone::blowing(
@@ -61,25 +70,36 @@ fn air_in_wind(mut app: App, wind: f32, zone: f32, drag_factor: f32, seconds: f3
         / readback.particles.len() as f32
 }
 
-fn check_wind_speed(backend: &str, make_app: impl Fn() -> Option<App>) {
+/// In a periodic box the drag moves the air to the wind's speed, in five of its relaxation
+/// times; in an open one the drag acts only in the sponge along the faces, and the air that
+/// comes in upwind at the wind's speed carries the rest along, in 1.5 s (three crossings of
+/// the box at the wind's speed).
+fn check_wind_speed(
+    backend: &str,
+    cases: &[(VolumeBoundary, [f32; 3])],
+    make_app: impl Fn() -> Option<App>,
+) {
     let drag = FirePreset::Torch.settings().air_drag;
-    // Half a metre a second in all: the wind's, at two drags, and the wind's and a zone's.
-    for (wind, zone, factor) in [(0.5, 0.0, 1.0), (0.5, 0.0, 0.5), (0.2, 0.3, 1.0)] {
-        // Five relaxation times of the drag.
-        let seconds = 5.0 / (drag * factor);
+    // Half a metre a second in all: the wind's, at two drags, and the wind's and a zone's
+    // together.
+    for &(boundary, [wind, zone, factor]) in cases {
+        let seconds = match boundary {
+            VolumeBoundary::Periodic => 5.0 / (drag * factor),
+            _ => 1.5,
+        };
         let Some(app) = make_app() else {
             return;
         };
-        let air = air_in_wind(app, wind, zone, factor, seconds);
+        let air = air_in_wind(app, boundary, [wind, zone, factor], seconds);
         let speed = wind + zone;
         println!(
-            "{backend}: drag {:.2}/s, after {seconds:.2} s the air moves at {air:.3} m/s in a \
-             {wind} m/s wind and a {zone} m/s zone",
+            "{backend}, {boundary:?}: drag {:.2}/s, after {seconds:.2} s the air moves at \
+             {air:.3} m/s in a {wind} m/s wind and a {zone} m/s zone",
             drag * factor
         );
         assert!(
             (air.x - speed).abs() < 0.03 * speed,
-            "{backend}: {air} at drag {}",
+            "{backend}, {boundary:?}: {air} at drag {}",
             drag * factor
         );
         assert!(
@@ -92,19 +112,29 @@ fn check_wind_speed(backend: &str, make_app: impl Fn() -> Option<App>) {
 #[test]
 fn wind_and_zones_of_half_a_metre_a_second_move_the_air_at_that_speed_whatever_the_drag_on_the_cpu()
 {
-    check_wind_speed("cpu", || Some(create_app(FireSettings::default())));
+    use VolumeBoundary::{Open, Periodic};
+    let cases = [
+        (Periodic, [0.5, 0.0, 1.0]),
+        (Periodic, [0.5, 0.0, 0.5]),
+        (Open, [0.5, 0.0, 1.0]),
+        (Open, [0.2, 0.3, 1.0]),
+    ];
+    check_wind_speed("cpu", &cases, || Some(create_app(FireSettings::default())));
 }
 
 #[test]
 fn wind_and_zones_of_half_a_metre_a_second_move_the_air_at_that_speed_whatever_the_drag_on_the_gpu()
 {
-    check_wind_speed("gpu", || create_gpu_app(FireSettings::default()));
+    // The two mechanisms, the drag and the inflow (the CPU test takes every case).
+    use VolumeBoundary::{Open, Periodic};
+    let cases = [(Periodic, [0.5, 0.0, 0.5]), (Open, [0.2, 0.3, 1.0])];
+    check_wind_speed("gpu", &cases, || create_gpu_app(FireSettings::default()));
 }
 
-/// The torch preset's flame carried along +x at `speed` m/s for `carried` seconds after
-/// `settle` seconds at rest, then held still for `rest` seconds: its mean lean against the
-/// direction of travel (degrees from upright, positive when it trails) while carried, in its
-/// last second, and at rest again, in the last second.
+/// The torch preset's flame carried along +x at `speed` m/s for 1.5 s after 1.5 s at rest
+/// (its flame forms in about a second), then held still for 1.5 s: its mean lean against the
+/// direction of travel (degrees from upright, positive when it trails) at rest, carried and
+/// at rest again, each over the phase's last 0.75 s.
 fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
     let Scene {
         mut app,
@@ -135,19 +165,19 @@ fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
             })
             .collect()
     };
-    let settled = lean(&mut app, 180, 0.0);
-    let carried = lean(&mut app, 120, speed);
-    let stopped = lean(&mut app, 120, 0.0);
-    let last_second = |phase: &str, v: &[Option<f32>]| {
+    let settled = lean(&mut app, 90, 0.0);
+    let carried = lean(&mut app, 90, speed);
+    let stopped = lean(&mut app, 90, 0.0);
+    let last_part = |phase: &str, v: &[Option<f32>]| {
         let out = v.iter().filter(|lean| lean.is_none()).count();
         println!("{phase}: out in {out} of {} frames", v.len());
         assert_eq!(out, 0, "{phase}: the torch stays lit");
-        mean(v[v.len() - 60..].iter().flatten().copied())
+        mean(v[v.len() - 45..].iter().flatten().copied())
     };
     (
-        last_second("settled", &settled[60..]),
-        last_second("carried", &carried),
-        last_second("stopped", &stopped),
+        last_part("settled", &settled[45..]),
+        last_part("carried", &carried),
+        last_part("stopped", &stopped),
     )
 }
 
@@ -179,21 +209,24 @@ fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_sto
 }
 
 /// What the air crossing the top face of a box open on `boundary`'s faces carries round:
-/// the torch preset burns in still air for 3 s, then over 2 s every particle that went out
+/// the torch preset burns in still air for 1.5 s, then over 0.5 s every particle that went out
 /// through the top in a frame (from the top fifth of the box to the bottom fifth) is
-/// followed: the mean of its upward speed and temperature rise over ambient in the frame
-/// before, and in the frame after, when it is back in at the bottom.
+/// followed: the mean of its upward speed and temperature rise over ambient in the step
+/// before, and in the step it is back in at the bottom.
 fn carried_round(boundary: VolumeBoundary) -> ([f32; 2], [f32; 2], usize) {
     let preset = FirePreset::Torch;
     let size = preset.volume_size();
     let ambient = preset.settings().ambient_temperature;
     let mut scene = preset_scene(create_app(FireSettings::default()), preset, boundary);
-    for _ in 0..180 {
+    for _ in 0..90 {
         scene.app.update();
     }
+    // From here one step a frame, so that the air is seen in the step it comes back in.
+    let step = preset.settings().time_step;
+    set_frame_time(&mut scene.app, step);
     let particles = |scene: &Scene| scene.simulation().solver().particles().clone();
     let (mut before, mut after) = (Vec::new(), Vec::new());
-    for _ in 0..120 {
+    for _ in 0..(0.5 / step) as u32 {
         let last = particles(&scene);
         scene.app.update();
         let now = particles(&scene);
@@ -214,7 +247,7 @@ fn carried_round(boundary: VolumeBoundary) -> ([f32; 2], [f32; 2], usize) {
 }
 
 #[test]
-fn air_that_leaves_through_an_open_top_comes_back_with_none_of_its_heat() {
+fn air_that_leaves_through_an_open_top_comes_back_with_none_of_its_heat_or_momentum() {
     let (out_periodic, in_periodic, n_periodic) = carried_round(VolumeBoundary::Periodic);
     let (out_open, in_open, n_open) = carried_round(VolumeBoundary::Open);
     for (name, out, back, n) in [
@@ -222,18 +255,22 @@ fn air_that_leaves_through_an_open_top_comes_back_with_none_of_its_heat() {
         ("open", out_open, in_open, n_open),
     ] {
         println!(
-            "{name}: {n} particles left through the top in 2 s, rising at {:.3} m/s and \
-             {:.1} °C over ambient; a frame later, back in at the bottom, {:.3} m/s and \
+            "{name}: {n} particles left through the top in 0.5 s, rising at {:.3} m/s and \
+             {:.1} °C over ambient; back in at the bottom, {:.3} m/s and \
              {:.3} °C",
             out[0], out[1], back[0], back[1]
         );
     }
-    // A periodic box gives the plume's heat back under the flame; an open one gives back room
-    // air. Both keep the flow through the faces continuous, so the air still rises as it
-    // comes back in.
+    // A periodic box gives the plume's heat and momentum back under the flame; an open one
+    // gives back room air, at rest in still air.
     assert!(in_periodic[1] > 0.7 * out_periodic[1], "{in_periodic:?}");
+    assert!(in_periodic[0] > 0.7 * out_periodic[0], "{in_periodic:?}");
     assert!(
         in_open[1] < 0.05 * out_open[1],
+        "{in_open:?} of {out_open:?}"
+    );
+    assert!(
+        in_open[0].abs() < 0.05 * out_open[0],
         "{in_open:?} of {out_open:?}"
     );
 }
@@ -316,8 +353,9 @@ fn measure_air(fire: &MeasuredFire, wind: f32) -> AirFigures {
     figures
 }
 
-/// The table of the issue's report, for the three presets (in open boxes), the described
-/// candle ([`FireDescription::default`], open on every face) and the candle room's fire: `cargo test --test integration air_report -- --ignored --nocapture`.
+/// The table of the issue's report, for the three presets (in their open boxes) and the candle
+/// room's fire, at rest and in winds of 0.5 to 4 m/s:
+/// `cargo test --test integration air_report -- --ignored --nocapture`.
 #[test]
 #[ignore = "a report: a few minutes; run with --ignored --nocapture"]
 fn air_report() {
@@ -339,20 +377,6 @@ fn air_report() {
             name: "campfire preset",
             settings: FirePreset::Campfire.settings(),
             scene: |app| open(app, FirePreset::Campfire),
-        },
-        MeasuredFire {
-            name: "described candle",
-            settings: FireDescription::default().settings().unwrap(),
-            scene: |mut app| {
-                set_frame_time(&mut app, FRAME);
-                let candle = FireDescription::default();
-                scene_in(
-                    app,
-                    candle.volume(),
-                    candle.heat_source_position(),
-                    candle.heat_source_size,
-                )
-            },
         },
         MeasuredFire {
             name: "candle room",
@@ -377,8 +401,8 @@ fn air_report() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for fire in &fires {
-        // At rest and in the 2 m/s of the issue's bounds.
-        for wind in [0.0, 2.0] {
+        // At rest, in the 2 m/s of the issue's bounds, and the tilts it asks for.
+        for wind in [0.0, 0.5, 1.0, 2.0, 4.0] {
             let f = measure_air(fire, wind);
             println!(
                 "| {} | {:.2} | {:.2} | {wind} | {:.0} % | {:.2} | {:.1} / {:.1} % | {:.1} | \

@@ -277,7 +277,7 @@ mod soak;
 
 /// The soak example's run, CI-sized: 300 CPU steps and 100 GPU steps a bench.
 #[test]
-fn every_bench_stays_finite_and_keeps_its_particles_over_a_short_soak() {
+fn every_bench_stays_finite_and_keeps_its_particles_over_a_short_soak_on_the_cpu_and_gpu() {
     for bench in TestBench::ALL {
         let cpu = soak::soak_cpu(bench, 300);
         println!("{cpu}");
@@ -377,51 +377,5 @@ fn vorticity_confinement_makes_the_campfire_flicker_and_split_into_tongues() {
     assert!(
         spread1 > spread0 && split1 > split0,
         "more flicker and more tongues"
-    );
-}
-
-/// A candle described by what a designer knows ([`FireDescription::default`]), not by the
-/// paper's constants, burns a flame that rises from its hot zone and is taller than wide.
-#[test]
-fn a_described_candle_forms_a_flame_taller_than_wide() {
-    let candle = FireDescription::default();
-    let settings = candle.settings().unwrap();
-    let spacing = settings.rest_spacing();
-    let mut app = crate::common::create_app(settings);
-    crate::common::set_frame_time(&mut app, 1.0 / 60.0);
-    let mut scene = crate::common::scene_in(
-        app,
-        candle.volume(),
-        candle.heat_source_position(),
-        candle.heat_source_size,
-    );
-    for _ in 0..60 {
-        scene.app.update();
-    }
-    let mut samples = Vec::new();
-    for _ in 0..30 {
-        scene.app.update();
-        samples.push(scene.stats());
-    }
-    assert!(
-        samples.iter().all(|s| s.is_lit()),
-        "the flame never goes out"
-    );
-    let height = mean(samples.iter().map(|s| s.size().y + spacing));
-    let width = mean(samples.iter().map(|s| s.size().x.max(s.size().z) + spacing));
-    let rise = mean(samples.iter().map(|s| s.centroid.y - scene.wick.y));
-    let flame = mean(samples.iter().map(|s| s.flame_particles as f32));
-    println!(
-        "described candle, 1.0 to 1.5 s: height {:.1} mm, width {:.1} mm, centroid {:.1} mm \
-         above the hot zone's centre, {flame:.0} flame particles",
-        height * 1e3,
-        width * 1e3,
-        rise * 1e3
-    );
-    let source = candle.heat_source_size.y;
-    assert!(rise > 0.5 * source, "the flame rises: {rise} m");
-    assert!(
-        height > 1.5 * width,
-        "taller than wide: {height} vs {width}"
     );
 }

@@ -172,7 +172,7 @@ fn check_face_densities(backend: &str, (x_face, y_face, inside): (f32, f32, f32)
 /// Faces of both kinds in one box: air at rest next to a periodic face and next to an open
 /// one has the density of the air inside it.
 #[test]
-fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_both_backends() {
+fn at_rest_the_air_at_periodic_and_open_faces_has_the_inside_density_on_the_cpu_and_gpu() {
     let settings = FireSettings::default();
     let boundary = VolumeBoundary::OpenAlong(BVec3::new(false, true, false));
     let mut cpu = create_app(settings.clone());

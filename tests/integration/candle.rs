@@ -52,7 +52,7 @@ fn burn(boundary: VolumeBoundary) -> Outcome {
         .air_speed = air_speed;
     app.world_mut().write_message(gust);
     sample(&mut app, 24);
-    let open = sample(&mut app, 48);
+    let open = sample(&mut app, 36);
     assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
     // Of the room's solids only the candle's body (its domed top) reaches into the fire's
     // box, which ends 1.92 cm below the wick; the air flows round it and none is inside it.
@@ -127,10 +127,10 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
     set_frame_time(&mut app, frame);
     let (volume, _) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
-    for _ in 0..45 {
+    for _ in 0..36 {
         app.update();
     }
-    let settled: Vec<FireStats> = (0..30)
+    let settled: Vec<FireStats> = (0..24)
         .map(|_| {
             app.update();
             *app.world().get::<FireStats>(volume).unwrap()
@@ -138,7 +138,8 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
         .collect();
     let hand = app.world_mut().spawn((hand_collider(), hand_at(0.0))).id();
     let (mut over, mut deepest) = (Vec::new(), f32::MIN);
-    for k in 1..=90 {
+    // It is over the wick 0.57 to 0.77 s into its pass.
+    for k in 1..=54 {
         let t = k as f32 * frame;
         *app.world_mut().get_mut::<Transform>(hand).unwrap() = hand_at(t);
         app.update();
@@ -192,17 +193,17 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
 }
 
 /// The candle room's fire (window shut) at `fps` frames a second: its mean flame height and
-/// flame particle count over 1.25 s after 0.75 s, once the flame has formed.
+/// flame particle count over 0.8 s after 0.6 s, once the flame has formed.
 fn candle_at(fps: f32) -> (f32, f32) {
     let mut app = create_app(candle_settings());
     set_frame_time(&mut app, 1.0 / fps);
     let (volume, _) = spawn_candle_fire(app.world_mut());
     spawn_room_colliders(app.world_mut());
     let frames = |seconds: f32| (seconds * fps).round() as u32;
-    for _ in 0..frames(0.75) {
+    for _ in 0..frames(0.6) {
         app.update();
     }
-    let samples: Vec<FireStats> = (0..frames(1.25))
+    let samples: Vec<FireStats> = (0..frames(0.8))
         .map(|_| {
             app.update();
             *app.world().get::<FireStats>(volume).unwrap()

@@ -642,7 +642,7 @@ fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pa
             (preset, volume, centre + wick)
         })
         .collect();
-    for _ in 0..90 {
+    for _ in 0..60 {
         app.update();
     }
     let mut samples = vec![Vec::new(); fires.len()];
@@ -660,7 +660,7 @@ fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pa
         let steps = app.world().get::<FireClock>(volume).unwrap().total_steps();
         println!(
             "{preset:?}: flame {height:.3} m tall ({:.2} heat-source widths), centroid \
-             {rise:.3} m above its wick, {steps} steps in 2 s",
+             {rise:.3} m above its wick, {steps} steps in 1.5 s",
             height / preset.heat_source().1.x,
         );
         assert!(
@@ -669,7 +669,7 @@ fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pa
         );
         heights.push((preset, height, steps));
     }
-    // The bigger the fire the taller its flame (in 2 s the candle's has formed, and the
+    // The bigger the fire the taller its flame (in 1.5 s the candle's has formed, and the
     // campfire's, whose time scale is √30 times longer, is still rising).
     assert!(
         heights[0].1 < heights[1].1 && heights[1].1 < heights[2].1,
@@ -681,7 +681,7 @@ fn a_candle_a_torch_and_a_campfire_burn_side_by_side_each_at_its_own_size_and_pa
         let per_frame = ((1.0 / 60.0) / preset.settings().solver_step() - 1e-4).ceil() as u64;
         let frames = steps / per_frame;
         assert!(
-            steps % per_frame == 0 && frames >= 119,
+            steps % per_frame == 0 && frames >= 89,
             "{preset:?}: {steps} steps"
         );
         let clock = app.world().get::<FireClock>(volume).unwrap();

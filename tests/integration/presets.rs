@@ -39,12 +39,16 @@ fn the_candle_preset_burns_a_flame_of_a_real_candles_size() {
     assert!(samples.iter().all(|s| s.is_lit()), "the candle stays lit");
     let height = mean(samples.iter().map(|s| s.size().y + spacing));
     let width = mean(samples.iter().map(|s| s.size().x.max(s.size().z) + spacing));
+    let (wick, wick_size) = FirePreset::Candle.heat_source();
+    let rise = mean(samples.iter().map(|s| s.centroid.y - wick.y));
     println!(
         "candle preset, 0.75 to 1.5 s: flame {:.1} mm tall, {:.1} mm wide (a real candle's: \
-         30 to 50 mm by about 10 mm)",
+         30 to 50 mm by about 10 mm), its centroid {:.1} mm above the hot zone's centre",
         height * 1e3,
-        width * 1e3
+        width * 1e3,
+        rise * 1e3
     );
+    assert!(rise > 0.5 * wick_size.y, "the flame rises: {rise} m");
     assert!(
         (0.0225..0.0625).contains(&height),
         "{height} m tall against 3 to 5 cm"

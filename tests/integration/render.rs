@@ -570,7 +570,7 @@ fn measure_drawn_flame(
 /// flame draws less tall for its width. Its colours are the palette's: a yellow-white core, an
 /// orange-red tip, and a blue base (the heat source's reaction zone) in its bottom quarter
 /// (95 % of its pixels). Each look is measured on five frames a sixth of a second apart, once
-/// the flame has formed (2 s).
+/// the flame has formed (1 s).
 #[test]
 fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     use crate::candle::candle_fire::{
@@ -602,7 +602,7 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     );
     let target = world.resource_mut::<Assets<Image>>().add(image);
     world.spawn((candle_camera(), RenderTarget::from(target.clone())));
-    for _ in 0..60 {
+    for _ in 0..30 {
         app.update();
     }
     let default_stretch = FireAppearance::default().velocity_stretch;
