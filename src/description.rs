@@ -78,9 +78,9 @@ pub enum FireResolution {
 /// the paper's benches.
 ///
 /// A fire costs in proportion to `c`: the default, a candle, takes about 1,900 steps per
-/// second of 3,500 particles. The paper's own parameters ([`TestBench`](crate::paper::TestBench),
-/// [`FirePreset`](crate::FirePreset)) run at a speed of sound about equal to the flame's speed,
-/// a tenth of the cost and a far more compressible air.
+/// second of 3,500 particles. The presets ([`FirePreset`](crate::FirePreset)) are described
+/// fires. The paper's own parameters ([`TestBench`](crate::paper::TestBench)) run at a speed of
+/// sound about equal to the flame's speed, a tenth of the cost and a far more compressible air.
 #[derive(Clone, Debug, PartialEq, Reflect)]
 pub struct FireDescription {
     /// Full extents of the heat source (the hot zone around a wick, a bed of embers), m.

@@ -404,7 +404,8 @@ impl FireSolver {
 
     /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of
     /// the solids, and through the faces, where air that leaves through an open one comes back
-    /// in at the opposite one at the ambient temperature.
+    /// in at the opposite one as the air around the volume there (the ambient temperature, the
+    /// velocity of the wind and the zones).
     fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
         let dt = params.time_step;
         let p = &mut self.particles;
