@@ -322,18 +322,23 @@ fn resolve_collider(solid: GpuCollider, x: vec3<f32>, u: vec3<f32>) -> ResolvedA
     return ResolvedAir(moved, select(u, u - n * into, into < 0.0));
 }
 
+// A temperature in °C on the absolute scale, K (`equations::kelvin`).
+fn kelvin(celsius: f32) -> f32 {
+    return celsius - ABSOLUTE_ZERO_CELSIUS;
+}
+
 // The rest density of eq. (9) for gas at `temperature` (`equations::expanded_rest_density`).
 fn expanded_rest_density(p: GpuSimParams, temperature: f32) -> f32 {
-    let t0 = p.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
-    let t = temperature - ABSOLUTE_ZERO_CELSIUS;
+    let t0 = kelvin(p.ambient_temperature);
+    let t = kelvin(temperature);
     return p.rest_density / max(1.0 + p.thermal_expansion * (t - t0) / t0, 1.1920929e-7);
 }
 
 // The rate at which gas at `temperature` cools by radiating, 1/s
 // (`equations::radiative_cooling_rate`).
 fn radiative_cooling_rate(p: GpuSimParams, temperature: f32) -> f32 {
-    let t0 = p.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
-    let t = max(temperature - ABSOLUTE_ZERO_CELSIUS, 0.0);
+    let t0 = kelvin(p.ambient_temperature);
+    let t = max(kelvin(temperature), 0.0);
     return 4.0 * p.radiative_absorption * STEFAN_BOLTZMANN * (t + t0) * (t * t + t0 * t0) * t
         / AIR_HEAT_CAPACITY_KELVIN;
 }

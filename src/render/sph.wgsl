@@ -13,11 +13,11 @@
 // instead of the candidates, most of which are not neighbours. A particle with more
 // neighbours than the list holds searches its cells again, in the same order.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, ABSOLUTE_ZERO_CELSIUS, LAPLACIAN_SOFTENING,
+    GpuParticle, GpuSimParams, GpuWindZones, GpuColliders, PARTICLE_WORKGROUP, LAPLACIAN_SOFTENING,
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
-    ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight
+    ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight, kelvin
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -342,8 +342,8 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let cooling = 1.0 / (1.0 + rate * dt);
     let temperature = params.ambient_temperature + (mixed - params.ambient_temperature) * cooling;
 
-    let t = temperature - ABSOLUTE_ZERO_CELSIUS;
-    let t0 = params.ambient_temperature - ABSOLUTE_ZERO_CELSIUS;
+    let t = kelvin(temperature);
+    let t0 = kelvin(params.ambient_temperature);
     let buoyancy = params.buoyancy * ((t0 - t) / t);
     let acceleration = params.viscosity * sums.velocity_laplacian - params.mass * sums.pressure
         + buoyancy + params.external_acceleration + wind.push + confinement;

@@ -206,10 +206,10 @@ impl FireSolver {
     }
 
     /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
-    /// diffusion (12, as `κ∇²T`) and cooling (radiation and the knob), acceleration (14) with explicit viscosity
-    /// (11, `ν∇²u`) and the local `wind_zones`, drag, the CFL clamp (15) and integration (1),
-    /// with periodic wrap-around; air that wraps through an open face of the domain comes back
-    /// in at ambient temperature. The solids of [`set_boundary`](Self::set_boundary) add to
+    /// diffusion (12, as `κ∇²T`) and cooling (radiation and the knob), acceleration (14) with
+    /// explicit viscosity (11, `ν∇²u`) and the local `wind_zones`, drag, the CFL clamp (15)
+    /// and integration (1), with periodic wrap-around; air that wraps through an open face of
+    /// the domain comes back in as the air around the volume there. The solids of [`set_boundary`](Self::set_boundary) add to
     /// density, pressure, viscosity and heat flow through their boundary particles, and air
     /// that would end the step inside one is moved out to its surface.
     ///
@@ -282,9 +282,9 @@ impl FireSolver {
     }
 
     /// Particle `i`'s velocity, temperature and acceleration after this step: heat diffusion
-    /// (12) and cooling (radiation and the knob), then viscosity (11), pressure (10), buoyancy (13), the external
-    /// acceleration and wind zones (14), vorticity confinement, drag and the CFL clamp (15),
-    /// with the solids' share of each sum.
+    /// (12) and cooling (radiation and the knob), then viscosity (11), pressure (10), buoyancy
+    /// (13), the external acceleration and wind zones (14), vorticity confinement, drag and the
+    /// CFL clamp (15), with the solids' share of each sum.
     fn forces_on(
         &self,
         i: usize,

@@ -12,10 +12,10 @@ use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::equations;
 
-const FRAME: f32 = 1.0 / 60.0;
+pub(crate) const FRAME: f32 = 1.0 / 60.0;
 
 /// `preset`'s fire in a box with `boundary`'s faces, in `app` at 60 frames a second.
-fn preset_scene(mut app: App, preset: FirePreset, boundary: VolumeBoundary) -> Scene {
+pub(crate) fn preset_scene(mut app: App, preset: FirePreset, boundary: VolumeBoundary) -> Scene {
     set_frame_time(&mut app, FRAME);
     let (wick, wick_size) = preset.heat_source();
     let volume = FireVolume {

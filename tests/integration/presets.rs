@@ -3,19 +3,15 @@
 //!
 //! `cargo test --test integration presets -- --nocapture` prints the figures.
 
-use crate::common::{create_app, mean, scene_in, set_frame_time};
+use crate::air::{FRAME, preset_scene};
+use crate::common::{create_app, mean};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
-
-const FRAME: f32 = 1.0 / 60.0;
 
 /// `preset` in its open box at 60 frames a second: the flame's stats each frame for `sampled`
 /// seconds after `settle` seconds.
 fn burn(preset: FirePreset, settle: f32, sampled: f32) -> Vec<FireStats> {
-    let mut app = create_app(preset.settings());
-    set_frame_time(&mut app, FRAME);
-    let (wick, wick_size) = preset.heat_source();
-    let mut scene = scene_in(app, preset.volume(), wick, wick_size);
+    let mut scene = preset_scene(create_app(preset.settings()), preset, VolumeBoundary::Open);
     for _ in 0..(settle / FRAME).round() as u32 {
         scene.app.update();
     }
