@@ -45,7 +45,7 @@ use bevy_sph_fire::FIRE_GPU_STAGES;
 use bevy_sph_fire::GpuFireStatus;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::grid::Domain;
-use bevy_sph_fire::sim::{FireSolver, HeatBox, NeighborSearch, Particles, lattice_fill};
+use bevy_sph_fire::sim::{FireSolver, NeighborSearch, Particles, SourceBox, lattice_fill};
 use glam::Affine3A;
 use headless::{gpu_stage_path, profiled_gpu_app, set_frame_time};
 use scaled_scene::ScaledScene;
@@ -121,11 +121,11 @@ fn cpu_rows(
     const STEPS_PER_TURN: usize = 3;
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
-    let heat = [HeatBox {
-        volume_to_box: Affine3A::from_translation(-scene.wick),
-        half_extents: scene.wick_size * 0.5,
-        temperature: settings.heat_source_temperature,
-    }];
+    let heat = [SourceBox::heat(
+        Affine3A::from_translation(-scene.wick),
+        scene.wick_size * 0.5,
+        settings.heat_source_temperature,
+    )];
     let kernel = settings.kernel();
     let params = settings.sph_params(settings.gravity, Vec3::ZERO);
     let n = positions.len();

@@ -199,7 +199,7 @@ pub fn step_cpu_simulations(
         for _ in 0..clock.steps_this_frame() {
             simulation
                 .solver
-                .step(&params, &kernel, &inputs.heat, &inputs.wind_zones);
+                .step(&params, &kernel, &inputs.sources, &inputs.wind_zones);
         }
         simulation.steps += clock.steps_this_frame() as u64;
         // Every input is checked, so only a bug (or a cosmic ray) gets here: start the volume
@@ -222,6 +222,8 @@ pub fn update_fire_stats(mut volumes: Query<(&CpuSimulation, &FireVolumeInputs, 
             particles,
             simulation.solver.domain(),
             inputs.settings.flame_threshold,
+            inputs.settings.particle_mass,
+            &inputs.sources,
         );
         *stats = FireStats::from_summary(&summary, particles.len() as u32, &inputs.world_from_sim);
     }

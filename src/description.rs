@@ -9,6 +9,7 @@ use crate::settings::{
     ConfigError, ConfigProblem, FireSettings, MAX_SOLVER_STEPS_PER_FRAME, Rule,
     SMOOTHING_PER_SPACING, check, check_vec,
 };
+use crate::sim::combustion::Combustion;
 use crate::sim::equations;
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
 use crate::volume::{FireVolume, VolumeBoundary};
@@ -327,6 +328,7 @@ impl FireDescription {
             thermal_expansion: self.thermal_expansion,
             air_drag: self.air_drag,
             vorticity_confinement: self.vorticity_confinement,
+            combustion: Combustion::PARAFFIN,
         };
         settings.validate()?;
         Ok(settings)

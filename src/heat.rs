@@ -1,7 +1,7 @@
 //! [`HeatSource`]: a box that keeps the air inside it hot, like a candle wick (paper §3.3).
 
 use crate::settings::{ConfigError, Rule, check};
-use crate::sim::HeatBox;
+use crate::sim::SourceBox;
 use bevy::math::Affine3A;
 use bevy::prelude::*;
 
@@ -68,11 +68,11 @@ pub fn warn_invalid_heat_sources(sources: Query<(Entity, &HeatSource), Changed<H
 /// The enabled, valid heat sources, as boxes in a volume's
 /// [`simulation_frame`](crate::volume::simulation_frame) `world_from_sim`: what both backends
 /// heat the volume with.
-pub(crate) fn heat_boxes<'a>(
+pub(crate) fn heat_source_boxes<'a>(
     sources: impl Iterator<Item = (&'a HeatSource, &'a GlobalTransform)>,
     world_from_sim: &Affine3A,
     default_temperature: f32,
-) -> Vec<HeatBox> {
+) -> Vec<SourceBox> {
     sources
         .filter(|(source, transform)| {
             source.enabled
@@ -80,10 +80,12 @@ pub(crate) fn heat_boxes<'a>(
                 && transform.affine().is_finite()
                 && transform.affine().matrix3.determinant().is_normal()
         })
-        .map(|(source, transform)| HeatBox {
-            volume_to_box: transform.affine().inverse() * *world_from_sim,
-            half_extents: source.size * 0.5,
-            temperature: source.temperature.unwrap_or(default_temperature),
+        .map(|(source, transform)| {
+            SourceBox::heat(
+                transform.affine().inverse() * *world_from_sim,
+                source.size * 0.5,
+                source.temperature.unwrap_or(default_temperature),
+            )
         })
         .collect()
 }

@@ -6,11 +6,12 @@
 //! once and reaches both.
 
 use crate::collider::VolumeSolids;
-use crate::heat::{HeatSource, heat_boxes};
+use crate::fuel::{FuelSource, FuelSourceState, fuel_source_boxes};
+use crate::heat::{HeatSource, heat_source_boxes};
 use crate::motion::FireMotion;
 use crate::settings::{ActiveFireSettings, FireSettings, VolumeSettings};
 use crate::sim::boundary::SolidBoundary;
-use crate::sim::{HeatBox, SphParams, VolumeWindZone};
+use crate::sim::{SourceBox, SphParams, VolumeWindZone};
 use crate::status::FireVolumeStatus;
 use crate::volume::{FireVolume, simulation_frame};
 use crate::wind::{SurroundingAir, Wind, WindZone, volume_wind_zones};
@@ -35,8 +36,12 @@ pub struct FireVolumeInputs {
     /// settings' [`solver_step`](FireSettings::solver_step) (each backend takes the frame's own
     /// step length, [`FireClock::step_length`](crate::FireClock::step_length)).
     pub params: SphParams,
-    /// The enabled, valid heat sources, as boxes in its frame.
-    pub heat: Vec<HeatBox>,
+    /// The valid fuel sources, then the enabled, valid heat sources, as boxes in its frame
+    /// (a heat source's temperature wins where they overlap).
+    pub sources: Vec<SourceBox>,
+    /// The entities of the fuel sources at the start of `sources`, in order: whose gas its
+    /// [`FireStats::source_gas`](crate::FireStats::source_gas) is.
+    pub fuel_sources: Vec<Entity>,
     /// The wind zones that reach it, nearest first, at most
     /// [`MAX_WIND_ZONES`](crate::MAX_WIND_ZONES).
     pub wind_zones: Vec<VolumeWindZone>,
@@ -56,7 +61,8 @@ impl PartialEq for FireVolumeInputs {
             && self.volume == other.volume
             && self.world_from_sim == other.world_from_sim
             && self.params == other.params
-            && self.heat == other.heat
+            && self.sources == other.sources
+            && self.fuel_sources == other.fuel_sources
             && self.wind_zones == other.wind_zones
     }
 }
@@ -69,7 +75,8 @@ impl Default for FireVolumeInputs {
             settings,
             volume: FireVolume::new(Vec3::ZERO, 0),
             world_from_sim: Affine3A::IDENTITY,
-            heat: Vec::new(),
+            sources: Vec::new(),
+            fuel_sources: Vec::new(),
             wind_zones: Vec::new(),
             solids: None,
         }
@@ -94,6 +101,7 @@ pub fn update_volume_inputs(
     global: Res<ActiveFireSettings>,
     wind: Res<Wind>,
     sources: Query<(&HeatSource, &GlobalTransform)>,
+    fuel: Query<(Entity, &FuelSource, &FuelSourceState, &GlobalTransform)>,
     zones: Query<(&WindZone, &GlobalTransform)>,
     mut volumes: Query<(
         Entity,
@@ -115,14 +123,17 @@ pub fn update_volume_inputs(
         }
         let world_from_sim = simulation_frame(transform);
         let volume = volume.in_world(transform);
+        let (mut boxes, fuel_sources) = fuel_source_boxes(fuel.iter(), &world_from_sim, settings);
+        boxes.extend(heat_source_boxes(
+            sources.iter(),
+            &world_from_sim,
+            settings.heat_source_temperature,
+        ));
         let new = FireVolumeInputs {
             params: settings
                 .sph_params_in(&world_from_sim, &SurroundingAir::seen_from(&wind, motion)),
-            heat: heat_boxes(
-                sources.iter(),
-                &world_from_sim,
-                settings.heat_source_temperature,
-            ),
+            sources: boxes,
+            fuel_sources,
             wind_zones: volume_wind_zones(zones.iter(), &world_from_sim, 0.5 * volume.size, entity),
             solids: solids.boundary().cloned(),
             settings: settings.clone(),

@@ -131,6 +131,7 @@ pub mod clock;
 pub mod collider;
 mod cpu;
 pub mod description;
+pub mod fuel;
 pub mod heat;
 pub mod inputs;
 pub mod motion;
@@ -149,6 +150,9 @@ pub use clock::FireClock;
 pub use collider::{ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use cpu::{CpuSimulation, FireCpuThreads};
 pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution};
+pub use fuel::{
+    Combustion, FuelIgnited, FuelRelease, FuelSource, FuelSourceState, FuelWentOut, Wick,
+};
 pub use heat::HeatSource;
 pub use inputs::FireVolumeInputs;
 pub use motion::{FireMotion, MAX_MOTION_SPEED};
@@ -202,7 +206,8 @@ pub mod prelude {
         ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
         FireCollider, FireCpuThreads, FireDescription, FirePalette, FirePlugin, FirePreset,
         FireQuality, FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus,
-        HeatSource, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        FuelIgnited, FuelSource, FuelSourceState, FuelWentOut, HeatSource, VolumeBoundary,
+        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -213,8 +218,9 @@ pub mod prelude {
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FireSystems {
     /// Validates changed [`FireSettings`], checks every volume into its [`FireVolumeStatus`],
-    /// folds [`WindGust`]s into [`Wind`], samples colliders, computes each volume's
-    /// [`FireVolumeInputs`] and advances the [`FireClock`].
+    /// folds [`WindGust`]s into [`Wind`], samples colliders, advances the [`FireClock`], keeps
+    /// every [`FuelSource`]'s state (sending [`FuelIgnited`] and [`FuelWentOut`]) and computes
+    /// each volume's [`FireVolumeInputs`].
     Configure,
     /// Creates and frees volumes' particles and steps the simulation.
     Simulate,
@@ -335,6 +341,8 @@ impl Plugin for FireSimulationPlugin {
             // app pumped with `update()` alone never finishes, and runs on the CPU).
             .insert_resource(render::ActiveFireBackend(FireBackend::Cpu))
             .add_message::<WindGust>()
+            .add_message::<FuelIgnited>()
+            .add_message::<FuelWentOut>()
             .init_resource::<Wind>()
             .init_resource::<ActiveFireSettings>();
         if !app.world().contains_resource::<FireSettings>() {
@@ -373,6 +381,8 @@ fn register_fire_types(app: &mut App) {
         .register_type::<FireVolume>()
         .register_type::<FireStats>()
         .register_type::<HeatSource>()
+        .register_type::<FuelSource>()
+        .register_type::<FuelSourceState>()
         .register_type::<Wind>()
         .register_type::<WindZone>()
         .register_type::<FireQuality>()
@@ -407,13 +417,15 @@ fn add_configure_systems(app: &mut App, schedule: InternedScheduleLabel) {
             (
                 motion::track_fire_motion,
                 collider::update_volume_solids,
+                fuel::update_fuel_sources,
                 inputs::update_volume_inputs,
             )
                 .chain()
-                .after(status::check_fire_volumes)
+                .after(clock::advance_fire_clocks)
                 .after(wind::update_wind),
             collider::warn_invalid_fire_colliders,
             heat::warn_invalid_heat_sources,
+            fuel::warn_invalid_fuel_sources,
             wind::warn_invalid_wind_zones,
             render::restore_fire_backend,
         )

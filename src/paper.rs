@@ -2,7 +2,7 @@
 //! [`FireSettings`]' physical description. For comparing with the paper; a game starts from
 //! a [`FirePreset`](crate::FirePreset) or a [`FireDescription`](crate::FireDescription).
 
-use crate::settings::{FireSettings, TABLE_1_SMOOTHING_PER_SPACING};
+use crate::settings::{Combustion, FireSettings, TABLE_1_SMOOTHING_PER_SPACING};
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
 use bevy::prelude::*;
 
@@ -113,6 +113,7 @@ impl TestBench {
             thermal_expansion: 0.0,
             air_drag: 1.5,
             vorticity_confinement: 0.0,
+            combustion: Combustion::PARAFFIN,
         }
     }
 

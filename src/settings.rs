@@ -5,6 +5,7 @@
 pub use crate::paper::TestBench;
 pub use crate::presets::FirePreset;
 use crate::sim::SphParams;
+pub use crate::sim::combustion::Combustion;
 use crate::sim::equations;
 use crate::sim::kernel::{CubicSpline, SmoothingKernel};
 pub use crate::validation::{
@@ -161,6 +162,10 @@ pub struct FireSettings {
     /// eddies a fire larger than a candle needs back up, as the acceleration `ε s (N × ω)`.
     /// Not in the paper (its conclusion names the lack); 0, the benches' value, turns it off.
     pub vorticity_confinement: f32,
+    /// The fuel that [`FuelSource`](crate::FuelSource)s release into the volume and how it
+    /// burns ([`Combustion`], paraffin by default). Not in the paper, whose heat sources are
+    /// boxes held hot; a volume with no fuel source burns nothing.
+    pub combustion: Combustion,
 }
 
 impl Default for FireSettings {
@@ -229,6 +234,29 @@ impl FireSettings {
         ];
         for (fields, value) in vectors {
             check_vec(OWNER, fields, value, Rule::Acceleration)?;
+        }
+        self.check_combustion()
+    }
+
+    /// The fuel's properties: a heat of combustion no larger than can heat pure fuel to
+    /// [`MAX_TEMPERATURE_CELSIUS`], a share of soot from 0 to 1, rates bounded as the
+    /// accelerations are, temperatures above absolute zero.
+    fn check_combustion(&self) -> Result<(), ConfigError> {
+        use Rule::{AboveAbsoluteZero, Range};
+        let c = &self.combustion;
+        let most_heat = MAX_TEMPERATURE_CELSIUS * crate::sim::combustion::GAS_SPECIFIC_HEAT;
+        #[rustfmt::skip]
+        let fields: [(&'static str, f32, Rule); 7] = [
+            ("combustion.heat_of_combustion", c.heat_of_combustion, Range(0.0, most_heat)),
+            ("combustion.stoichiometric_oxygen", c.stoichiometric_oxygen, Range(f32::MIN_POSITIVE, 1.0e3)),
+            ("combustion.ignition_temperature", c.ignition_temperature, AboveAbsoluteZero),
+            ("combustion.burn_rate", c.burn_rate, Range(0.0, MAX_ACCELERATION)),
+            ("combustion.soot_yield", c.soot_yield, Range(0.0, 1.0)),
+            ("combustion.condensation_temperature", c.condensation_temperature, AboveAbsoluteZero),
+            ("combustion.condensation_rate", c.condensation_rate, Range(0.0, MAX_ACCELERATION)),
+        ];
+        for (field, value, rule) in fields {
+            check(OWNER, field, value, rule)?;
         }
         Ok(())
     }
@@ -399,6 +427,7 @@ impl FireSettings {
             air_drag: self.air_drag,
             air_velocity: Vec3::ZERO,
             vorticity_confinement: self.vorticity_confinement,
+            combustion: self.combustion,
         }
     }
 }

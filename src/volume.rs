@@ -339,6 +339,19 @@ pub struct FireStats {
     pub max: Vec3,
     /// Highest particle temperature in the volume, °C.
     pub max_temperature: f32,
+    /// Heat the volume's burning releases, W (its last step's): what its
+    /// [`FuelSource`](crate::FuelSource)s' fuel gives as it burns. Heat sources hold their
+    /// boxes hot and release none.
+    pub heat_release_rate: f32,
+    /// Unburnt fuel vapour in the volume, kg.
+    pub fuel_mass: f32,
+    /// Smoke in the volume, kg: soot and condensed vapour.
+    pub smoke_mass: f32,
+    /// The gas in each of the volume's first
+    /// [`MEASURED_SOURCES`](crate::sim::MEASURED_SOURCES) fuel sources' boxes, in the order of
+    /// [`FireVolumeInputs::fuel_sources`](crate::FireVolumeInputs::fuel_sources): what their
+    /// wicks feel of their flames.
+    pub source_gas: [crate::sim::SourceGas; crate::sim::MEASURED_SOURCES],
 }
 
 impl FireStats {
@@ -389,6 +402,10 @@ impl FireStats {
             min,
             max,
             max_temperature: summary.max_temperature,
+            heat_release_rate: summary.heat_release,
+            fuel_mass: summary.fuel_mass,
+            smoke_mass: summary.smoke_mass,
+            source_gas: summary.sources,
         }
     }
 }

@@ -11,6 +11,10 @@ struct GpuParticle {
     density: f32,
     acceleration: vec3<f32>,
     pressure: f32,
+    // Mass fractions of fuel, oxygen and smoke (`sim::combustion::Composition`).
+    composition: vec3<f32>,
+    // Heat its burning released in the last step, W/kg.
+    heat_release: f32,
 }
 
 struct GpuSimParams {
@@ -40,7 +44,7 @@ struct GpuSimParams {
     radiative_absorption: f32,
     // How far hot gas expands, 0 to 1.
     thermal_expansion: f32,
-    heat_box_count: u32,
+    source_box_count: u32,
     flame_threshold: f32,
     kernel_norm: f32,
     vorticity_confinement: f32,
@@ -55,13 +59,30 @@ struct GpuSimParams {
     neighbor_capacity: u32,
     // Rows of the neighbour table its first page holds; the rest are in the second.
     neighbor_page_rows: u32,
+    // The fuel (`sim::combustion::Combustion`): the temperature rise of burning all of a
+    // particle, dH / c_p, K; then its constants as there.
+    combustion_heat: f32,
+    stoichiometric_oxygen: f32,
+    ignition_temperature: f32,
+    burn_rate: f32,
+    soot_yield: f32,
+    condensation_temperature: f32,
+    condensation_rate: f32,
+    heat_of_combustion: f32,
 }
 
-struct GpuHeatBox {
+// A heat or fuel source (`sim::SourceBox`): the air inside takes `temperature` where
+// `holds_temperature` is 1, and fuel vapour is mixed into each particle inside at
+// `fuel_release` kg/s.
+struct GpuSourceBox {
     // Volume-local position to the box's own frame, where the box is centred and axis-aligned.
     volume_to_box: mat4x4<f32>,
     half_extents: vec3<f32>,
     temperature: f32,
+    fuel_release: f32,
+    vapour_temperature: f32,
+    holds_temperature: u32,
+    padding: u32,
 }
 
 // A local draught (src/sim/mod.rs `VolumeWindZone`): `acceleration` and the air's `velocity`
@@ -341,4 +362,52 @@ fn radiative_cooling_rate(p: GpuSimParams, temperature: f32) -> f32 {
     let t = max(kelvin(temperature), 0.0);
     return 4.0 * p.radiative_absorption * STEFAN_BOLTZMANN * (t + t0) * (t * t + t0 * t0) * t
         / AIR_HEAT_CAPACITY_KELVIN;
+}
+
+// Oxygen's share of air by mass (`combustion::AIR_OXYGEN`).
+const AIR_OXYGEN: f32 = 0.232;
+
+// Fresh air's composition: no fuel, air's oxygen, no smoke.
+fn fresh_air() -> vec3<f32> {
+    return vec3<f32>(0.0, AIR_OXYGEN, 0.0);
+}
+
+// A particle after `burn`: its composition, temperature, and heat released, W/kg.
+struct Burnt {
+    composition: vec3<f32>,
+    temperature: f32,
+    heat_release: f32,
+}
+
+// One step of the one-step reaction (`combustion::burn`): fuel, then smoke, burns with the
+// oxygen there is above the ignition temperature and soot forms from the fuel left short of
+// air; below the condensation temperature vapour condenses into smoke.
+fn burn(p: GpuSimParams, composition: vec3<f32>, temperature: f32, dt: f32) -> Burnt {
+    var y_f = composition.x;
+    var y_o = composition.y;
+    var y_s = composition.z;
+    let s = p.stoichiometric_oxygen;
+    var burnt = 0.0;
+    if kelvin(temperature) > kelvin(p.ignition_temperature) {
+        let share = 1.0 - exp(-p.burn_rate * dt);
+        let burnt_fuel = share * min(y_f, y_o / s);
+        y_f -= burnt_fuel;
+        y_o = max(y_o - s * burnt_fuel, 0.0);
+        let burnt_smoke = share * min(y_s, y_o / s);
+        y_s -= burnt_smoke;
+        y_o = max(y_o - s * burnt_smoke, 0.0);
+        burnt = burnt_fuel + burnt_smoke;
+        let soot = p.soot_yield * share * max(y_f - y_o / s, 0.0);
+        y_f -= soot;
+        y_s += soot;
+    } else if kelvin(temperature) < kelvin(p.condensation_temperature) {
+        let condensed = (1.0 - exp(-p.condensation_rate * dt)) * y_f;
+        y_f -= condensed;
+        y_s += condensed;
+    }
+    var heat_release = 0.0;
+    if dt > 0.0 {
+        heat_release = burnt * p.heat_of_combustion / dt;
+    }
+    return Burnt(vec3<f32>(y_f, y_o, y_s), temperature + burnt * p.combustion_heat, heat_release);
 }

@@ -7,14 +7,18 @@ use super::simulation::NeighborTable;
 use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::settings::FireSettings;
 use crate::sim::boundary::{SolidBoundary, SolidCollider};
+use crate::sim::combustion::Composition;
 use crate::sim::grid::Domain;
-use crate::sim::{FlameSummary, HeatBox, Particles, SphParams, VolumeWindZone};
+use crate::sim::{
+    FlameSummary, MEASURED_SOURCES, Particles, SourceBox, SourceGas, SphParams, VolumeWindZone,
+};
 use crate::wind::MAX_WIND_ZONES;
 use bevy::math::{Mat4, UVec3, Vec3};
 use bytemuck::{Pod, Zeroable};
 
-/// One particle as the GPU stores it (48 bytes): the state the simulation steps and the
-/// billboards draw, plus the density, pressure and acceleration of the last step.
+/// One particle as the GPU stores it (64 bytes): the state the simulation steps and the
+/// billboards draw, plus the density, pressure and acceleration of the last step, what it is
+/// made of and the heat its burning released.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuParticle {
@@ -30,16 +34,26 @@ pub struct GpuParticle {
     pub acceleration: [f32; 3],
     /// Pressure of the last step, eq. (9).
     pub pressure: f32,
+    /// Mass fractions of fuel, oxygen and smoke ([`Composition`]).
+    pub composition: [f32; 3],
+    /// Heat its burning released in the last step, W per kg of it.
+    pub heat_release: f32,
 }
 
 impl GpuParticle {
-    /// A particle at rest.
+    /// A particle of fresh air at rest.
     pub fn at_rest(position: Vec3, temperature: f32) -> Self {
         Self {
             position: position.to_array(),
             temperature,
+            composition: Composition::AIR.to_vec3().to_array(),
             ..Self::default()
         }
+    }
+
+    /// What it is made of.
+    pub fn composition(&self) -> Composition {
+        Composition::from_vec3(Vec3::from_array(self.composition))
     }
 
     /// The position as a vector.
@@ -62,6 +76,8 @@ impl GpuParticle {
                 density: particles.densities[i],
                 acceleration: particles.accelerations[i].to_array(),
                 pressure: particles.pressures[i],
+                composition: particles.compositions[i].to_vec3().to_array(),
+                heat_release: particles.heat_releases[i],
             })
             .collect()
     }
@@ -79,6 +95,8 @@ impl GpuParticle {
                 .iter()
                 .map(|p| Vec3::from_array(p.acceleration))
                 .collect(),
+            compositions: particles.iter().map(GpuParticle::composition).collect(),
+            heat_releases: particles.iter().map(|p| p.heat_release).collect(),
         }
     }
 
@@ -139,7 +157,7 @@ pub struct GpuSimParams {
     /// How far hot gas expands, 0 to 1 (the rest density at each particle's temperature).
     pub thermal_expansion: f32,
     /// Entries of the heat-box buffer in use.
-    pub heat_box_count: u32,
+    pub source_box_count: u32,
     /// Temperature above which a particle is flame.
     pub flame_threshold: f32,
     /// The cubic spline's `1/(π s³)`.
@@ -160,6 +178,22 @@ pub struct GpuSimParams {
     pub neighbor_capacity: u32,
     /// Rows of the neighbour table in its first page (see [`NeighborTable`]).
     pub neighbor_page_rows: u32,
+    /// The temperature rise of burning all of a particle, `ΔH_c / c_p`, K.
+    pub combustion_heat: f32,
+    /// Kilograms of oxygen a kilogram of fuel burns with.
+    pub stoichiometric_oxygen: f32,
+    /// Temperature above which fuel burns, °C.
+    pub ignition_temperature: f32,
+    /// Rate at which hot gas burns its limiting reactant, 1/s.
+    pub burn_rate: f32,
+    /// Share of the fuel hot gas short of air cannot burn that turns to soot per burn time.
+    pub soot_yield: f32,
+    /// Temperature below which unburnt vapour condenses into smoke, °C.
+    pub condensation_temperature: f32,
+    /// Rate at which cooled vapour condenses, 1/s.
+    pub condensation_rate: f32,
+    /// The heat of combustion, J/kg: what the heat release is counted in.
+    pub heat_of_combustion: f32,
     /// Pads the uniform to its WGSL size (the struct's 16-byte alignment).
     pub padding: [u32; 1],
 }
@@ -193,7 +227,7 @@ impl GpuSimParams {
             cooling_rate: params.cooling_rate,
             radiative_absorption: params.radiative_absorption,
             thermal_expansion: params.thermal_expansion,
-            heat_box_count: 0,
+            source_box_count: 0,
             flame_threshold: settings.flame_threshold,
             kernel_norm: 1.0 / (std::f32::consts::PI * s * s * s),
             vorticity_confinement: params.vorticity_confinement,
@@ -202,6 +236,14 @@ impl GpuSimParams {
             collider_count: 0,
             neighbor_capacity: 0,
             neighbor_page_rows: 1,
+            combustion_heat: params.combustion.temperature_rise(1.0),
+            stoichiometric_oxygen: params.combustion.stoichiometric_oxygen,
+            ignition_temperature: params.combustion.ignition_temperature,
+            burn_rate: params.combustion.burn_rate,
+            soot_yield: params.combustion.soot_yield,
+            condensation_temperature: params.combustion.condensation_temperature,
+            condensation_rate: params.combustion.condensation_rate,
+            heat_of_combustion: params.combustion.heat_of_combustion,
             padding: [0; 1],
         }
     }
@@ -212,7 +254,7 @@ impl GpuSimParams {
         self,
         particle_count: u32,
         cells: UVec3,
-        [heat_box_count, wind_zone_count, collider_count]: [u32; 3],
+        [source_box_count, wind_zone_count, collider_count]: [u32; 3],
         table: NeighborTable,
     ) -> Self {
         let domain_size = Vec3::from_array(self.domain_size);
@@ -221,7 +263,7 @@ impl GpuSimParams {
             cells: cells.to_array(),
             cell_count: cells.element_product(),
             cell_size: (domain_size / cells.as_vec3()).to_array(),
-            heat_box_count,
+            source_box_count,
             wind_zone_count,
             collider_count,
             neighbor_capacity: table.capacity,
@@ -231,24 +273,36 @@ impl GpuSimParams {
     }
 }
 
-/// A box heat source in a volume's frame.
+/// A box heat or fuel source in a volume's frame ([`SourceBox`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct GpuHeatBox {
+pub struct GpuSourceBox {
     /// Volume-local positions to the box's frame (column-major).
     pub volume_to_box: [[f32; 4]; 4],
     /// Half the box's extents.
     pub half_extents: [f32; 3],
-    /// The temperature it sets, °C.
+    /// The temperature it holds the air at, °C, where `holds_temperature` is 1.
     pub temperature: f32,
+    /// Fuel vapour released into each particle inside, kg/s.
+    pub fuel_release: f32,
+    /// The vapour's temperature, °C.
+    pub vapour_temperature: f32,
+    /// 1 for a heat source, whose `temperature` the air inside takes; 0 for one that holds none.
+    pub holds_temperature: u32,
+    /// Pads the struct to its WGSL size.
+    pub padding: u32,
 }
 
-impl From<&HeatBox> for GpuHeatBox {
-    fn from(heat: &HeatBox) -> Self {
+impl From<&SourceBox> for GpuSourceBox {
+    fn from(source: &SourceBox) -> Self {
         Self {
-            volume_to_box: Mat4::from(heat.volume_to_box).to_cols_array_2d(),
-            half_extents: heat.half_extents.to_array(),
-            temperature: heat.temperature,
+            volume_to_box: Mat4::from(source.volume_to_box).to_cols_array_2d(),
+            half_extents: source.half_extents.to_array(),
+            temperature: source.temperature.unwrap_or(0.0),
+            fuel_release: source.fuel_release,
+            vapour_temperature: source.vapour_temperature,
+            holds_temperature: source.temperature.is_some() as u32,
+            padding: 0,
         }
     }
 }
@@ -410,7 +464,23 @@ pub struct GpuFlameStats {
     pub max: [f32; 3],
     /// Particles reduced whose position, velocity and temperature are all finite.
     pub particle_count: u32,
+    /// Heat their burning released in the last step, W.
+    pub heat_release: f32,
+    /// Fuel vapour in them, kg.
+    pub fuel_mass: f32,
+    /// Smoke in them, kg.
+    pub smoke_mass: f32,
+    /// Pads the row to 16 bytes.
+    pub padding: u32,
+    /// Sum of the temperatures of the particles inside each of the first source boxes, °C
+    /// (a `vec4` in WGSL, one lane per source).
+    pub source_temperature_sum: [f32; MEASURED_SOURCES],
+    /// How many particles are inside each of them.
+    pub source_particles: [u32; MEASURED_SOURCES],
 }
+
+// The WGSL holds the measured sources' sums in `vec4`s.
+const _: () = assert!(MEASURED_SOURCES == 4);
 
 impl GpuFlameStats {
     /// The same summary [`summarize_flame`](crate::sim::summarize_flame) makes on the CPU (an
@@ -435,6 +505,13 @@ impl GpuFlameStats {
             min,
             max,
             max_temperature: self.max_temperature,
+            heat_release: self.heat_release,
+            fuel_mass: self.fuel_mass,
+            smoke_mass: self.smoke_mass,
+            sources: std::array::from_fn(|k| SourceGas {
+                temperature_sum: self.source_temperature_sum[k],
+                particles: self.source_particles[k],
+            }),
         }
     }
 
@@ -470,7 +547,7 @@ pub struct GpuReactionZone {
 
 impl GpuReactionZone {
     /// The zone of `heat`, with `up` the volume's up.
-    pub fn new(heat: &GpuHeatBox, up: Vec3) -> Self {
+    pub fn new(heat: &GpuSourceBox, up: Vec3) -> Self {
         let volume_to_box = Mat4::from_cols_array_2d(&heat.volume_to_box);
         Self {
             volume_to_box: heat.volume_to_box,

@@ -1,8 +1,8 @@
-// The uniform-grid counting sort of one substep (Hoetzlein's Fluids v3 scheme): heat sources
-// and atomic cell counts in one pass, an exclusive prefix sum (`scan.wgsl`), then a scatter
+// The uniform-grid counting sort of one substep (Hoetzlein's Fluids v3 scheme): heat and fuel
+// sources and atomic cell counts in one pass, an exclusive prefix sum (`scan.wgsl`), then a scatter
 // that copies each particle into cell order so neighbour reads are contiguous.
 #import bevy_sph_fire::common::{
-    GpuParticle, GpuSimParams, GpuHeatBox, PARTICLE_WORKGROUP, cell_coord, cell_index
+    GpuParticle, GpuSimParams, GpuSourceBox, PARTICLE_WORKGROUP, cell_coord, cell_index
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -10,7 +10,7 @@
 @group(0) @binding(#{BINDING_SORTED}) var<storage, read_write> sorted: array<GpuParticle>;
 @group(0) @binding(#{BINDING_CELL_START}) var<storage, read_write> cell_start: array<atomic<u32>>;
 @group(0) @binding(#{BINDING_PARTICLE_CELL}) var<storage, read_write> particle_cell: array<vec2<u32>>;
-@group(0) @binding(#{BINDING_HEAT_BOXES}) var<storage, read> heat_boxes: array<GpuHeatBox>;
+@group(0) @binding(#{BINDING_SOURCE_BOXES}) var<storage, read> source_boxes: array<GpuSourceBox>;
 
 @compute @workgroup_size(#{SCAN_BLOCK})
 fn clear_cells(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -28,14 +28,27 @@ fn count_cells(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let x = particles[i].position;
-    // Paper §3.3: a particle inside a heat source takes its temperature; the last source
-    // listed wins where they overlap.
-    for (var b = 0u; b < params.heat_box_count; b++) {
-        let local = (heat_boxes[b].volume_to_box * vec4<f32>(x, 1.0)).xyz;
-        if all(abs(local) <= heat_boxes[b].half_extents) {
-            particles[i].temperature = heat_boxes[b].temperature;
+    // Paper §3.3: a particle inside a heat source takes its temperature, the last source
+    // listed where they overlap; a fuel source mixes in the vapour it released over the step,
+    // at the vapour's temperature (`FireSolver::apply_sources`).
+    var temperature = particles[i].temperature;
+    var composition = particles[i].composition;
+    for (var b = 0u; b < params.source_box_count; b++) {
+        let source = source_boxes[b];
+        let local = (source.volume_to_box * vec4<f32>(x, 1.0)).xyz;
+        if all(abs(local) <= source.half_extents) {
+            let a = clamp(source.fuel_release * params.time_step / params.mass, 0.0, 1.0);
+            if a > 0.0 {
+                composition = composition * (1.0 - a) + vec3<f32>(a, 0.0, 0.0);
+                temperature += a * (source.vapour_temperature - temperature);
+            }
+            if source.holds_temperature == 1u {
+                temperature = source.temperature;
+            }
         }
     }
+    particles[i].temperature = temperature;
+    particles[i].composition = composition;
     let cell = cell_index(params, cell_coord(params, x));
     let rank = atomicAdd(&cell_start[cell], 1u);
     particle_cell[i] = vec2<u32>(cell, rank);

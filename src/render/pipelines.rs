@@ -33,8 +33,9 @@ pub const PARTICLE_WORKGROUP: u32 = 64;
 /// Entries one workgroup of the prefix sum scans (`SCAN_BLOCK` in WGSL); also the workgroup
 /// size of the cell clear.
 pub const SCAN_BLOCK: u32 = 256;
-/// Invocations per workgroup of the stats reduction (`STATS_WORKGROUP` in WGSL).
-pub const STATS_WORKGROUP: u32 = 256;
+/// Invocations per workgroup of the stats reduction (`STATS_WORKGROUP` in WGSL): 128 of the
+/// 112-byte `GpuFlameStats` in the tree's workgroup memory fit the 16 KiB every device has.
+pub const STATS_WORKGROUP: u32 = 128;
 /// Particles each invocation of the stats reduction folds in before its workgroup's tree
 /// (`STATS_PARTICLES_PER_LANE` in WGSL): on lavapipe the tree's barriers were most of the
 /// reduction's cost.
@@ -59,7 +60,7 @@ pub enum SimBinding {
     /// Each particle's cell and rank in it.
     ParticleCell,
     /// The heat boxes.
-    HeatBoxes,
+    SourceBoxes,
     /// The neighbour table's first page: the counts, then the first rows of the lists.
     Neighbors,
     /// The stats reduction's workgroup partials, then its result.
@@ -80,7 +81,7 @@ impl SimBinding {
         SimBinding::Sorted,
         SimBinding::CellStart,
         SimBinding::ParticleCell,
-        SimBinding::HeatBoxes,
+        SimBinding::SourceBoxes,
         SimBinding::Neighbors,
         SimBinding::Partials,
         SimBinding::NeighborsSecondPage,
@@ -101,7 +102,7 @@ impl SimBinding {
             SimBinding::Sorted => "BINDING_SORTED",
             SimBinding::CellStart => "BINDING_CELL_START",
             SimBinding::ParticleCell => "BINDING_PARTICLE_CELL",
-            SimBinding::HeatBoxes => "BINDING_HEAT_BOXES",
+            SimBinding::SourceBoxes => "BINDING_SOURCE_BOXES",
             SimBinding::Neighbors => "BINDING_NEIGHBORS",
             SimBinding::Partials => "BINDING_PARTIALS",
             SimBinding::NeighborsSecondPage => "BINDING_NEIGHBORS_SECOND_PAGE",
@@ -115,7 +116,7 @@ impl SimBinding {
             SimBinding::Params | SimBinding::WindZones | SimBinding::Colliders => {
                 uniform_buffer_sized(false, None)
             }
-            SimBinding::HeatBoxes => storage_buffer_read_only_sized(false, None),
+            SimBinding::SourceBoxes => storage_buffer_read_only_sized(false, None),
             _ => storage_buffer_sized(false, None),
         }
     }
@@ -140,6 +141,7 @@ pub fn fire_shader_defs() -> Vec<ShaderDefVal> {
         count("MAX_FIRE_COLLIDERS", MAX_FIRE_COLLIDERS),
         count("EMISSION_SAMPLES", EMISSION_SAMPLES),
         count("MAX_REACTION_ZONES", MAX_REACTION_ZONES),
+        count("MEASURED_SOURCES", crate::sim::MEASURED_SOURCES),
     ];
     defs.extend(
         SimBinding::ALL

@@ -17,7 +17,8 @@
     NEIGHBOR_ROWS, cell_coord, open_axes, neighbor_slot,
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
-    ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight, kelvin
+    ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight, kelvin,
+    fresh_air, burn
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -222,6 +223,7 @@ fn compute_vorticity(@builtin(global_invocation_id) id: vec3<u32>) {
 struct ForceSums {
     temperature_laplacian: f32,
     velocity_laplacian: vec3<f32>,
+    composition_laplacian: vec3<f32>,
     pressure: vec3<f32>,
     vorticity_gradient: vec3<f32>,
 }
@@ -252,8 +254,11 @@ fn add_neighbor_forces(
     let open_air = is_across_open_face(me.position, sorted[j].position, d);
     let t_j = select(sorted[j].temperature, params.ambient_temperature, open_air);
     let u_j = select(sorted[j].velocity, me.velocity, open_air);
+    // Fuel, oxygen and smoke mix as heat does (`composition_laplacian`).
+    let c_j = select(sorted[j].composition, fresh_air(), open_air);
     (*sums).temperature_laplacian += c * (t_j - me.temperature);
     (*sums).velocity_laplacian += c * (u_j - me.velocity);
+    (*sums).composition_laplacian += c * (c_j - me.composition);
     let gradient = gradient_from_derivative(params, d, r, dw);
     (*sums).pressure +=
         (own_pressure + sorted[j].pressure * inv_density * inv_density) * gradient;
@@ -263,7 +268,8 @@ fn add_neighbor_forces(
     }
 }
 
-// For every particle: diffusion (12, as kappa * laplacian T) and cooling, acceleration (14)
+// For every particle: diffusion (12, as kappa * laplacian T, and of fuel, oxygen and smoke),
+// burning and cooling, acceleration (14)
 // with pressure (10), explicit Morris viscosity (11, nu * laplacian u), buoyancy (13), wind
 // and local draughts, drag, the CFL clamp (15) and integration (1) with periodic wrap-around. Reads
 // `sorted`, writes the next state to `particles` at the same index.
@@ -336,8 +342,16 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let dt = params.time_step;
     let drag = 1.0 / (1.0 + params.air_drag * sponge_weight(params, me.position) * dt);
-    // Cooling, the knob and radiation, relaxes to ambient implicitly (`forces_on`).
-    let mixed = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
+    // Diffusion, then burning, then cooling (the knob and radiation), which relaxes to
+    // ambient implicitly (`forces_on`).
+    let diffused = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
+    let burnt = burn(
+        params,
+        me.composition + dt * params.thermal_diffusivity * sums.composition_laplacian,
+        diffused,
+        dt,
+    );
+    let mixed = burnt.temperature;
     let rate = params.cooling_rate + radiative_cooling_rate(params, mixed);
     let cooling = 1.0 / (1.0 + rate * dt);
     let temperature = params.ambient_temperature + (mixed - params.ambient_temperature) * cooling;
@@ -373,5 +387,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
         me.density,
         acceleration,
         me.pressure,
+        select(burnt.composition, fresh_air(), recycled),
+        burnt.heat_release,
     );
 }

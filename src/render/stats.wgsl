@@ -2,8 +2,10 @@
 // and a one-workgroup pass over the partials. The first finds the hottest particle (the
 // anchor); the second sums the flame particles' positions unwrapped to their periodic image
 // nearest the anchor, as `summarize_flame` does on the CPU, so a flame bent across a face
-// stays in one piece.
-#import bevy_sph_fire::common::{GpuParticle, GpuSimParams, open_axes, periodic_offset}
+// stays in one piece, and with them the burning and the gas in the first source boxes.
+#import bevy_sph_fire::common::{
+    GpuParticle, GpuSimParams, GpuSourceBox, open_axes, periodic_offset
+}
 
 struct GpuFlameStats {
     anchor: vec3<f32>,
@@ -14,7 +16,18 @@ struct GpuFlameStats {
     neighbor_total: u32,
     max: vec3<f32>,
     particle_count: u32,
+    // The burning: heat released (W), fuel and smoke (kg).
+    heat_release: f32,
+    fuel_mass: f32,
+    smoke_mass: f32,
+    padding: u32,
+    // The gas inside each of the first MEASURED_SOURCES source boxes: its temperatures'
+    // sum and how many particles.
+    source_temperature_sum: vec4<f32>,
+    source_particles: vec4<u32>,
 }
+
+const MEASURED_SOURCES: u32 = #{MEASURED_SOURCES}u;
 
 const STATS_WORKGROUP: u32 = #{STATS_WORKGROUP}u;
 // Particles each invocation of a partials pass folds in before its workgroup's tree reduction,
@@ -31,12 +44,14 @@ const BIG: f32 = 3.4e38;
 @group(0) @binding(#{BINDING_NEIGHBORS}) var<storage, read_write> neighbors: array<u32>;
 // One entry per workgroup of the pass before, then the reduction's result (`result_slot`).
 @group(0) @binding(#{BINDING_PARTIALS}) var<storage, read_write> partials: array<GpuFlameStats>;
+@group(0) @binding(#{BINDING_SOURCE_BOXES}) var<storage, read> source_boxes: array<GpuSourceBox>;
 
 var<workgroup> scratch: array<GpuFlameStats, STATS_WORKGROUP>;
 
 fn empty() -> GpuFlameStats {
     return GpuFlameStats(
-        vec3<f32>(0.0), -BIG, vec3<f32>(0.0), 0u, vec3<f32>(BIG), 0u, vec3<f32>(-BIG), 0u
+        vec3<f32>(0.0), -BIG, vec3<f32>(0.0), 0u, vec3<f32>(BIG), 0u, vec3<f32>(-BIG), 0u,
+        0.0, 0.0, 0.0, 0u, vec4<f32>(0.0), vec4<u32>(0u)
     );
 }
 
@@ -52,6 +67,11 @@ fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
     out.max = max(a.max, b.max);
     out.neighbor_total = a.neighbor_total + b.neighbor_total;
     out.particle_count = a.particle_count + b.particle_count;
+    out.heat_release = a.heat_release + b.heat_release;
+    out.fuel_mass = a.fuel_mass + b.fuel_mass;
+    out.smoke_mass = a.smoke_mass + b.smoke_mass;
+    out.source_temperature_sum = a.source_temperature_sum + b.source_temperature_sum;
+    out.source_particles = a.source_particles + b.source_particles;
     return out;
 }
 
@@ -136,6 +156,18 @@ fn reduce_flame(
         let finite = is_finite_particle(p);
         value.neighbor_total += neighbors[i];
         value.particle_count += select(0u, 1u, finite);
+        if finite {
+            value.heat_release += params.mass * p.heat_release;
+            value.fuel_mass += params.mass * p.composition.x;
+            value.smoke_mass += params.mass * p.composition.z;
+            for (var b = 0u; b < min(params.source_box_count, MEASURED_SOURCES); b++) {
+                let local = (source_boxes[b].volume_to_box * vec4<f32>(p.position, 1.0)).xyz;
+                if all(abs(local) <= source_boxes[b].half_extents) {
+                    value.source_temperature_sum[b] += p.temperature;
+                    value.source_particles[b] += 1u;
+                }
+            }
+        }
         if finite && p.temperature > params.flame_threshold {
             // Never across an open face: the room's air is beyond it, not the other side.
             let folded = periodic_offset(params, p.position, anchor);

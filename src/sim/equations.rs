@@ -4,6 +4,7 @@
 //! answer can be worked out by hand. Temperatures are in degrees Celsius, as in the paper;
 //! [`buoyancy_acceleration`] converts to kelvin where it divides by temperature.
 
+use super::combustion::Composition;
 use super::grid::Neighbor;
 use super::kernel::{LAPLACIAN_SOFTENING, SmoothingKernel};
 use glam::Vec3;
@@ -171,6 +172,29 @@ pub fn velocity_and_temperature_laplacians(
             )
         },
     )
+}
+
+/// The Laplacian of what particle `i` is made of, `∇²(Y_F, Y_O, Y_S)`, with
+/// [`laplacian_weights`]: fuel, oxygen and smoke mix as heat does, at the diffusivity `κ`
+/// (a Lewis number of 1, the usual assumption of fire models). A neighbour found across an
+/// open face stands in for the room's fresh air, as it does for heat; solids exchange none.
+pub fn composition_laplacian(
+    mass: f32,
+    kernel: &impl SmoothingKernel,
+    i: usize,
+    neighbors: &[Neighbor],
+    densities: &[f32],
+    compositions: &[Composition],
+) -> Vec3 {
+    let own = compositions[i].to_vec3();
+    laplacian_weights(mass, kernel, i, neighbors, densities).fold(Vec3::ZERO, |sum, (n, c)| {
+        let other = if n.across_open_face() {
+            Composition::AIR
+        } else {
+            compositions[n.index()]
+        };
+        sum + c * (other.to_vec3() - own)
+    })
 }
 
 /// The push of boundary particles `b` on air particle `i` (Akinci et al. 2012, with pressure

@@ -4,10 +4,12 @@
 //! It is the ground truth the GPU path is tested against and the backend that runs when an
 //! app has no renderer. [`FireSolver`] owns one volume's particles and steps them;
 //! [`SphParams`] is everything a step reads; [`equations`] holds one function per equation
-//! of the paper, [`kernel`] the smoothing kernels, [`grid`] the neighbour search and
-//! [`boundary`] the rigid solids the air flows around.
+//! of the paper, [`kernel`] the smoothing kernels, [`grid`] the neighbour search,
+//! [`boundary`] the rigid solids the air flows around and [`combustion`] the fuel, oxygen and
+//! smoke each particle carries and the reaction that burns them.
 
 pub mod boundary;
+pub mod combustion;
 pub mod equations;
 pub mod grid;
 pub mod kernel;
@@ -17,6 +19,7 @@ pub use solver::FireSolver;
 pub(crate) use solver::{chunk_size, share_out};
 
 use boundary::SolidBoundary;
+use combustion::{Combustion, Composition};
 use glam::{Affine3A, Vec3};
 use grid::{Domain, NeighborList, UniformGrid};
 use kernel::SmoothingKernel;
@@ -74,6 +77,8 @@ pub struct SphParams {
     /// Vorticity confinement strength `ε`, 1/s
     /// ([`vorticity_confinement`](equations::vorticity_confinement)); 0 turns it off.
     pub vorticity_confinement: f32,
+    /// The fuel the volume burns ([`combustion::burn`]).
+    pub combustion: Combustion,
 }
 
 /// A repeatable value in `[0, 1)` from an integer hash of `seed`: random-looking scenes
@@ -117,20 +122,37 @@ impl WindAt {
     }
 }
 
-/// A box heat source in the volume's frame (paper §3.3): particles inside it take its
-/// temperature at the start of every step.
+/// A box source in the volume's frame: a heat source (paper §3.3), whose particles take its
+/// temperature at the start of every step, a fuel source, which mixes fuel vapour into them,
+/// or both.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HeatBox {
+pub struct SourceBox {
     /// Maps volume-local positions into the box's frame, where the box is centred on the
     /// origin and axis-aligned.
     pub volume_to_box: Affine3A,
     /// Half the box's extents in its own frame.
     pub half_extents: Vec3,
-    /// The temperature it sets, °C.
-    pub temperature: f32,
+    /// The temperature it holds the air inside at, °C; `None` for a source that holds none.
+    pub temperature: Option<f32>,
+    /// The fuel vapour it releases into each particle inside it, kg/s: the source's release
+    /// shared among the particles its box held when last measured; 0 releases none.
+    pub fuel_release: f32,
+    /// The temperature of the vapour it releases, °C.
+    pub vapour_temperature: f32,
 }
 
-impl HeatBox {
+impl SourceBox {
+    /// A heat source that holds the air inside at `temperature` and releases nothing.
+    pub fn heat(volume_to_box: Affine3A, half_extents: Vec3, temperature: f32) -> Self {
+        Self {
+            volume_to_box,
+            half_extents,
+            temperature: Some(temperature),
+            fuel_release: 0.0,
+            vapour_temperature: temperature,
+        }
+    }
+
     /// Whether a volume-local position lies inside the box.
     pub fn contains(&self, p: Vec3) -> bool {
         self.volume_to_box
@@ -138,6 +160,12 @@ impl HeatBox {
             .abs()
             .cmple(self.half_extents)
             .all()
+    }
+
+    /// The share of a particle of mass `mass` inside the box that the fuel released into it
+    /// over `dt` replaces.
+    pub fn fuel_share(&self, mass: f32, dt: f32) -> f32 {
+        (self.fuel_release * dt / mass).clamp(0.0, 1.0)
     }
 }
 
@@ -210,6 +238,10 @@ pub struct Particles {
     pub pressures: Vec<f32>,
     /// Accelerations `du/dt` of the last step, eq. (14) (viscosity included).
     pub accelerations: Vec<Vec3>,
+    /// What each particle is made of: fuel, oxygen and smoke ([`combustion`]).
+    pub compositions: Vec<Composition>,
+    /// Heat each particle's burning released in the last step, W per kg of it.
+    pub heat_releases: Vec<f32>,
 }
 
 impl Particles {
@@ -228,9 +260,10 @@ impl Particles {
         self.positions.iter().all(|x| x.is_finite())
             && self.velocities.iter().all(|u| u.is_finite())
             && self.temperatures.iter().all(|t| t.is_finite())
+            && self.compositions.iter().all(|c| c.is_finite())
     }
 
-    /// Particles at rest at the given positions and temperature.
+    /// Particles of fresh air at rest at the given positions and temperature.
     pub fn at_rest(positions: Vec<Vec3>, temperature: f32) -> Self {
         let n = positions.len();
         Self {
@@ -240,7 +273,21 @@ impl Particles {
             densities: vec![0.0; n],
             pressures: vec![0.0; n],
             accelerations: vec![Vec3::ZERO; n],
+            compositions: vec![Composition::AIR; n],
+            heat_releases: vec![0.0; n],
         }
+    }
+
+    /// Total heat release of the last step, W: `Σ m q_i` for particles of mass `mass`.
+    pub fn heat_release_rate(&self, mass: f32) -> f32 {
+        mass * self.heat_releases.iter().sum::<f32>()
+    }
+
+    /// Total fuel vapour and smoke, kg, for particles of mass `mass`.
+    pub fn fuel_and_smoke(&self, mass: f32) -> (f32, f32) {
+        self.compositions.iter().fold((0.0, 0.0), |(f, s), c| {
+            (f + mass * c.fuel, s + mass * c.smoke)
+        })
     }
 }
 
@@ -325,14 +372,49 @@ pub struct FlameSummary {
     pub max: Vec3,
     /// Highest temperature of any particle, flame or not.
     pub max_temperature: f32,
+    /// Heat the volume's burning released in the last step, W.
+    pub heat_release: f32,
+    /// Fuel vapour in the volume, kg.
+    pub fuel_mass: f32,
+    /// Smoke in the volume, kg.
+    pub smoke_mass: f32,
+    /// The gas inside each of the first [`MEASURED_SOURCES`] source boxes: what a wick
+    /// feels of its flame.
+    pub sources: [SourceGas; MEASURED_SOURCES],
 }
 
-/// Summarises the particles hotter than `threshold`.
+/// How many of a volume's source boxes (the first listed) its stats measure the gas of.
+pub const MEASURED_SOURCES: usize = 4;
+
+/// The gas inside a source box, summed over the particles there.
+#[derive(Clone, Copy, Debug, Default, PartialEq, bevy::reflect::Reflect)]
+pub struct SourceGas {
+    /// Sum of their temperatures, °C.
+    pub temperature_sum: f32,
+    /// How many there are.
+    pub particles: u32,
+}
+
+impl SourceGas {
+    /// Their mean temperature, °C; `None` where the box holds no particle.
+    pub fn mean_temperature(&self) -> Option<f32> {
+        (self.particles > 0).then(|| self.temperature_sum / self.particles as f32)
+    }
+}
+
+/// Summarises the particles hotter than `threshold`, the burning of particles of mass `mass`
+/// and the gas in the first [`MEASURED_SOURCES`] of `sources`.
 ///
 /// A flame bent across a periodic face would otherwise be counted as two pieces on opposite
 /// sides of the box, so positions are unwrapped to their periodic image nearest the hottest
 /// particle (which sits in a heat source while one burns).
-pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -> FlameSummary {
+pub fn summarize_flame(
+    particles: &Particles,
+    domain: &Domain,
+    threshold: f32,
+    mass: f32,
+    sources: &[SourceBox],
+) -> FlameSummary {
     let Some(hottest) = (0..particles.len())
         .max_by(|&a, &b| particles.temperatures[a].total_cmp(&particles.temperatures[b]))
     else {
@@ -360,6 +442,16 @@ pub fn summarize_flame(particles: &Particles, domain: &Domain, threshold: f32) -
         summary.max = Vec3::ZERO;
     } else {
         summary.centroid = sum / summary.count as f32;
+    }
+    summary.heat_release = particles.heat_release_rate(mass);
+    (summary.fuel_mass, summary.smoke_mass) = particles.fuel_and_smoke(mass);
+    for (gas, source) in summary.sources.iter_mut().zip(sources) {
+        for (&p, &t) in particles.positions.iter().zip(&particles.temperatures) {
+            if source.contains(p) {
+                gas.temperature_sum += t;
+                gas.particles += 1;
+            }
+        }
     }
     summary
 }
@@ -414,14 +506,14 @@ mod tests {
         ];
         let mut particles = Particles::at_rest(positions, 25.0);
         particles.temperatures[..3].copy_from_slice(&[2000.0, 1500.0, 1000.0]);
-        let s = summarize_flame(&particles, &domain, 800.0);
+        let s = summarize_flame(&particles, &domain, 800.0, 1.0, &[]);
         assert_eq!((s.count, s.max_temperature), (3, 2000.0));
         assert!(
             (s.centroid - Vec3::new(5.5 / 3.0, 0.5, 0.0)).length() < 1e-5,
             "{s:?}"
         );
         assert!((s.min.x - 1.5).abs() < 1e-5 && (s.max.x - 2.1).abs() < 1e-5);
-        let empty = summarize_flame(&Particles::default(), &domain, 800.0);
+        let empty = summarize_flame(&Particles::default(), &domain, 800.0, 1.0, &[]);
         assert_eq!(empty, FlameSummary::default());
     }
 }

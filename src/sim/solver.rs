@@ -13,10 +13,10 @@ pub struct FireSolver {
     threads: usize,
     grid: Option<UniformGrid>,
     neighbors: NeighborList,
-    /// Scratch: each particle's density and pressure, then its new velocity, temperature and
-    /// acceleration, written by the threads before they are copied into the particles.
+    /// Scratch: each particle's density and pressure, then its new state, written by the
+    /// threads before they are copied into the particles.
     density_rows: Vec<(f32, f32)>,
-    next_rows: Vec<(Vec3, f32, Vec3)>,
+    next_rows: Vec<NextState>,
     /// Each particle's vorticity, where confinement is on.
     vorticities: Vec<Vec3>,
     /// The solids in the volume, if any, and each particle's boundary neighbours among them.
@@ -158,18 +158,41 @@ impl FireSolver {
         }
     }
 
-    /// Sets the temperature of every particle inside a heat source (paper §3.3).
-    pub fn apply_heat(&mut self, heat: &[HeatBox]) {
-        for (p, t) in self
-            .particles
+    /// Applies the sources to every particle inside one: a heat source sets its temperature
+    /// (paper §3.3), the last listed where they overlap; a fuel source mixes in the vapour it
+    /// released into the particle over the step ([`SourceBox::fuel_share`]), at the vapour's
+    /// temperature.
+    pub fn apply_sources(&mut self, params: &SphParams, sources: &[SourceBox]) {
+        let p = &mut self.particles;
+        for ((x, t), c) in p
             .positions
             .iter()
-            .zip(&mut self.particles.temperatures)
+            .zip(&mut p.temperatures)
+            .zip(&mut p.compositions)
         {
-            if let Some(source) = heat.iter().rev().find(|h| h.contains(*p)) {
-                *t = source.temperature;
+            for source in sources.iter().filter(|s| s.contains(*x)) {
+                let a = source.fuel_share(params.mass, params.time_step);
+                if a > 0.0 {
+                    *c = c.with_fuel_mixed_in(a);
+                    *t += a * (source.vapour_temperature - *t);
+                }
+                if let Some(temperature) = source.temperature {
+                    *t = temperature;
+                }
             }
         }
+    }
+
+    /// Whether anything in the volume can burn: fuel or smoke in a particle, or a source
+    /// releasing fuel. Where nothing can, the step skips the composition's diffusion and the
+    /// reaction, which would leave every particle as it is.
+    fn has_matter(&self, sources: &[SourceBox]) -> bool {
+        sources.iter().any(|s| s.fuel_release > 0.0)
+            || self
+                .particles
+                .compositions
+                .iter()
+                .any(|c| *c != Composition::AIR)
     }
 
     /// Eqs. (8)–(9) for every particle, boundary particles included in the density sum, the
@@ -205,8 +228,9 @@ impl FireSolver {
         self.density_rows = rows;
     }
 
-    /// One step of Algorithm 1: heat, neighbours, density and pressure, then for each particle
-    /// diffusion (12, as `κ∇²T`) and cooling (radiation and the knob), acceleration (14) with
+    /// One step of Algorithm 1: the heat and fuel sources, neighbours, density and pressure,
+    /// then for each particle diffusion (12, as `κ∇²T`, and of fuel, oxygen and smoke),
+    /// burning ([`combustion::burn`]) and cooling (radiation and the knob), acceleration (14) with
     /// explicit viscosity (11, `ν∇²u`) and the local `wind_zones`, drag, the CFL clamp (15)
     /// and integration (1), with periodic wrap-around; air that wraps through an open face of
     /// the domain comes back in as the air around the volume there. The solids of [`set_boundary`](Self::set_boundary) add to
@@ -220,16 +244,17 @@ impl FireSolver {
         &mut self,
         params: &SphParams,
         kernel: &impl SmoothingKernel,
-        heat: &[HeatBox],
+        sources: &[SourceBox],
         wind_zones: &[VolumeWindZone],
     ) {
-        self.apply_heat(heat);
+        self.apply_sources(params, sources);
+        let burning = self.has_matter(sources);
         self.find_neighbors(kernel.support());
         self.compute_density_pressure(params, kernel);
         if params.vorticity_confinement > 0.0 {
             self.compute_vorticity(params, kernel);
         }
-        self.compute_forces(params, kernel, wind_zones);
+        self.compute_forces(params, kernel, wind_zones, burning);
         self.integrate(params, wind_zones);
     }
 
@@ -253,54 +278,76 @@ impl FireSolver {
         });
     }
 
-    /// Every particle's new velocity, temperature and acceleration (the `compute_forces` pass,
-    /// up to the move), from the old state only, in the neighbour list's order as for the
-    /// density.
+    /// Every particle's new state up to the move (the `compute_forces` pass), from the old
+    /// state only, in the neighbour list's order as for the density; with `burning` off the
+    /// composition is left as it is and nothing burns.
     fn compute_forces(
         &mut self,
         params: &SphParams,
         kernel: &impl SmoothingKernel,
         wind_zones: &[VolumeWindZone],
+        burning: bool,
     ) {
         let mut next = std::mem::take(&mut self.next_rows);
         let this = &*self;
         let order = this.neighbors.order();
-        next.resize(this.particles.len(), (Vec3::ZERO, 0.0, Vec3::ZERO));
+        next.resize(this.particles.len(), NextState::default());
         for_each_chunk(self.threads, &mut next, |start, chunk| {
             for (k, out) in chunk.iter_mut().enumerate() {
-                *out = this.forces_on(order[start + k] as usize, params, kernel, wind_zones);
+                let i = order[start + k] as usize;
+                *out = this.forces_on(i, params, kernel, wind_zones, burning);
             }
         });
         let p = &mut self.particles;
-        for (&i, &(u, t, a)) in self.neighbors.order().iter().zip(&next) {
+        for (&i, next) in self.neighbors.order().iter().zip(&next) {
             let i = i as usize;
-            p.velocities[i] = u;
-            p.temperatures[i] = t;
-            p.accelerations[i] = a;
+            p.velocities[i] = next.velocity;
+            p.temperatures[i] = next.temperature;
+            p.accelerations[i] = next.acceleration;
+            p.compositions[i] = next.composition;
+            p.heat_releases[i] = next.heat_release;
         }
         self.next_rows = next;
     }
 
-    /// Particle `i`'s velocity, temperature and acceleration after this step: heat diffusion
-    /// (12) and cooling (radiation and the knob), then viscosity (11), pressure (10), buoyancy
-    /// (13), the external acceleration and wind zones (14), vorticity confinement, drag and the
-    /// CFL clamp (15), with the solids' share of each sum.
+    /// Particle `i`'s state after this step: diffusion of heat (12) and of what it is made of,
+    /// burning and cooling (radiation and the knob), then viscosity (11), pressure (10),
+    /// buoyancy (13), the external acceleration and wind zones (14), vorticity confinement,
+    /// drag and the CFL clamp (15), with the solids' share of each sum.
     fn forces_on(
         &self,
         i: usize,
         params: &SphParams,
         kernel: &impl SmoothingKernel,
         wind_zones: &[VolumeWindZone],
-    ) -> (Vec3, f32, Vec3) {
+        burning: bool,
+    ) -> NextState {
         let p = &self.particles;
         let dt = params.time_step;
         let neighbors = self.neighbors.of(i);
         let solid = self.boundary_neighbors_of(i);
         let wind = WindAt::new(params, wind_zones, p.positions[i]);
         let (velocity_laplacian, temperature_laplacian) = self.laplacians(i, params, kernel);
+        let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian;
+        let (composition, mixed, heat_release) = if burning {
+            let laplacian = equations::composition_laplacian(
+                params.mass,
+                kernel,
+                i,
+                neighbors,
+                &p.densities,
+                &p.compositions,
+            );
+            let composition = Composition::from_vec3(
+                p.compositions[i].to_vec3() + dt * params.thermal_diffusivity * laplacian,
+            );
+            let burnt = combustion::burn(&params.combustion, composition, mixed, dt);
+            (burnt.composition, burnt.temperature, burnt.heat_release)
+        } else {
+            (p.compositions[i], mixed, 0.0)
+        };
         // Cooling (the closed benches' knob and radiation) is a relaxation to ambient, taken
         // implicitly so that no rate can cool the air below it.
-        let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian;
         let rate = params.cooling_rate
             + equations::radiative_cooling_rate(
                 params.radiative_absorption,
@@ -353,11 +400,13 @@ impl FireSolver {
         let sponge = self.domain.sponge_weight(p.positions[i], kernel.support());
         let drag = 1.0 / (1.0 + params.air_drag * sponge * dt);
         let u = wind.air + (p.velocities[i] + acceleration * dt - wind.air) * drag;
-        (
-            equations::clamp_speed(u, params.max_speed),
-            t_new,
+        NextState {
+            velocity: equations::clamp_speed(u, params.max_speed),
+            temperature: t_new,
             acceleration,
-        )
+            composition,
+            heat_release,
+        }
     }
 
     /// Particle `i`'s velocity and temperature Laplacians (eqs. 11, 12), the solids' share
@@ -409,11 +458,12 @@ impl FireSolver {
     fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
         let dt = params.time_step;
         let p = &mut self.particles;
-        for ((x, u), t) in p
+        for (((x, u), t), c) in p
             .positions
             .iter_mut()
             .zip(&mut p.velocities)
             .zip(&mut p.temperatures)
+            .zip(&mut p.compositions)
         {
             let mut unwrapped = *x + *u * dt;
             // No air ends a step inside a solid: where it moved to, nor where it comes back
@@ -429,6 +479,7 @@ impl FireSolver {
             if recycled {
                 *t = params.ambient_temperature;
                 *u = WindAt::new(params, wind_zones, *x).air;
+                *c = Composition::AIR;
             }
             if let Some(boundary) = &self.boundary {
                 let (moved, v) = boundary.resolve(*x, *u);
@@ -436,6 +487,16 @@ impl FireSolver {
             }
         }
     }
+}
+
+/// One particle's state after the force pass, before the move.
+#[derive(Clone, Copy, Debug, Default)]
+struct NextState {
+    velocity: Vec3,
+    temperature: f32,
+    acceleration: Vec3,
+    composition: Composition,
+    heat_release: f32,
 }
 
 /// How many of `len` items one run of work holds: with several threads, a quarter of an equal
@@ -542,11 +603,11 @@ mod tests {
         let domain = Domain::periodic(bench.volume_size());
         let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 3000);
         let (wick, wick_size) = bench.heat_source();
-        let heat = [HeatBox {
-            volume_to_box: Affine3A::from_translation(-wick),
-            half_extents: wick_size * 0.5,
-            temperature: settings.heat_source_temperature,
-        }];
+        let heat = [SourceBox::heat(
+            Affine3A::from_translation(-wick),
+            wick_size * 0.5,
+            settings.heat_source_temperature,
+        )];
         let params = settings.sph_params(settings.gravity, Vec3::new(2.0, 0.0, 0.0));
         let run = |threads: usize| {
             let mut solver = FireSolver::new(

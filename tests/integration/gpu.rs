@@ -125,7 +125,6 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
         start.velocities[i] = Vec3::new(random(i, 3), random(i, 4), random(i, 5)) * 1.5;
         start.temperatures[i] = 25.0 + 1975.0 * unit_hash(i as u32 * 7 + 6);
     }
-    let upload = GpuParticle::from_particles(&start);
     let entity = app.world_mut().spawn(volume.clone()).id();
     // The one step below is lost if the compute pipelines are still compiling (lavapipe takes
     // a while on a loaded machine): wait for the first stats, which come once they run.
@@ -158,8 +157,20 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
     };
     // Still air in the periodic box, and a wind through the box with every face open: air
     // leaving comes back in as ambient air, and neighbours across a face exchange no momentum.
-    let still = (VolumeBoundary::Periodic, Vec3::ZERO);
-    let windy = (VolumeBoundary::Open, Vec3::new(0.4, 0.0, -0.2));
+    let still = (VolumeBoundary::Periodic, Vec3::ZERO, false);
+    let windy = (VolumeBoundary::Open, Vec3::new(0.4, 0.0, -0.2), false);
+    // Gas of every mixture, from fresh air to rich and smoky, at every temperature from below
+    // condensation to past ignition, with a burner releasing fuel and a heat source.
+    let burning = (VolumeBoundary::Periodic, Vec3::ZERO, true);
+    let mut matter = start.clone();
+    for (i, c) in matter.compositions.iter_mut().enumerate() {
+        let fuel = 0.1 * unit_hash(i as u32 * 11 + 1);
+        *c = bevy_sph_fire::sim::combustion::Composition {
+            fuel,
+            oxygen: 0.232 * (1.0 - fuel) * unit_hash(i as u32 * 11 + 2),
+            smoke: 0.01 * unit_hash(i as u32 * 11 + 3),
+        };
+    }
     let cases = [
         ("every term", full.clone(), still),
         ("pressure alone", only(true, false, false), still),
@@ -190,8 +201,22 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
             },
             still,
         ),
+        ("every term, burning", full.clone(), burning),
     ];
-    for (case, settings, (boundary, wind)) in cases {
+    for (case, settings, (boundary, wind, with_matter)) in cases {
+        let start = if with_matter { &matter } else { &start };
+        if with_matter {
+            // About 2 % of each particle in the burner's box is new fuel after the step.
+            let (size, rest) = (Vec3::splat(0.5), settings.rest_density);
+            let rate = 0.02 * size.element_product() * rest / settings.solver_step();
+            let world = app.world_mut();
+            world.spawn(FuelSource::burner(size, rate, 300.0));
+            let (wick, wick_size) = bench.heat_source();
+            world.spawn((
+                HeatSource::new(wick_size),
+                Transform::from_translation(wick),
+            ));
+        }
         app.insert_resource(settings.clone());
         app.insert_resource(Wind::blowing(wind));
         app.world_mut().entity_mut(entity).insert((
@@ -199,10 +224,18 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
                 boundary,
                 ..volume.clone()
             },
-            FireParticleUpload::new(upload.clone()),
+            FireParticleUpload::new(GpuParticle::from_particles(start)),
         ));
         settle(&mut app, 3);
         step_once(&mut app);
+        // The sources the GPU stepped with.
+        let sources = app
+            .world()
+            .get::<bevy_sph_fire::FireVolumeInputs>(entity)
+            .unwrap()
+            .sources
+            .clone();
+        assert_eq!(sources.len(), if with_matter { 2 } else { 0 }, "{case}");
         let readback = read_particles(&mut app, entity, 1);
         assert_eq!(
             readback.steps, 1,
@@ -216,7 +249,7 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
                 ..settings.sph_params(settings.gravity, settings.external_acceleration)
             },
             &settings.kernel(),
-            &[],
+            &sources,
             &[],
         );
         let cpu = cpu.particles();
@@ -238,11 +271,13 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
         };
         let density = scalar_error(&|k| readback.sorted[k].density, &cpu.densities);
         let pressure = scalar_error(&|k| readback.sorted[k].pressure, &cpu.pressures);
+        // The step's change of temperature: diffusion, and the sources and burning where
+        // there are any.
         let cpu_diffusion: Vec<f32> = (0..n)
             .map(|i| cpu.temperatures[i] - start.temperatures[i])
             .collect();
         let temperature = scalar_error(
-            &|k| readback.particles[k].temperature - readback.sorted[k].temperature,
+            &|k| readback.particles[k].temperature - start.temperatures[index[k]],
             &cpu_diffusion,
         );
         let velocity = relative_error(
@@ -283,6 +318,29 @@ fn check_one_step_term_by_term(create_app: impl FnOnce(FireSettings, usize) -> O
         assert!(acceleration < 1e-4, "{case}: acceleration {acceleration}");
         assert!(velocity < 1e-4, "{case}: velocity {velocity}");
         assert!(position < 1e-5, "{case}: position {position}");
+        if with_matter {
+            let fraction = |pick: fn(Vec3) -> f32| {
+                let gpu = |k: usize| pick(Vec3::from_array(readback.particles[k].composition));
+                let cpu: Vec<f32> = cpu.compositions.iter().map(|c| pick(c.to_vec3())).collect();
+                scalar_error(&gpu, &cpu)
+            };
+            let (fuel, oxygen, smoke) = (fraction(|c| c.x), fraction(|c| c.y), fraction(|c| c.z));
+            let release = scalar_error(&|k| readback.particles[k].heat_release, &cpu.heat_releases);
+            let burners = cpu.heat_releases.iter().filter(|&&q| q > 0.0).count();
+            println!(
+                "  and burning: {burners} particles burn; errors of fuel {fuel:.1e}, oxygen \
+                 {oxygen:.1e}, smoke {smoke:.1e}, heat release {release:.1e}"
+            );
+            assert!(burners > n / 10, "{case}: {burners} of {n} particles burn");
+            for (what, error) in [
+                ("fuel", fuel),
+                ("oxygen", oxygen),
+                ("smoke", smoke),
+                ("heat release", release),
+            ] {
+                assert!(error < 1e-4, "{case}: {what} {error}");
+            }
+        }
     }
 }
 
@@ -818,7 +876,13 @@ fn gpu_stats_of_a_flame_bent_across_a_periodic_face_match_the_cpu_summary() {
             particles.temperatures[i] = 1900.0 - 200.0 * dx.abs() - 50.0 * p.y.abs();
         }
     }
-    let expected = bevy_sph_fire::sim::summarize_flame(&particles, &domain, 800.0);
+    let expected = bevy_sph_fire::sim::summarize_flame(
+        &particles,
+        &domain,
+        800.0,
+        settings.particle_mass,
+        &[],
+    );
     let volume = app
         .world_mut()
         .spawn((
@@ -1034,6 +1098,8 @@ fn an_empty_volume_reports_the_same_stats_on_both_backends() {
             &Particles::default(),
             &Domain::periodic(Vec3::splat(4.0)),
             800.0,
+            1.0,
+            &[],
         ),
         0,
         &bevy::math::Affine3A::IDENTITY,

@@ -55,6 +55,7 @@ fn settings(spacing: f32, time_step: f32) -> FireSettings {
         thermal_expansion: 0.0,
         air_drag: 0.0,
         vorticity_confinement: 0.0,
+        ..FireSettings::default()
     }
 }
 

@@ -9,7 +9,7 @@ use bevy::prelude::*;
 use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::grid::Domain;
-use bevy_sph_fire::sim::{FireSolver, HeatBox, Particles, lattice_fill};
+use bevy_sph_fire::sim::{FireSolver, Particles, SourceBox, lattice_fill};
 use std::time::Instant;
 
 /// What a soak run saw.
@@ -79,11 +79,11 @@ pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
     let settings = bench.settings();
     let (domain, positions) = bench_fill(bench);
     let (wick, wick_size) = bench.heat_source();
-    let heat = [HeatBox {
-        volume_to_box: bevy::math::Affine3A::from_translation(-wick),
-        half_extents: wick_size * 0.5,
-        temperature: settings.heat_source_temperature,
-    }];
+    let heat = [SourceBox::heat(
+        bevy::math::Affine3A::from_translation(-wick),
+        wick_size * 0.5,
+        settings.heat_source_temperature,
+    )];
     let n = positions.len();
     let mut solver = FireSolver::new(
         domain,

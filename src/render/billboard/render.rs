@@ -225,15 +225,23 @@ pub fn prepare_fire_view_depth(
     }
 }
 
+/// A volume's heat sources: the source boxes that hold the air at a temperature.
+fn heat_sources(
+    volume: &ExtractedFireVolume,
+) -> impl Iterator<Item = &crate::render::gpu_types::GpuSourceBox> {
+    volume
+        .sources
+        .iter()
+        .filter(|source| source.holds_temperature == 1)
+}
+
 /// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
 /// hottest heat source.
 pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
     PaletteTemperatures {
         ambient: volume.params.ambient_temperature,
         flame_threshold: volume.params.flame_threshold,
-        hottest: volume
-            .heat
-            .iter()
+        hottest: heat_sources(volume)
             .map(|heat| heat.temperature)
             .fold(volume.settings.heat_source_temperature, f32::max),
     }
@@ -251,8 +259,10 @@ pub(super) fn billboard_params(
     let up = -Vec3::from_array(volume.params.buoyancy);
     let up = up.try_normalize().unwrap_or(Vec3::Y);
     let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
-    for (zone, heat) in reaction_zones.iter_mut().zip(&volume.heat) {
+    let mut count = 0;
+    for (zone, heat) in reaction_zones.iter_mut().zip(heat_sources(volume)) {
         *zone = GpuReactionZone::new(heat, up);
+        count += 1;
     }
     GpuBillboardParams {
         world_from_volume: volume.world_from_volume.to_cols_array_2d(),
@@ -268,7 +278,7 @@ pub(super) fn billboard_params(
         soft_distance: look.soft_particle_spacings * volume.settings.rest_spacing(),
         velocity_stretch: look.velocity_stretch,
         max_stretch: MAX_STRETCH,
-        reaction_zone_count: volume.heat.len().min(MAX_REACTION_ZONES) as u32,
+        reaction_zone_count: count,
     }
 }
 

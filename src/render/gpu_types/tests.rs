@@ -202,6 +202,10 @@ fn wgsl_constants_are_the_rust_ones() {
         crate::sim::equations::AIR_HEAT_CAPACITY_KELVIN as f64
     );
     assert_eq!(
+        wgsl_constant("", "AIR_OXYGEN"),
+        crate::sim::combustion::AIR_OXYGEN as f64
+    );
+    assert_eq!(
         wgsl_constant("", "NEIGHBOR_REACH"),
         CELLS_PER_SUPPORT as f64
     );
@@ -254,7 +258,9 @@ fn rust_structs_match_their_wgsl_layout() {
             velocity,
             density,
             acceleration,
-            pressure
+            pressure,
+            composition,
+            heat_release
         ]
     );
     assert_layout!(
@@ -283,7 +289,7 @@ fn rust_structs_match_their_wgsl_layout() {
             cooling_rate,
             radiative_absorption,
             thermal_expansion,
-            heat_box_count,
+            source_box_count,
             flame_threshold,
             kernel_norm,
             vorticity_confinement,
@@ -292,12 +298,27 @@ fn rust_structs_match_their_wgsl_layout() {
             collider_count,
             neighbor_capacity,
             neighbor_page_rows,
+            combustion_heat,
+            stoichiometric_oxygen,
+            ignition_temperature,
+            burn_rate,
+            soot_yield,
+            condensation_temperature,
+            condensation_rate,
+            heat_of_combustion,
         ]
     );
     assert_layout!(
         common,
-        GpuHeatBox,
-        [volume_to_box, half_extents, temperature]
+        GpuSourceBox,
+        [
+            volume_to_box,
+            half_extents,
+            temperature,
+            fuel_release,
+            vapour_temperature,
+            holds_temperature
+        ]
     );
     assert_layout!(
         common,
@@ -374,6 +395,11 @@ fn rust_structs_match_their_wgsl_layout() {
             neighbor_total,
             max,
             particle_count,
+            heat_release,
+            fuel_mass,
+            smoke_mass,
+            source_temperature_sum,
+            source_particles,
         ]
     );
 }

@@ -27,7 +27,7 @@ pub struct ExtractedFireVolume {
     /// The uniform of this frame, less the particle count and grid the render world knows.
     pub params: GpuSimParams,
     /// The enabled heat sources in the volume's frame.
-    pub heat: Vec<GpuHeatBox>,
+    pub sources: Vec<GpuSourceBox>,
     /// The wind zones that reach the volume, in its frame.
     pub wind_zones: Vec<GpuWindZone>,
     /// Its solids, sampled into boundary particles ([`VolumeSolids`](crate::VolumeSolids)).
@@ -119,7 +119,7 @@ pub fn extract_fire_volumes(
             settings: inputs.settings.clone(),
             params: GpuSimParams::new(&inputs.params, &inputs.settings, &domain),
             volume: volume.clone(),
-            heat: inputs.heat.iter().map(GpuHeatBox::from).collect(),
+            sources: inputs.sources.iter().map(GpuSourceBox::from).collect(),
             wind_zones: inputs.wind_zones.iter().map(GpuWindZone::from).collect(),
             solids: inputs.solids.clone(),
             upload: upload.map(|u| u.particles.clone()),

@@ -30,8 +30,8 @@ pub use state::{
 use {buffers::*, dispatch::*, prepare::*, state::*};
 
 use super::gpu_types::{
-    GpuColliders, GpuFlameStats, GpuHeatBox, GpuParticle, GpuScanLevel, GpuSimParams, GpuWindZone,
-    GpuWindZones, boundary_particles,
+    GpuColliders, GpuFlameStats, GpuParticle, GpuScanLevel, GpuSimParams, GpuSourceBox,
+    GpuWindZone, GpuWindZones, boundary_particles,
 };
 use super::pipelines::{
     CELLS_PER_SUPPORT, FirePasses, FirePipelines, PARTICLE_WORKGROUP, SCAN_BLOCK, STATS_BLOCK,

@@ -199,7 +199,7 @@ pub(super) fn write_inputs(
         volume.particle_count,
         cells,
         [
-            extracted.heat.len() as u32,
+            extracted.sources.len() as u32,
             extracted.wind_zones.len() as u32,
             collider_count,
         ],
@@ -215,7 +215,7 @@ pub(super) fn write_inputs(
         volume.written_solids = extracted.solids.clone();
     }
     volume.written_step_length = params.time_step;
-    if volume.heat.write(alloc, queue, &extracted.heat) {
+    if volume.sources.write(alloc, queue, &extracted.sources) {
         volume.simulation_bind_group = None;
     }
     queue.write_buffer(

@@ -88,7 +88,7 @@ pub struct GpuFireVolume {
     /// The stats reduction's workgroup partials, then its result.
     pub(super) partials: TrackedBuffer,
     pub(super) params: TrackedBuffer,
-    pub(super) heat: InputBuffer,
+    pub(super) sources: InputBuffer,
     pub(super) wind_zones: TrackedBuffer,
     pub(super) colliders: TrackedBuffer,
     /// Boundary particles the sorted buffer has room for after the volume's own.
@@ -124,7 +124,7 @@ impl GpuFireVolume {
             SimBinding::Sorted => &self.sorted,
             SimBinding::CellStart => &self.grid.cell_start,
             SimBinding::ParticleCell => &self.particle_cell,
-            SimBinding::HeatBoxes => &self.heat.buffer,
+            SimBinding::SourceBoxes => &self.sources.buffer,
             SimBinding::Neighbors => &self.neighbor_pages[0],
             SimBinding::Partials => &self.partials,
             SimBinding::NeighborsSecondPage => &self.neighbor_pages[1],
@@ -333,7 +333,7 @@ pub(super) fn create_volume(
         neighbor_table,
         partials: alloc.storage("fire_stats_partials", partial_bytes),
         params: alloc.uniform("fire_params", bytemuck::bytes_of(&extracted.params)),
-        heat: InputBuffer::new(alloc, "fire_heat_boxes", size_of::<GpuHeatBox>()),
+        sources: InputBuffer::new(alloc, "fire_source_boxes", size_of::<GpuSourceBox>()),
         wind_zones: alloc.uniform(
             "fire_wind_zones",
             bytemuck::bytes_of(&GpuWindZones::new(&extracted.wind_zones)),

@@ -1,0 +1,519 @@
+//! [`FuelSource`]: a gas burner or a candle's wick that releases fuel vapour into the air,
+//! which burns where the gas is hot enough ([`Combustion`]); its state
+//! ([`FuelSourceState`]: lit or not, how hot its wick is, how much it released), the messages
+//! a game hears when one catches or goes out ([`FuelIgnited`], [`FuelWentOut`]), and
+//! [`update_fuel_sources`], which keeps the wicks from what the volumes measured.
+//!
+//! A wick is the feedback loop of a real candle: the flame heats the wick, the hot wick
+//! vaporises wax, the vapour burns. Its temperature follows the gas in its box over its
+//! [response time](Wick::response_time), and it releases vapour in proportion to how far
+//! it is above its [ignition temperature](Wick::ignition_temperature). A gust that tears the
+//! flame away leaves fresh vapour in cold air, which does not light; if the flame stays away
+//! longer than the wick takes to cool, the wick goes out, and the vapour it still gives off
+//! while it cools condenses into the smoke of a blown-out candle. A match (a small, short
+//! [`HeatSource`](crate::HeatSource)), another flame, or [`FuelSourceState::ignite`] lights
+//! it again.
+
+use crate::FireSettings;
+use crate::settings::{ConfigError, Rule, check};
+pub use crate::sim::combustion::Combustion;
+use crate::sim::{SourceBox, SourceGas};
+use bevy::math::Affine3A;
+use bevy::prelude::*;
+
+/// How long [`FuelSourceState::ignite`] lights a source for, s: as long as a match is held to
+/// a wick.
+pub const LIGHTING_TIME: f32 = 0.3;
+
+/// The temperature the gas in a source's box is held at while [`FuelSourceState::ignite`]
+/// lights it, °C: a match's flame.
+pub const LIGHTING_TEMPERATURE: f32 = 1_200.0;
+
+/// A box that releases fuel vapour into every [`FireVolume`](crate::FireVolume) it is in, at
+/// the volume's [`Combustion`]: a gas burner, or a candle's wick. The box is centred on the
+/// entity and follows its [`GlobalTransform`], as a [`HeatSource`](crate::HeatSource)'s does.
+///
+/// The vapour burns only where the gas is above the fuel's ignition temperature, so a new
+/// source needs lighting: a flame, a match, or [`FuelSourceState::ignite`]
+/// (`FuelSourceState::lit()` spawns it being lit).
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Debug, PartialEq)]
+#[require(Transform, FuelSourceState)]
+pub struct FuelSource {
+    /// Full extents of the box the vapour comes out of, in the entity's local space.
+    pub size: Vec3,
+    /// How much it releases.
+    pub release: FuelRelease,
+    /// The vapour's temperature as it is released, °C.
+    pub vapour_temperature: f32,
+    /// Whether it releases at all (a burner turned off keeps its source, disabled).
+    pub enabled: bool,
+}
+
+/// How much fuel a [`FuelSource`] releases.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+pub enum FuelRelease {
+    /// A gas burner: `rate` kg/s while it is enabled, lit or not.
+    Burner {
+        /// Fuel released, kg/s.
+        rate: f32,
+    },
+    /// A wick: as much as its flame heats it ([`Wick`]).
+    Wick(Wick),
+}
+
+/// A candle's wick: the heat its flame gives back vaporises its fuel (see the
+/// [module docs](self)).
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+pub struct Wick {
+    /// Fuel released at full heat, kg/s.
+    pub rate: f32,
+    /// Wick temperature below which it releases nothing: it has gone out, °C.
+    pub ignition_temperature: f32,
+    /// Wick temperature at and above which it releases its full `rate`, °C.
+    pub burning_temperature: f32,
+    /// Time its temperature takes to follow the gas around it, s: about how long a flame can be
+    /// torn away from it before it goes out.
+    pub response_time: f32,
+}
+
+impl Wick {
+    /// A household candle's: 0.11 g of wax a minute at full heat, about 80 W at paraffin's
+    /// 43 MJ/kg (Hamins, Bundy and Dillon 2005 measured 0.1 g/min and 80 W on such candles),
+    /// out below paraffin's boiling point (about 400 °C), a quarter of a second to respond.
+    pub const CANDLE: Wick = Wick {
+        rate: 1.9e-6,
+        ignition_temperature: 400.0,
+        burning_temperature: 1_000.0,
+        response_time: 0.25,
+    };
+
+    /// What it releases at `temperature` °C, kg/s: nothing below its ignition temperature, its
+    /// full rate above its burning temperature, in proportion between.
+    pub fn release_at(&self, temperature: f32) -> f32 {
+        let span = (self.burning_temperature - self.ignition_temperature).max(f32::EPSILON);
+        self.rate * ((temperature - self.ignition_temperature) / span).clamp(0.0, 1.0)
+    }
+}
+
+impl FuelSource {
+    /// A gas burner of the given full extents releasing `rate` kg/s of fuel at `vapour_temperature` °C.
+    pub fn burner(size: Vec3, rate: f32, vapour_temperature: f32) -> Self {
+        Self {
+            size,
+            release: FuelRelease::Burner { rate },
+            vapour_temperature,
+            enabled: true,
+        }
+    }
+
+    /// A candle's wick of the given full extents ([`Wick::CANDLE`]), its vapour at paraffin's
+    /// boiling point, 400 °C.
+    pub fn candle_wick(size: Vec3) -> Self {
+        Self {
+            size,
+            release: FuelRelease::Wick(Wick::CANDLE),
+            vapour_temperature: 400.0,
+            enabled: true,
+        }
+    }
+
+    /// Checks every value: a finite, positive size, rates and a response time that are finite
+    /// and not negative, temperatures above absolute zero, and a wick whose burning
+    /// temperature is above its ignition temperature.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        const OWNER: &str = "FuelSource";
+        for (field, v) in ["size.x", "size.y", "size.z"]
+            .into_iter()
+            .zip(self.size.to_array())
+        {
+            check(OWNER, field, v, Rule::Positive)?;
+        }
+        check(
+            OWNER,
+            "vapour_temperature",
+            self.vapour_temperature,
+            Rule::AboveAbsoluteZero,
+        )?;
+        match self.release {
+            FuelRelease::Burner { rate } => check(OWNER, "release.rate", rate, Rule::NonNegative),
+            FuelRelease::Wick(wick) => {
+                check(OWNER, "release.rate", wick.rate, Rule::NonNegative)?;
+                check(
+                    OWNER,
+                    "release.ignition_temperature",
+                    wick.ignition_temperature,
+                    Rule::AboveAbsoluteZero,
+                )?;
+                check(
+                    OWNER,
+                    "release.burning_temperature",
+                    wick.burning_temperature,
+                    Rule::AboveAbsoluteZero,
+                )?;
+                check(
+                    OWNER,
+                    "release.burning_temperature",
+                    wick.burning_temperature,
+                    Rule::Range(wick.ignition_temperature, f32::MAX),
+                )?;
+                check(
+                    OWNER,
+                    "release.response_time",
+                    wick.response_time,
+                    Rule::NonNegative,
+                )
+            }
+        }
+    }
+}
+
+/// What a [`FuelSource`] is doing: added with it, kept by [`update_fuel_sources`] from what the
+/// volumes measure in its box, and read by the game.
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
+#[reflect(Component, Debug, PartialEq)]
+pub struct FuelSourceState {
+    /// The wick's temperature, °C (`None` until first measured: the ambient air's then).
+    wick_temperature: Option<f32>,
+    /// The mean temperature of the gas in its box, as last measured, °C.
+    gas_temperature: Option<f32>,
+    /// How many particles its box held, as last measured.
+    box_particles: Option<u32>,
+    /// Whether it burns: the gas in its box is above its fuel's ignition temperature.
+    burning: bool,
+    /// Fuel it releases now, kg/s.
+    release_rate: f32,
+    /// Fuel it has released since it was spawned, kg.
+    released: f64,
+    /// Seconds it is still being lit for.
+    lighting: f32,
+}
+
+impl FuelSourceState {
+    /// A source being lit as it is spawned, as [`ignite`](Self::ignite) does.
+    pub fn lit() -> Self {
+        let mut state = Self::default();
+        state.ignite();
+        state
+    }
+
+    /// Lights the source: for [`LIGHTING_TIME`] the gas in its box is held at
+    /// [`LIGHTING_TEMPERATURE`], and a wick is heated to its burning temperature, as a match
+    /// held to it would. It burns on if its flame can keep itself alight there.
+    pub fn ignite(&mut self) {
+        self.lighting = LIGHTING_TIME;
+    }
+
+    /// Whether it is burning: the gas in its box above its fuel's ignition temperature.
+    pub fn is_burning(&self) -> bool {
+        self.burning
+    }
+
+    /// Whether it is being lit now ([`ignite`](Self::ignite)).
+    pub fn is_being_lit(&self) -> bool {
+        self.lighting > 0.0
+    }
+
+    /// The wick's temperature, °C, once measured (a burner has none).
+    pub fn wick_temperature(&self) -> Option<f32> {
+        self.wick_temperature
+    }
+
+    /// The mean temperature of the gas in its box, °C, once measured.
+    pub fn gas_temperature(&self) -> Option<f32> {
+        self.gas_temperature
+    }
+
+    /// How many particles its box held when last measured: its release is shared among them.
+    pub fn box_particles(&self) -> Option<u32> {
+        self.box_particles
+    }
+
+    /// Fuel it releases now, kg/s.
+    pub fn release_rate(&self) -> f32 {
+        self.release_rate
+    }
+
+    /// Fuel it has released since it was spawned, kg.
+    pub fn released(&self) -> f64 {
+        self.released
+    }
+
+    /// One frame of `dt` simulated seconds in which the gas in its box was `gas` (if it was
+    /// measured), in air at `ambient` °C, burning at `ignition` °C: the wick follows the gas,
+    /// the release follows the wick, and the lighting runs down. Returns whether it started
+    /// or stopped burning.
+    pub fn advance(
+        &mut self,
+        source: &FuelSource,
+        gas: Option<SourceGas>,
+        ambient: f32,
+        ignition: f32,
+        dt: f32,
+    ) -> Option<bool> {
+        if let Some(gas) = gas {
+            self.box_particles = Some(gas.particles);
+            if let Some(t) = gas.mean_temperature() {
+                self.gas_temperature = Some(t);
+            }
+        }
+        let gas = self.gas_temperature.unwrap_or(ambient);
+        self.release_rate = match source.release {
+            _ if !source.enabled => 0.0,
+            FuelRelease::Burner { rate } => rate,
+            FuelRelease::Wick(wick) => {
+                let mut t = self.wick_temperature.unwrap_or(ambient);
+                if self.lighting > 0.0 {
+                    t = t.max(wick.burning_temperature);
+                }
+                // Exact for a gas that holds still over the frame, at any frame rate.
+                let follow = if wick.response_time > 0.0 {
+                    1.0 - (-dt / wick.response_time).exp()
+                } else {
+                    1.0
+                };
+                t += follow * (gas - t);
+                if self.lighting > 0.0 {
+                    t = t.max(wick.burning_temperature);
+                }
+                self.wick_temperature = Some(t);
+                wick.release_at(t)
+            }
+        };
+        self.released += self.release_rate as f64 * dt as f64;
+        self.lighting = (self.lighting - dt).max(0.0);
+        let burning = gas > ignition;
+        (burning != self.burning).then(|| {
+            self.burning = burning;
+            burning
+        })
+    }
+}
+
+/// Sent when a [`FuelSource`] catches: the gas in its box rose above its fuel's ignition
+/// temperature.
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FuelIgnited {
+    /// The source's entity.
+    pub source: Entity,
+}
+
+/// Sent when a [`FuelSource`] goes out: the gas in its box fell below its fuel's ignition
+/// temperature (blown out, starved, or put out).
+#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FuelWentOut {
+    /// The source's entity.
+    pub source: Entity,
+}
+
+/// Logs, once per change, any [`FuelSource`] whose values are invalid; such a source releases
+/// nothing until it is fixed.
+pub fn warn_invalid_fuel_sources(sources: Query<(Entity, &FuelSource), Changed<FuelSource>>) {
+    for (entity, source) in &sources {
+        if let Err(error) = source.validate() {
+            warn!("{error} on {entity}; the source releases nothing");
+        }
+    }
+}
+
+/// The valid fuel sources as boxes in a volume's
+/// [`simulation_frame`](crate::volume::simulation_frame) `world_from_sim` that runs on
+/// `settings`, with their entities: each releases what its state says, shared among the
+/// particles its box held when last measured (before that, as many as fill it at rest
+/// density), and holds its gas at [`LIGHTING_TEMPERATURE`] while it is being lit.
+pub(crate) fn fuel_source_boxes<'a>(
+    sources: impl Iterator<
+        Item = (
+            Entity,
+            &'a FuelSource,
+            &'a FuelSourceState,
+            &'a GlobalTransform,
+        ),
+    >,
+    world_from_sim: &Affine3A,
+    settings: &FireSettings,
+) -> (Vec<SourceBox>, Vec<Entity>) {
+    sources
+        .filter(|(_, source, _, transform)| {
+            source.validate().is_ok()
+                && transform.affine().is_finite()
+                && transform.affine().matrix3.determinant().is_normal()
+        })
+        .map(|(entity, source, state, transform)| {
+            let world_volume =
+                source.size.element_product() * transform.affine().matrix3.determinant().abs();
+            let at_rest = world_volume * settings.rest_density / settings.particle_mass;
+            let particles = match state.box_particles {
+                Some(n) if n > 0 => n as f32,
+                _ => at_rest.max(1.0),
+            };
+            let source_box = SourceBox {
+                volume_to_box: transform.affine().inverse() * *world_from_sim,
+                half_extents: source.size * 0.5,
+                temperature: state.is_being_lit().then_some(LIGHTING_TEMPERATURE),
+                fuel_release: state.release_rate / particles,
+                vapour_temperature: source.vapour_temperature,
+            };
+            (source_box, entity)
+        })
+        .unzip()
+}
+
+/// Advances every [`FuelSourceState`] by its volume's frame from the gas its volume last
+/// measured in its box ([`FireStats::source_gas`](crate::FireStats::source_gas)), and sends
+/// [`FuelIgnited`] and [`FuelWentOut`] as sources catch and go out (`FireSystems::Configure`,
+/// after the clocks and before the inputs, which take the new release rates). A source no
+/// volume holds cools to the ambient air.
+pub fn update_fuel_sources(
+    volumes: Query<(
+        &crate::FireClock,
+        &crate::FireStats,
+        &crate::FireVolumeInputs,
+    )>,
+    global: Res<crate::ActiveFireSettings>,
+    mut sources: Query<(Entity, &FuelSource, &mut FuelSourceState)>,
+    mut ignited: MessageWriter<FuelIgnited>,
+    mut went_out: MessageWriter<FuelWentOut>,
+) {
+    let frame = volumes
+        .iter()
+        .map(|(clock, ..)| clock.steps_this_frame() as f32 * clock.step_length())
+        .fold(0.0, f32::max);
+    for (entity, source, mut state) in &mut sources {
+        // As the first volume that measures it saw it.
+        let measured = volumes.iter().find_map(|(clock, stats, inputs)| {
+            let k = inputs.fuel_sources.iter().position(|&e| e == entity)?;
+            let gas = stats.source_gas.get(k).copied();
+            let settings = &inputs.settings;
+            Some((
+                gas,
+                settings.ambient_temperature,
+                settings.combustion.ignition_temperature,
+                clock.steps_this_frame() as f32 * clock.step_length(),
+            ))
+        });
+        let (gas, ambient, ignition, dt) = measured.unwrap_or((
+            None,
+            global.ambient_temperature,
+            global.combustion.ignition_temperature,
+            frame,
+        ));
+        match state.advance(source, gas, ambient, ignition, dt) {
+            Some(true) => {
+                ignited.write(FuelIgnited { source: entity });
+            }
+            Some(false) => {
+                went_out.write(FuelWentOut { source: entity });
+            }
+            None => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Gas at `t` °C filling a box with 27 particles.
+    fn gas(t: f32) -> SourceGas {
+        SourceGas {
+            temperature_sum: 27.0 * t,
+            particles: 27,
+        }
+    }
+
+    #[test]
+    fn a_wick_follows_its_gas_over_its_response_time_and_releases_by_its_heat() {
+        let wick = FuelSource::candle_wick(Vec3::splat(0.01));
+        let mut state = FuelSourceState::default();
+        // Cold air: nothing released, not burning.
+        assert_eq!(
+            state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.1),
+            None
+        );
+        assert_eq!(state.release_rate(), 0.0);
+        // Gas at 1,600 °C for one response time: the wick is 1 − 1/e of the way there.
+        assert_eq!(
+            state.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, 0.25),
+            Some(true)
+        );
+        let t = state.wick_temperature().unwrap();
+        let expected = 25.0 + (1.0 - (-1.0f32).exp()) * 1_575.0;
+        assert!((t - expected).abs() < 0.5, "{t} against {expected}");
+        // 1,020 °C is past the burning temperature: the full rate.
+        assert_eq!(state.release_rate(), Wick::CANDLE.rate);
+        // The same hour in one frame or in many: the wick's temperature does not depend on
+        // the frame rate.
+        let mut fine = FuelSourceState::default();
+        for _ in 0..25 {
+            fine.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, 0.01);
+        }
+        assert!((fine.wick_temperature().unwrap() - t).abs() < 0.5);
+        // Cold gas again: it stops burning at once, and its wick cools and stops releasing.
+        assert_eq!(
+            state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.01),
+            Some(false)
+        );
+        assert!(state.release_rate() > 0.0, "a hot wick still smokes");
+        state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 2.0);
+        assert_eq!(state.release_rate(), 0.0);
+    }
+
+    #[test]
+    fn lighting_a_wick_heats_it_for_the_lighting_time_and_a_burner_releases_its_rate() {
+        let wick = FuelSource::candle_wick(Vec3::splat(0.01));
+        let mut state = FuelSourceState::lit();
+        assert!(state.is_being_lit());
+        state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.1);
+        assert_eq!(state.release_rate(), Wick::CANDLE.rate);
+        state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, LIGHTING_TIME);
+        assert!(!state.is_being_lit());
+        let burner = FuelSource::burner(Vec3::ONE, 1e-3, 25.0);
+        let mut state = FuelSourceState::default();
+        state.advance(&burner, None, 25.0, 600.0, 0.5);
+        assert_eq!(state.release_rate(), 1e-3);
+        assert!((state.released() - 5e-4).abs() < 1e-9);
+        let off = FuelSource {
+            enabled: false,
+            ..burner
+        };
+        state.advance(&off, None, 25.0, 600.0, 0.5);
+        assert_eq!(state.release_rate(), 0.0);
+    }
+
+    #[test]
+    fn a_fuel_source_names_its_bad_field() {
+        let wick = FuelSource::candle_wick(Vec3::splat(0.01));
+        let bad = |source: FuelSource| source.validate().unwrap_err().field;
+        assert_eq!(
+            bad(FuelSource {
+                size: Vec3::new(0.01, -1.0, 0.01),
+                ..wick
+            }),
+            "size.y"
+        );
+        assert_eq!(
+            bad(FuelSource {
+                vapour_temperature: f32::NAN,
+                ..wick
+            }),
+            "vapour_temperature"
+        );
+        assert_eq!(
+            bad(FuelSource::burner(Vec3::ONE, -1.0, 25.0)),
+            "release.rate"
+        );
+        let cold = Wick {
+            burning_temperature: 100.0,
+            ..Wick::CANDLE
+        };
+        assert_eq!(
+            bad(FuelSource {
+                release: FuelRelease::Wick(cold),
+                ..wick
+            }),
+            "release.burning_temperature"
+        );
+        assert!(wick.validate().is_ok());
+    }
+}

@@ -1,0 +1,323 @@
+//! Combustion on the particles: what each particle is made of besides its temperature
+//! ([`Composition`]: fuel vapour, oxygen and smoke), the fuel's properties ([`Combustion`]),
+//! and the one-step reaction that burns them ([`burn`]), the same on both backends.
+//!
+//! The model is a single global reaction, fuel + `s` oxygen → products, with no chemistry
+//! beyond that (as the simple-chemistry mode of fire codes such as NIST's FDS):
+//!
+//! - **Burning.** In gas hotter than the [ignition temperature](Combustion::ignition_temperature),
+//!   the limiting reactant is consumed at the [burn rate](Combustion::burn_rate) `k`: over a
+//!   step `dt` a share `1 − e^(−k dt)` of `min(Y_F, Y_O/s)` (mass fractions of fuel and
+//!   oxygen) burns, using `s` times its mass of oxygen, and raises the temperature by
+//!   `ΔY ΔH_c / c_p` (the heat of combustion over the gas's specific heat
+//!   [`GAS_SPECIFIC_HEAT`]). Gas colder than the ignition temperature does not burn, so a flame
+//!   lives only where its own heat keeps the fresh fuel above it: the particles' diffusion (the
+//!   settings' `κ`, for heat and matter alike) mixes heat into new fuel and oxygen into the
+//!   fuel.
+//! - **Soot.** Where hot gas is short of air (more fuel than its oxygen can burn), a share
+//!   [`soot_yield`](Combustion::soot_yield) of the fuel left over turns to soot per burn time;
+//!   soot burns as fuel does where the gas is hot and has oxygen (the glowing soot of a
+//!   candle's yellow flame burns away at its tip).
+//! - **Condensation.** Unburnt vapour that has cooled below the
+//!   [condensation temperature](Combustion::condensation_temperature) condenses at the
+//!   [condensation rate](Combustion::condensation_rate) into droplets: the white smoke of a
+//!   candle just blown out.
+//!
+//! Soot and droplets are one scalar, smoke, which holds the chemical energy of the fuel it
+//! came from: burnt, it releases the same heat of combustion per kilogram. So the heat a
+//! volume releases is `ΔH_c` times the fuel and smoke that burnt, and a particle's mass stays
+//! fixed: fuel mixed into a particle displaces its share of what was there.
+
+use super::equations::kelvin;
+use bevy::reflect::Reflect;
+
+/// The specific heat `c_p` of the burning gas, J/(kg K): air's mean over 300–2,300 K (1,005
+/// at 300 K, about 1,290 at 2,300 K), the same as radiation's
+/// ([`AIR_HEAT_CAPACITY_KELVIN`](super::equations::AIR_HEAT_CAPACITY_KELVIN)).
+pub const GAS_SPECIFIC_HEAT: f32 = 1_150.0;
+
+/// Oxygen's share of air by mass (23.2 %).
+pub const AIR_OXYGEN: f32 = 0.232;
+
+/// What a particle is made of besides its heat, as mass fractions of it: the rest is
+/// nitrogen and combustion products, which do nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct Composition {
+    /// Fuel vapour, `Y_F`.
+    pub fuel: f32,
+    /// Oxygen, `Y_O`: [`AIR_OXYGEN`] in fresh air.
+    pub oxygen: f32,
+    /// Smoke, `Y_S`: soot and condensed fuel.
+    pub smoke: f32,
+}
+
+impl Composition {
+    /// Fresh air: no fuel, no smoke, [`AIR_OXYGEN`].
+    pub const AIR: Composition = Composition {
+        fuel: 0.0,
+        oxygen: AIR_OXYGEN,
+        smoke: 0.0,
+    };
+
+    /// The fractions as a vector `(fuel, oxygen, smoke)`, for the arithmetic of diffusion.
+    pub fn to_vec3(self) -> glam::Vec3 {
+        glam::Vec3::new(self.fuel, self.oxygen, self.smoke)
+    }
+
+    /// The fractions of a vector `(fuel, oxygen, smoke)`.
+    pub fn from_vec3(v: glam::Vec3) -> Self {
+        Self {
+            fuel: v.x,
+            oxygen: v.y,
+            smoke: v.z,
+        }
+    }
+
+    /// Whether every fraction is finite.
+    pub fn is_finite(self) -> bool {
+        self.to_vec3().is_finite()
+    }
+
+    /// This gas with a share `a` (0 to 1) of it replaced by pure fuel vapour.
+    pub fn with_fuel_mixed_in(self, a: f32) -> Self {
+        let kept = 1.0 - a;
+        Self {
+            fuel: self.fuel * kept + a,
+            oxygen: self.oxygen * kept,
+            smoke: self.smoke * kept,
+        }
+    }
+}
+
+impl Default for Composition {
+    fn default() -> Self {
+        Self::AIR
+    }
+}
+
+/// The fuel a volume burns, and how (see the [module docs](self)): one fuel per volume, as in
+/// simple-chemistry fire models. The default is paraffin wax, a candle's.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct Combustion {
+    /// Heat released per kilogram of fuel burnt, `ΔH_c`, J/kg. Paraffin's is about 43 MJ/kg
+    /// (its net heat of combustion; Hamins, Bundy and Dillon 2005, "Characterization of candle
+    /// flames", J. Fire Prot. Eng. 15, take the same for candle wax).
+    pub heat_of_combustion: f32,
+    /// Kilograms of oxygen a kilogram of fuel burns with, `s`. Paraffin, `C₂₅H₅₂` (352 g/mol),
+    /// takes `25 + 52/4 = 38` mol of `O₂` (1,216 g) per mole: 3.45.
+    pub stoichiometric_oxygen: f32,
+    /// Temperature above which fuel burns, °C: the one-step model's stand-in for chemistry
+    /// fast enough to outrun the flow. Above the wick vapour's (paraffin boils at about
+    /// 400 °C) so that vapour lights only from a flame, a match or a spark.
+    pub ignition_temperature: f32,
+    /// Rate `k`, 1/s, at which hot gas burns its limiting reactant: a burn time of `1/k`.
+    pub burn_rate: f32,
+    /// Share of the fuel that hot gas short of air cannot burn that turns to soot per burn
+    /// time, 0 to 1.
+    pub soot_yield: f32,
+    /// Temperature below which unburnt vapour condenses into smoke, °C.
+    pub condensation_temperature: f32,
+    /// Rate, 1/s, at which cooled vapour condenses.
+    pub condensation_rate: f32,
+}
+
+impl Combustion {
+    /// Paraffin wax burning in air: a candle.
+    pub const PARAFFIN: Combustion = Combustion {
+        heat_of_combustion: 43.0e6,
+        stoichiometric_oxygen: 3.45,
+        ignition_temperature: 600.0,
+        burn_rate: 100.0,
+        soot_yield: 0.05,
+        condensation_temperature: 250.0,
+        condensation_rate: 20.0,
+    };
+
+    /// The temperature rise of gas that burns a mass fraction `burnt` of itself, K.
+    pub fn temperature_rise(&self, burnt: f32) -> f32 {
+        burnt * (self.heat_of_combustion / GAS_SPECIFIC_HEAT)
+    }
+
+    /// The fuel mass fraction that burns all of air's oxygen: `Y_O / (s + Y_O)` of a mixture
+    /// of fuel and air, about 6.3 % for paraffin.
+    pub fn stoichiometric_fuel(&self) -> f32 {
+        AIR_OXYGEN / (self.stoichiometric_oxygen + AIR_OXYGEN)
+    }
+
+    /// The temperature of a stoichiometric mixture at `ambient` °C burnt to completion with no
+    /// heat lost, °C: about 2,400 °C for paraffin with this model's `c_p`.
+    pub fn adiabatic_flame_temperature(&self, ambient: f32) -> f32 {
+        ambient + self.temperature_rise(self.stoichiometric_fuel())
+    }
+}
+
+impl Default for Combustion {
+    fn default() -> Self {
+        Self::PARAFFIN
+    }
+}
+
+/// A particle after [`burn`]: its composition and temperature, and the heat it released,
+/// W per kg of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Burnt {
+    /// What it is made of now.
+    pub composition: Composition,
+    /// Its temperature, °C.
+    pub temperature: f32,
+    /// Heat released over the step, per second and per kilogram of the particle, W/kg.
+    pub heat_release: f32,
+}
+
+/// One step `dt` of the reaction of the [module docs](self) in gas of `composition` at
+/// `temperature` °C: burning above the ignition temperature (fuel, then smoke, with the
+/// oxygen there is), soot from the fuel left short of air, condensation below the
+/// condensation temperature. Each share is taken as `1 − e^(−rate dt)`, exact for a constant
+/// rate, so no step burns more than there is.
+pub fn burn(fuel: &Combustion, composition: Composition, temperature: f32, dt: f32) -> Burnt {
+    let Composition {
+        fuel: mut y_f,
+        oxygen: mut y_o,
+        smoke: mut y_s,
+    } = composition;
+    let s = fuel.stoichiometric_oxygen;
+    let mut burnt = 0.0;
+    // Compared on absolute temperatures, as the GPU does, so the two agree at the threshold.
+    if kelvin(temperature) > kelvin(fuel.ignition_temperature) {
+        let share = 1.0 - (-fuel.burn_rate * dt).exp();
+        let burnt_fuel = share * y_f.min(y_o / s);
+        y_f -= burnt_fuel;
+        y_o = (y_o - s * burnt_fuel).max(0.0);
+        let burnt_smoke = share * y_s.min(y_o / s);
+        y_s -= burnt_smoke;
+        y_o = (y_o - s * burnt_smoke).max(0.0);
+        burnt = burnt_fuel + burnt_smoke;
+        let soot = fuel.soot_yield * share * (y_f - y_o / s).max(0.0);
+        y_f -= soot;
+        y_s += soot;
+    } else if kelvin(temperature) < kelvin(fuel.condensation_temperature) {
+        let condensed = (1.0 - (-fuel.condensation_rate * dt).exp()) * y_f;
+        y_f -= condensed;
+        y_s += condensed;
+    }
+    Burnt {
+        composition: Composition {
+            fuel: y_f,
+            oxygen: y_o,
+            smoke: y_s,
+        },
+        temperature: temperature + fuel.temperature_rise(burnt),
+        heat_release: if dt > 0.0 {
+            burnt * fuel.heat_of_combustion / dt
+        } else {
+            0.0
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FUEL: Combustion = Combustion::PARAFFIN;
+
+    #[test]
+    fn a_lean_mixture_burns_its_fuel_at_the_burn_rate_and_heats_by_its_heat_of_combustion() {
+        // 2 % fuel in air at 1,000 °C: fuel is the limiting reactant (0.02 < 0.232/3.45).
+        let gas = Composition::AIR.with_fuel_mixed_in(0.02);
+        let dt = 1e-3;
+        let out = burn(&FUEL, gas, 1_000.0, dt);
+        let share = 1.0 - (-100.0f32 * 1e-3).exp();
+        let burnt = share * 0.02;
+        assert!(
+            (out.composition.fuel - (0.02 - burnt)).abs() < 1e-7,
+            "{out:?}"
+        );
+        let oxygen = 0.232 * 0.98 - 3.45 * burnt;
+        assert!((out.composition.oxygen - oxygen).abs() < 1e-7, "{out:?}");
+        // ΔT = ΔY ΔH / c_p = 0.0019 × 43e6 / 1150 ≈ 71 K.
+        let rise = burnt * 43.0e6 / 1_150.0;
+        assert!((out.temperature - 1_000.0 - rise).abs() < 1e-2, "{out:?}");
+        assert!((out.heat_release - burnt * 43.0e6 / dt).abs() < 1e-3 * out.heat_release);
+        // Lean gas forms no soot.
+        assert_eq!(out.composition.smoke, 0.0);
+    }
+
+    #[test]
+    fn a_rich_mixture_burns_its_oxygen_and_turns_some_leftover_fuel_to_soot() {
+        let gas = Composition::AIR.with_fuel_mixed_in(0.3);
+        // A long step: the whole share burns, and all the oxygen goes.
+        let out = burn(&FUEL, gas, 1_500.0, 1.0);
+        let oxygen = 0.232 * 0.7;
+        let burnt = oxygen / 3.45;
+        assert!(out.composition.oxygen.abs() < 1e-6, "{out:?}");
+        // The fuel left over short of air turns to soot at the yield.
+        let left = 0.3 - burnt;
+        let soot = 0.05 * left;
+        assert!((out.composition.smoke - soot).abs() < 1e-5, "{out:?}");
+        assert!(
+            (out.composition.fuel - (left - soot)).abs() < 1e-5,
+            "{out:?}"
+        );
+        assert!((out.temperature - 1_500.0 - FUEL.temperature_rise(burnt)).abs() < 0.1);
+    }
+
+    #[test]
+    fn cold_fuel_does_not_burn_and_cooled_vapour_condenses_into_smoke() {
+        let gas = Composition::AIR.with_fuel_mixed_in(0.05);
+        // Between condensation and ignition: nothing happens.
+        assert_eq!(
+            burn(&FUEL, gas, 400.0, 0.01),
+            Burnt {
+                composition: gas,
+                temperature: 400.0,
+                heat_release: 0.0
+            }
+        );
+        // Below condensation, vapour turns to smoke at the condensation rate, with no heat.
+        let out = burn(&FUEL, gas, 25.0, 0.01);
+        let condensed = (1.0 - (-20.0f32 * 0.01).exp()) * 0.05;
+        assert!((out.composition.smoke - condensed).abs() < 1e-7, "{out:?}");
+        assert!((out.composition.fuel + out.composition.smoke - 0.05).abs() < 1e-7);
+        assert_eq!((out.temperature, out.heat_release), (25.0, 0.0));
+    }
+
+    #[test]
+    fn hot_smoke_burns_where_there_is_oxygen_and_fuel_and_oxygen_never_go_negative() {
+        let smoky = Composition {
+            fuel: 0.0,
+            oxygen: AIR_OXYGEN,
+            smoke: 0.01,
+        };
+        let out = burn(&FUEL, smoky, 1_200.0, 10.0);
+        assert!(out.composition.smoke < 1e-6, "{out:?}");
+        assert!((out.temperature - 1_200.0 - FUEL.temperature_rise(0.01)).abs() < 0.1);
+        // Any step, any mixture: nothing below zero, and fuel plus smoke only ever fall.
+        for (fuel, oxygen, smoke, t, dt) in [
+            (1.0, 0.0, 0.0, 2_000.0, 1.0),
+            (0.5, 0.2, 0.5, 900.0, 100.0),
+            (0.0, 0.0, 1.0, 3_000.0, 1e-6),
+        ] {
+            let gas = Composition {
+                fuel,
+                oxygen,
+                smoke,
+            };
+            let out = burn(&FUEL, gas, t, dt);
+            let c = out.composition;
+            assert!(
+                c.fuel >= 0.0 && c.oxygen >= 0.0 && c.smoke >= 0.0,
+                "{out:?}"
+            );
+            assert!(c.fuel + c.smoke <= fuel + smoke + 1e-7, "{out:?}");
+        }
+    }
+
+    #[test]
+    fn a_stoichiometric_paraffin_flame_is_about_2400_celsius() {
+        let t = FUEL.adiabatic_flame_temperature(25.0);
+        println!("adiabatic flame temperature {t:.0} °C");
+        // 0.0630 × 43e6 / 1150 = 2,356 K above 25 °C.
+        assert!((t - 2_381.0).abs() < 5.0, "{t}");
+    }
+}
