@@ -121,7 +121,7 @@ fn cpu_rows(
     const STEPS_PER_TURN: usize = 3;
     let domain = Domain::periodic(scene.size);
     let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), scene.budget);
-    let heat = [SourceBox::heat(
+    let heat = [SourceBox::holding(
         Affine3A::from_translation(-scene.wick),
         scene.wick_size * 0.5,
         settings.heat_source_temperature,

@@ -75,6 +75,9 @@ pub struct Wick {
     /// Time its temperature takes to follow the gas around it, s: about how long a flame can be
     /// torn away from it before it goes out.
     pub response_time: f32,
+    /// How fast the gas in its box takes the wick's temperature, 1/s: the hot wick heats the
+    /// vapour and air that touch it, which is what holds a flame's base on it.
+    pub heating_rate: f32,
 }
 
 impl Wick {
@@ -83,9 +86,10 @@ impl Wick {
     /// out below paraffin's boiling point (about 400 °C), a quarter of a second to respond.
     pub const CANDLE: Wick = Wick {
         rate: 1.9e-6,
-        ignition_temperature: 400.0,
-        burning_temperature: 1_000.0,
-        response_time: 0.25,
+        ignition_temperature: 300.0,
+        burning_temperature: 600.0,
+        response_time: 0.5,
+        heating_rate: 200.0,
     };
 
     /// What it releases at `temperature` °C, kg/s: nothing below its ignition temperature, its
@@ -162,6 +166,12 @@ impl FuelSource {
                     "release.response_time",
                     wick.response_time,
                     Rule::NonNegative,
+                )?;
+                check(
+                    OWNER,
+                    "release.heating_rate",
+                    wick.heating_rate,
+                    Rule::Range(0.0, crate::validation::MAX_ACCELERATION),
                 )
             }
         }
@@ -179,7 +189,8 @@ pub struct FuelSourceState {
     gas_temperature: Option<f32>,
     /// How many particles its box held, as last measured.
     box_particles: Option<u32>,
-    /// Whether it burns: the gas in its box is above its fuel's ignition temperature.
+    /// Whether it burns: it releases fuel and the gas in its box is above its fuel's ignition
+    /// temperature.
     burning: bool,
     /// Fuel it releases now, kg/s.
     release_rate: f32,
@@ -204,7 +215,8 @@ impl FuelSourceState {
         self.lighting = LIGHTING_TIME;
     }
 
-    /// Whether it is burning: the gas in its box above its fuel's ignition temperature.
+    /// Whether it is burning: releasing fuel, with the gas in its box above its fuel's
+    /// ignition temperature.
     pub fn is_burning(&self) -> bool {
         self.burning
     }
@@ -282,7 +294,8 @@ impl FuelSourceState {
         };
         self.released += self.release_rate as f64 * dt as f64;
         self.lighting = (self.lighting - dt).max(0.0);
-        let burning = gas > ignition;
+        // A match's heat alone is not a burning source: it must be giving off fuel too.
+        let burning = gas > ignition && self.release_rate > 0.0;
         (burning != self.burning).then(|| {
             self.burning = burning;
             burning
@@ -290,8 +303,8 @@ impl FuelSourceState {
     }
 }
 
-/// Sent when a [`FuelSource`] catches: the gas in its box rose above its fuel's ignition
-/// temperature.
+/// Sent when a [`FuelSource`] catches: it releases fuel and the gas in its box rose above its
+/// fuel's ignition temperature.
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FuelIgnited {
     /// The source's entity.
@@ -299,7 +312,7 @@ pub struct FuelIgnited {
 }
 
 /// Sent when a [`FuelSource`] goes out: the gas in its box fell below its fuel's ignition
-/// temperature (blown out, starved, or put out).
+/// temperature (blown out, starved, or put out) or it stopped releasing fuel.
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FuelWentOut {
     /// The source's entity.
@@ -347,10 +360,20 @@ pub(crate) fn fuel_source_boxes<'a>(
                 Some(n) if n > 0 => n as f32,
                 _ => at_rest.max(1.0),
             };
+            // A match held to it holds its gas hot; a wick heats its gas towards its own heat.
+            let (temperature, heating_rate) = match (state.is_being_lit(), source.release) {
+                (true, _) => (Some(LIGHTING_TEMPERATURE), None),
+                (false, FuelRelease::Wick(wick)) if wick.heating_rate > 0.0 => {
+                    (state.wick_temperature, Some(wick.heating_rate))
+                }
+                (false, FuelRelease::Wick(_)) => (None, None),
+                (false, FuelRelease::Burner { .. }) => (None, None),
+            };
             let source_box = SourceBox {
                 volume_to_box: transform.affine().inverse() * *world_from_sim,
                 half_extents: source.size * 0.5,
-                temperature: state.is_being_lit().then_some(LIGHTING_TEMPERATURE),
+                temperature,
+                heating_rate,
                 fuel_release: state.release_rate / particles,
                 vapour_temperature: source.vapour_temperature,
             };

@@ -81,7 +81,7 @@ pub(crate) fn heat_source_boxes<'a>(
                 && transform.affine().matrix3.determinant().is_normal()
         })
         .map(|(source, transform)| {
-            SourceBox::heat(
+            SourceBox::holding(
                 transform.affine().inverse() * *world_from_sim,
                 source.size * 0.5,
                 source.temperature.unwrap_or(default_temperature),

@@ -71,9 +71,9 @@ struct GpuSimParams {
     heat_of_combustion: f32,
 }
 
-// A heat or fuel source (`sim::SourceBox`): the air inside takes `temperature` where
-// `holds_temperature` is 1, and fuel vapour is mixed into each particle inside at
-// `fuel_release` kg/s.
+// A heat or fuel source (`sim::SourceBox`): where `holds_temperature` is 1 the air inside
+// takes `temperature`, at once where `heating_rate` is 0 and as 1 - exp(-rate dt) of the way
+// otherwise; fuel vapour is mixed into each particle inside at `fuel_release` kg/s.
 struct GpuSourceBox {
     // Volume-local position to the box's own frame, where the box is centred and axis-aligned.
     volume_to_box: mat4x4<f32>,
@@ -82,7 +82,7 @@ struct GpuSourceBox {
     fuel_release: f32,
     vapour_temperature: f32,
     holds_temperature: u32,
-    padding: u32,
+    heating_rate: f32,
 }
 
 // A local draught (src/sim/mod.rs `VolumeWindZone`): `acceleration` and the air's `velocity`

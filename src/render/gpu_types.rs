@@ -287,10 +287,10 @@ pub struct GpuSourceBox {
     pub fuel_release: f32,
     /// The vapour's temperature, °C.
     pub vapour_temperature: f32,
-    /// 1 for a heat source, whose `temperature` the air inside takes; 0 for one that holds none.
+    /// 1 for a source that heats the air inside towards `temperature`; 0 for one that heats none.
     pub holds_temperature: u32,
-    /// Pads the struct to its WGSL size.
-    pub padding: u32,
+    /// How fast the air takes `temperature`, 1/s; 0 at once (a heat source holds it).
+    pub heating_rate: f32,
 }
 
 impl From<&SourceBox> for GpuSourceBox {
@@ -302,7 +302,7 @@ impl From<&SourceBox> for GpuSourceBox {
             fuel_release: source.fuel_release,
             vapour_temperature: source.vapour_temperature,
             holds_temperature: source.temperature.is_some() as u32,
-            padding: 0,
+            heating_rate: source.heating_rate.unwrap_or(0.0),
         }
     }
 }

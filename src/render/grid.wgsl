@@ -29,21 +29,27 @@ fn count_cells(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let x = particles[i].position;
     // Paper §3.3: a particle inside a heat source takes its temperature, the last source
-    // listed where they overlap; a fuel source mixes in the vapour it released over the step,
-    // at the vapour's temperature (`FireSolver::apply_sources`).
+    // listed where they overlap, and a wick heats it towards its own; a fuel source mixes in
+    // the vapour it released over the step, at the vapour's temperature
+    // (`FireSolver::apply_sources`).
     var temperature = particles[i].temperature;
     var composition = particles[i].composition;
     for (var b = 0u; b < params.source_box_count; b++) {
         let source = source_boxes[b];
         let local = (source.volume_to_box * vec4<f32>(x, 1.0)).xyz;
         if all(abs(local) <= source.half_extents) {
-            let a = clamp(source.fuel_release * params.time_step / params.mass, 0.0, 1.0);
-            if a > 0.0 {
+            let added = clamp(source.fuel_release * params.time_step / params.mass, 0.0, 1.0);
+            if added > 0.0 {
+                // The vapour displaces its share of the gas (`Composition::with_fuel_added`).
+                let a = clamp(added / max(1.0 - composition.x, 1.1920929e-7), 0.0, 1.0);
                 composition = composition * (1.0 - a) + vec3<f32>(a, 0.0, 0.0);
-                temperature += a * (source.vapour_temperature - temperature);
+                temperature += added * (source.vapour_temperature - temperature);
             }
-            if source.holds_temperature == 1u {
+            if source.holds_temperature == 1u && source.heating_rate == 0.0 {
                 temperature = source.temperature;
+            } else if source.holds_temperature == 1u {
+                let share = 1.0 - exp(-source.heating_rate * params.time_step);
+                temperature += share * (source.temperature - temperature);
             }
         }
     }

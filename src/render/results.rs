@@ -75,7 +75,8 @@ impl FireParticleUpload {
     }
 
     /// Checks every particle: finite position and velocity, a temperature above absolute
-    /// zero. An upload that fails is not applied, so no NaN reaches the buffers.
+    /// zero, fuel, oxygen and smoke fractions from 0 to 1. An upload that fails is not
+    /// applied, so no NaN reaches the buffers.
     pub fn validate(&self) -> Result<(), UploadError> {
         Self::check(&self.particles)
     }
@@ -99,6 +100,18 @@ impl FireParticleUpload {
                 )
             })
             .and_then(|()| check(OWNER, "temperature", p.temperature, Rule::AboveAbsoluteZero))
+            .and_then(|()| {
+                check_vec(
+                    OWNER,
+                    [
+                        "composition.fuel",
+                        "composition.oxygen",
+                        "composition.smoke",
+                    ],
+                    Vec3::from_array(p.composition),
+                    Rule::Range(0.0, 1.0),
+                )
+            })
             .map_err(|error| UploadError { particle: i, error })?;
         }
         Ok(())

@@ -78,8 +78,13 @@ impl Composition {
         self.to_vec3().is_finite()
     }
 
-    /// This gas with a share `a` (0 to 1) of it replaced by pure fuel vapour.
-    pub fn with_fuel_mixed_in(self, a: f32) -> Self {
+    /// This gas with `added` (a mass fraction of it) of fuel vapour mixed in: the vapour
+    /// displaces its share of the gas, as fuel released into a particle of fixed mass must, so
+    /// the fuel fraction rises by `added` (to at most 1) and the rest falls in proportion.
+    pub fn with_fuel_added(self, added: f32) -> Self {
+        // The share of the gas the vapour replaces: what it must be for the fuel to rise by
+        // `added`, when the gas it replaces held fuel too.
+        let a = (added / (1.0 - self.fuel).max(f32::EPSILON)).clamp(0.0, 1.0);
         let kept = 1.0 - a;
         Self {
             fuel: self.fuel * kept + a,
@@ -110,7 +115,10 @@ pub struct Combustion {
     /// fast enough to outrun the flow. Above the wick vapour's (paraffin boils at about
     /// 400 °C) so that vapour lights only from a flame, a match or a spark.
     pub ignition_temperature: f32,
-    /// Rate `k`, 1/s, at which hot gas burns its limiting reactant: a burn time of `1/k`.
+    /// Rate `k`, 1/s, at which hot gas burns its limiting reactant: a burn time of `1/k`. Fast
+    /// against the particles' mixing (`κ/s²`, about 60/s on the candle preset), so that fuel
+    /// burns where it meets oxygen, as in a diffusion flame, not after it has been diluted: at
+    /// 100/s the candle's flame cooled until it went out, at 1,000/s it burns steadily.
     pub burn_rate: f32,
     /// Share of the fuel that hot gas short of air cannot burn that turns to soot per burn
     /// time, 0 to 1.
@@ -127,7 +135,7 @@ impl Combustion {
         heat_of_combustion: 43.0e6,
         stoichiometric_oxygen: 3.45,
         ignition_temperature: 600.0,
-        burn_rate: 100.0,
+        burn_rate: 1000.0,
         soot_yield: 0.05,
         condensation_temperature: 250.0,
         condensation_rate: 20.0,
@@ -224,10 +232,10 @@ mod tests {
     #[test]
     fn a_lean_mixture_burns_its_fuel_at_the_burn_rate_and_heats_by_its_heat_of_combustion() {
         // 2 % fuel in air at 1,000 °C: fuel is the limiting reactant (0.02 < 0.232/3.45).
-        let gas = Composition::AIR.with_fuel_mixed_in(0.02);
+        let gas = Composition::AIR.with_fuel_added(0.02);
         let dt = 1e-3;
         let out = burn(&FUEL, gas, 1_000.0, dt);
-        let share = 1.0 - (-100.0f32 * 1e-3).exp();
+        let share = 1.0 - (-FUEL.burn_rate * dt).exp();
         let burnt = share * 0.02;
         assert!(
             (out.composition.fuel - (0.02 - burnt)).abs() < 1e-7,
@@ -235,7 +243,7 @@ mod tests {
         );
         let oxygen = 0.232 * 0.98 - 3.45 * burnt;
         assert!((out.composition.oxygen - oxygen).abs() < 1e-7, "{out:?}");
-        // ΔT = ΔY ΔH / c_p = 0.0019 × 43e6 / 1150 ≈ 71 K.
+        // ΔT = ΔY ΔH / c_p = 0.0126 × 43e6 / 1150 ≈ 473 K.
         let rise = burnt * 43.0e6 / 1_150.0;
         assert!((out.temperature - 1_000.0 - rise).abs() < 1e-2, "{out:?}");
         assert!((out.heat_release - burnt * 43.0e6 / dt).abs() < 1e-3 * out.heat_release);
@@ -245,7 +253,7 @@ mod tests {
 
     #[test]
     fn a_rich_mixture_burns_its_oxygen_and_turns_some_leftover_fuel_to_soot() {
-        let gas = Composition::AIR.with_fuel_mixed_in(0.3);
+        let gas = Composition::AIR.with_fuel_added(0.3);
         // A long step: the whole share burns, and all the oxygen goes.
         let out = burn(&FUEL, gas, 1_500.0, 1.0);
         let oxygen = 0.232 * 0.7;
@@ -264,7 +272,7 @@ mod tests {
 
     #[test]
     fn cold_fuel_does_not_burn_and_cooled_vapour_condenses_into_smoke() {
-        let gas = Composition::AIR.with_fuel_mixed_in(0.05);
+        let gas = Composition::AIR.with_fuel_added(0.05);
         // Between condensation and ignition: nothing happens.
         assert_eq!(
             burn(&FUEL, gas, 400.0, 0.01),

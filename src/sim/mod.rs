@@ -132,8 +132,12 @@ pub struct SourceBox {
     pub volume_to_box: Affine3A,
     /// Half the box's extents in its own frame.
     pub half_extents: Vec3,
-    /// The temperature it holds the air inside at, °C; `None` for a source that holds none.
+    /// The temperature it brings the air inside to, °C; `None` for a source that heats none.
     pub temperature: Option<f32>,
+    /// How fast the air inside takes that temperature, 1/s, as `1 − e^(−rate·dt)` of the way a
+    /// step (the hot solid of a wick heating the gas that touches it); `None` at once (a heat
+    /// source holds it).
+    pub heating_rate: Option<f32>,
     /// The fuel vapour it releases into each particle inside it, kg/s: the source's release
     /// shared among the particles its box held when last measured; 0 releases none.
     pub fuel_release: f32,
@@ -143,11 +147,12 @@ pub struct SourceBox {
 
 impl SourceBox {
     /// A heat source that holds the air inside at `temperature` and releases nothing.
-    pub fn heat(volume_to_box: Affine3A, half_extents: Vec3, temperature: f32) -> Self {
+    pub fn holding(volume_to_box: Affine3A, half_extents: Vec3, temperature: f32) -> Self {
         Self {
             volume_to_box,
             half_extents,
             temperature: Some(temperature),
+            heating_rate: None,
             fuel_release: 0.0,
             vapour_temperature: temperature,
         }
@@ -160,6 +165,17 @@ impl SourceBox {
             .abs()
             .cmple(self.half_extents)
             .all()
+    }
+
+    /// The temperature the air inside the box at `temperature` °C has after a step of `dt`.
+    pub fn heat(&self, temperature: f32, dt: f32) -> f32 {
+        match (self.temperature, self.heating_rate) {
+            (None, _) => temperature,
+            (Some(held), None) => held,
+            (Some(target), Some(rate)) => {
+                temperature + (1.0 - (-rate * dt).exp()) * (target - temperature)
+            }
+        }
     }
 
     /// The share of a particle of mass `mass` inside the box that the fuel released into it

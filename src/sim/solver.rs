@@ -159,7 +159,8 @@ impl FireSolver {
     }
 
     /// Applies the sources to every particle inside one: a heat source sets its temperature
-    /// (paper §3.3), the last listed where they overlap; a fuel source mixes in the vapour it
+    /// (paper §3.3), the last listed where they overlap, and a wick heats it towards its own
+    /// ([`SourceBox::heat`]); a fuel source mixes in the vapour it
     /// released into the particle over the step ([`SourceBox::fuel_share`]), at the vapour's
     /// temperature.
     pub fn apply_sources(&mut self, params: &SphParams, sources: &[SourceBox]) {
@@ -173,12 +174,10 @@ impl FireSolver {
             for source in sources.iter().filter(|s| s.contains(*x)) {
                 let a = source.fuel_share(params.mass, params.time_step);
                 if a > 0.0 {
-                    *c = c.with_fuel_mixed_in(a);
+                    *c = c.with_fuel_added(a);
                     *t += a * (source.vapour_temperature - *t);
                 }
-                if let Some(temperature) = source.temperature {
-                    *t = temperature;
-                }
+                *t = source.heat(*t, params.time_step);
             }
         }
     }
@@ -603,7 +602,7 @@ mod tests {
         let domain = Domain::periodic(bench.volume_size());
         let (positions, _) = lattice_fill(&domain, settings.rest_spacing(), 3000);
         let (wick, wick_size) = bench.heat_source();
-        let heat = [SourceBox::heat(
+        let heat = [SourceBox::holding(
             Affine3A::from_translation(-wick),
             wick_size * 0.5,
             settings.heat_source_temperature,

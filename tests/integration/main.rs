@@ -6,6 +6,7 @@ mod benches;
 mod boundaries;
 mod candle;
 mod colliders;
+mod combustion;
 mod common;
 mod convergence;
 mod ecs;

@@ -79,7 +79,7 @@ pub fn soak_cpu(bench: TestBench, steps: u64) -> SoakReport {
     let settings = bench.settings();
     let (domain, positions) = bench_fill(bench);
     let (wick, wick_size) = bench.heat_source();
-    let heat = [SourceBox::heat(
+    let heat = [SourceBox::holding(
         bevy::math::Affine3A::from_translation(-wick),
         wick_size * 0.5,
         settings.heat_source_temperature,

@@ -317,7 +317,8 @@ fn rust_structs_match_their_wgsl_layout() {
             temperature,
             fuel_release,
             vapour_temperature,
-            holds_temperature
+            holds_temperature,
+            heating_rate
         ]
     );
     assert_layout!(

@@ -1,0 +1,381 @@
+//! Fire that burns: fuel released into the air burns where it is hot enough and releases its
+//! heat of combustion (both backends); a burner releases its rate; a candle burns on its own
+//! wick in still air, a gust past a threshold blows it out and it smokes, and a match relights
+//! it.
+//!
+//! `cargo test --test integration combustion -- --nocapture` prints the figures.
+
+use crate::air::FRAME;
+use crate::common::{create_app, create_gpu_app, mean, read_particles, set_frame_time};
+use bevy::prelude::*;
+use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::sim::combustion::{Composition, GAS_SPECIFIC_HEAT};
+use bevy_sph_fire::sim::{Particles, lattice_fill};
+use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles, Wick};
+
+/// The candle preset's volume with a lit candle wick where its heat source would be, in `app`
+/// at 60 frames a second: the volume and the wick.
+fn wick_scene(mut app: App) -> (App, Entity, Entity) {
+    set_frame_time(&mut app, FRAME);
+    let preset = FirePreset::Candle;
+    let (wick, wick_size) = preset.heat_source();
+    let volume = app
+        .world_mut()
+        .spawn((preset.volume(), VolumeFireSettings(preset.settings())))
+        .id();
+    let source = app
+        .world_mut()
+        .spawn((
+            FuelSource::candle_wick(wick_size),
+            FuelSourceState::lit(),
+            Transform::from_translation(wick),
+        ))
+        .id();
+    (app, volume, source)
+}
+
+/// What a frame of a burning scene shows.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    heat_release: f32,
+    burning: bool,
+    smoke: f32,
+    wick: f32,
+    /// Whether the wick's [`FuelIgnited`] and [`FuelWentOut`] were sent this frame.
+    ignited: bool,
+    went_out: bool,
+}
+
+fn frame(app: &App, volume: Entity, wick: Entity) -> Frame {
+    let stats = app.world().get::<FireStats>(volume).unwrap();
+    let state = app.world().get::<FuelSourceState>(wick).unwrap();
+    Frame {
+        heat_release: stats.heat_release_rate,
+        burning: state.is_burning(),
+        smoke: stats.smoke_mass,
+        wick: state.wick_temperature().unwrap_or(f32::NAN),
+        ignited: sent::<FuelIgnited>(app, |m| m.source == wick),
+        went_out: sent::<FuelWentOut>(app, |m| m.source == wick),
+    }
+}
+
+/// Whether a message `M` that `is_it` was sent this frame.
+fn sent<M: Message>(app: &App, is_it: impl Fn(&M) -> bool) -> bool {
+    app.world()
+        .resource::<Messages<M>>()
+        .iter_current_update_messages()
+        .any(is_it)
+}
+
+/// Runs `seconds` of frames and returns each.
+fn run(app: &mut App, volume: Entity, wick: Entity, seconds: f32) -> Vec<Frame> {
+    (0..(seconds / FRAME).round() as u32)
+        .map(|_| {
+            app.update();
+            frame(app, volume, wick)
+        })
+        .collect()
+}
+
+/// A lean mixture of paraffin and air (2 % fuel) in a ball in the middle of a closed periodic
+/// box, lit by its own heat (1,000 °C), with no radiation or cooling, for 0.2 s: the heat the
+/// gas gained is the heat of combustion of the fuel and smoke that burnt.
+fn check_burnt_fuel_heats_the_gas(app: Option<App>, backend: &str) {
+    let Some(mut app) = app else {
+        return;
+    };
+    set_frame_time(&mut app, FRAME);
+    let settings = app.world().resource::<FireSettings>().clone();
+    let volume = FirePreset::Candle
+        .volume()
+        .with_boundary(VolumeBoundary::Periodic);
+    let domain = volume.boundary.domain(volume.size);
+    let (positions, _) = lattice_fill(
+        &domain,
+        settings.rest_spacing(),
+        volume.particle_budget as usize,
+    );
+    let mut start = Particles::at_rest(positions, settings.ambient_temperature);
+    for i in 0..start.len() {
+        if start.positions[i].length() < 0.012 {
+            start.temperatures[i] = 1_000.0;
+            start.compositions[i] = Composition::AIR.with_fuel_added(0.02);
+        }
+    }
+    let entity = app
+        .world_mut()
+        .spawn((
+            volume,
+            FireParticleUpload::new(GpuParticle::from_particles(&start)),
+            ReadbackFireParticles,
+        ))
+        .id();
+    let steps = (0.2 / settings.solver_step()).round() as u64;
+    let end = GpuParticle::to_particles(&read_particles(&mut app, entity, steps).particles);
+    let m = settings.particle_mass;
+    let heat = |p: &Particles| m * GAS_SPECIFIC_HEAT * p.temperatures.iter().sum::<f32>();
+    let chemical = |p: &Particles| {
+        let (fuel, smoke) = p.fuel_and_smoke(m);
+        settings.combustion.heat_of_combustion * (fuel + smoke)
+    };
+    let gained = heat(&end) - heat(&start);
+    let released = chemical(&start) - chemical(&end);
+    let (fuel_start, _) = start.fuel_and_smoke(m);
+    let (fuel_end, smoke_end) = end.fuel_and_smoke(m);
+    println!(
+        "{backend}: {:.3e} kg of fuel at the start, {fuel_end:.3e} kg and {smoke_end:.3e} kg \
+         of smoke after 0.2 s; the gas gained {gained:.4} J, the fuel burnt releases \
+         {released:.4} J ({:+.3} %)",
+        fuel_start,
+        100.0 * (gained / released - 1.0)
+    );
+    assert!(
+        fuel_end + smoke_end < 0.2 * fuel_start,
+        "most of the fuel burnt: {fuel_end:.3e} + {smoke_end:.3e} of {fuel_start:.3e} kg left"
+    );
+    assert!(
+        (gained / released - 1.0).abs() < 0.05,
+        "the heat gained, {gained} J, is the heat of combustion of what burnt, {released} J"
+    );
+}
+
+/// The candle preset without radiation or cooling, so that heat only moves.
+fn closed_candle_settings() -> FireSettings {
+    FireSettings {
+        radiative_absorption: 0.0,
+        cooling_rate: 0.0,
+        ..FirePreset::Candle.settings()
+    }
+}
+
+#[test]
+fn burnt_fuel_heats_the_gas_by_its_heat_of_combustion() {
+    check_burnt_fuel_heats_the_gas(Some(create_app(closed_candle_settings())), "CPU");
+}
+
+#[test]
+fn burnt_fuel_heats_the_gas_by_its_heat_of_combustion_on_the_gpu() {
+    check_burnt_fuel_heats_the_gas(create_gpu_app(closed_candle_settings()), "GPU");
+}
+
+/// A gas burner of 1 mg/s in cold air, which does not light: after 0.5 s the volume holds
+/// what it released, as vapour and as the smoke it condenses into.
+#[test]
+fn a_burner_releases_its_rate_in_kilograms_a_second() {
+    let settings = FirePreset::Candle.settings();
+    let mut app = create_app(settings.clone());
+    set_frame_time(&mut app, FRAME);
+    let volume = app
+        .world_mut()
+        .spawn(
+            FirePreset::Candle
+                .volume()
+                .with_boundary(VolumeBoundary::Periodic),
+        )
+        .id();
+    let rate = 1e-6;
+    let burner = app
+        .world_mut()
+        .spawn(FuelSource::burner(Vec3::splat(0.015), rate, 25.0))
+        .id();
+    let frames = (0.5 / FRAME).round() as u32;
+    for _ in 0..frames {
+        app.update();
+    }
+    let stats = app.world().get::<FireStats>(volume).unwrap();
+    let held = stats.fuel_mass + stats.smoke_mass;
+    let state = app.world().get::<FuelSourceState>(burner).unwrap();
+    let simulated = app
+        .world()
+        .get::<FireClock>(volume)
+        .unwrap()
+        .simulated_seconds() as f32;
+    let expected = rate * simulated;
+    println!(
+        "a burner of {rate:.1e} kg/s for {simulated:.3} s: the volume holds {:.4e} kg of vapour and \
+         {:.4e} kg of smoke, {held:.4e} kg against {expected:.4e} kg ({:+.2} %); the source \
+         counts {:.4e} kg released, among {:?} particles",
+        stats.fuel_mass,
+        stats.smoke_mass,
+        100.0 * (held / expected - 1.0),
+        state.released(),
+        state.box_particles()
+    );
+    assert!(!state.is_burning(), "cold vapour does not light");
+    assert!((state.released() as f32 / expected - 1.0).abs() < 1e-3);
+    assert!(
+        (held / expected - 1.0).abs() < 0.05,
+        "{held} kg held against {expected} kg released"
+    );
+}
+
+/// A lit candle on its wick in still air, after its flame has formed (1 s): it burns on for
+/// `seconds`, never going out, and its heat release over each half second stays within 20 % of
+/// its mean, which is its wick's fuel burning.
+fn check_candle_burns_steadily(seconds: f32) {
+    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
+    run(&mut app, volume, wick, 1.0);
+    let frames = run(&mut app, volume, wick, seconds);
+    let per_half_second = (0.5 / FRAME).round() as usize;
+    let windows: Vec<f32> = frames
+        .chunks(per_half_second)
+        .map(|w| mean(w.iter().map(|f| f.heat_release)))
+        .collect();
+    let overall = mean(windows.iter().copied());
+    let (low, high) = windows
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(l, h), &w| (l.min(w), h.max(w)));
+    let full = Wick::CANDLE.rate * FireSettings::default().combustion.heat_of_combustion;
+    let wick_temperature = mean(frames.iter().map(|f| f.wick));
+    println!(
+        "a candle in still air, {seconds} s after its first second: heat release {overall:.1} W \
+         (its wick's fuel burnt in full is {full:.1} W), half-second means from {low:.1} to \
+         {high:.1} W; wick at {wick_temperature:.0} °C"
+    );
+    assert!(
+        frames.iter().all(|f| f.burning),
+        "the candle went out in still air"
+    );
+    assert!(
+        !frames.iter().any(|f| f.went_out),
+        "no FuelWentOut was sent"
+    );
+    assert!(
+        low > 0.8 * overall && high < 1.2 * overall,
+        "the heat release strays past 20 % of its mean {overall} W: {low} to {high} W"
+    );
+}
+
+#[test]
+fn a_candle_left_alone_in_still_air_burns_steadily() {
+    check_candle_burns_steadily(2.0);
+}
+
+#[test]
+#[ignore = "a minute of simulated time: about 10 minutes on two cores"]
+fn a_candle_left_alone_in_still_air_burns_a_minute_steadily() {
+    check_candle_burns_steadily(60.0);
+}
+
+/// A lit candle, then a gust of `speed` m/s across it for half a second, then still air: the
+/// frames before the gust (after the flame formed), during it, and for `after` seconds after.
+fn blow_at_candle(speed: f32, after: f32) -> (App, Entity, Entity, [Vec<Frame>; 3]) {
+    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
+    run(&mut app, volume, wick, 0.6);
+    let before = run(&mut app, volume, wick, 0.3);
+    app.insert_resource(Wind::blowing(Vec3::X * speed));
+    let during = run(&mut app, volume, wick, 0.5);
+    app.insert_resource(Wind::default());
+    let after = run(&mut app, volume, wick, after);
+    (app, volume, wick, [before, during, after])
+}
+
+/// Where the smoke is: its mass-weighted height above the wick, m.
+fn smoke_height(app: &App, volume: Entity, wick: Entity) -> f32 {
+    let particles = app
+        .world()
+        .get::<bevy_sph_fire::CpuSimulation>(volume)
+        .unwrap()
+        .solver()
+        .particles();
+    let wick_y = app
+        .world()
+        .get::<GlobalTransform>(wick)
+        .unwrap()
+        .translation()
+        .y;
+    let (weighted, total) = particles
+        .positions
+        .iter()
+        .zip(&particles.compositions)
+        .fold((0.0, 0.0), |(w, t), (x, c)| {
+            (w + c.smoke * (x.y - wick_y), t + c.smoke)
+        });
+    weighted / total
+}
+
+/// Gusts of 0.5, 1 and 2 m/s for half a second at a lit candle: the weakest leaves it burning;
+/// past a threshold it goes out within the gust (with a [`FuelWentOut`]) and stays out, and its
+/// wick, cooling, gives off smoke that rises. The candle the 2 m/s gust blew out stays out for
+/// a second; then a match held to its wick for half a second (a small, short-lived heat
+/// source) lights it again (with a [`FuelIgnited`]), and it burns on.
+#[test]
+fn a_gust_past_a_threshold_blows_the_candle_out_it_smokes_and_a_match_relights_it() {
+    let mut outcomes = Vec::new();
+    for speed in [0.5, 1.0, 2.0] {
+        let (mut app, volume, wick, [before, during, after]) =
+            blow_at_candle(speed, if speed < 2.0 { 0.5 } else { 1.0 });
+        let out_at = during
+            .iter()
+            .chain(&after)
+            .position(|f| !f.burning)
+            .map(|k| k as f32 * FRAME);
+        let stays_out = out_at.is_some() && !after.iter().skip(15).any(|f| f.burning);
+        let clean = mean(before.iter().map(|f| f.smoke));
+        let smoky = after.iter().map(|f| f.smoke).fold(0.0, f32::max);
+        let went_out = during.iter().chain(&after).filter(|f| f.went_out).count();
+        println!(
+            "a gust of {speed} m/s for 0.5 s: {}; FuelWentOut sent {went_out} times; smoke after \
+             it up to {:.1} times the burning candle's ({smoky:.2e} against {clean:.2e} kg), \
+             {:.1} mm above the wick",
+            match (out_at, stays_out) {
+                (Some(t), true) => format!("out {t:.2} s after the gust began, and stays out"),
+                (Some(t), false) => format!("guttered at {t:.2} s and relit"),
+                (None, _) => "still burning".to_string(),
+            },
+            smoky / clean,
+            1e3 * smoke_height(&app, volume, wick),
+        );
+        outcomes.push((speed, stays_out, smoky / clean, went_out));
+        if speed == 2.0 {
+            relight_with_a_match(&mut app, volume, wick);
+        }
+    }
+    let threshold = outcomes.iter().find(|o| o.1).map(|o| o.0);
+    println!(
+        "blown out from {threshold:?} m/s; a hydrocarbon flame burns into still mixture at \
+         about 0.4 m/s (its laminar burning velocity), so air faster than that carries it off \
+         the wick"
+    );
+    assert!(!outcomes[0].1, "a 0.5 m/s breeze blew the candle out");
+    assert!(outcomes[2].1, "a 2 m/s gust left the candle burning");
+    for &(speed, out, smoke, went_out) in &outcomes {
+        if out {
+            assert_eq!(went_out, 1, "blown out at {speed} m/s: FuelWentOut once");
+            assert!(
+                smoke > 3.0,
+                "blown out at {speed} m/s it smokes {smoke} times as much"
+            );
+        }
+    }
+}
+
+/// Holds a match to the blown-out wick for half a second and checks that the candle burns on.
+fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
+    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
+    let r#match = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(Vec3::splat(0.016)).with_temperature(1_200.0),
+            Transform::from_translation(wick_at),
+        ))
+        .id();
+    let held = run(app, volume, wick, 0.5);
+    app.world_mut().despawn(r#match);
+    let later = run(app, volume, wick, 1.0);
+    let lit_at = held.iter().chain(&later).position(|f| f.ignited);
+    println!(
+        "a match held 0.5 s to the wick, out for a second: {}; a second after it, {:.1} W",
+        lit_at.map_or("not lit".to_string(), |k| format!(
+            "FuelIgnited {:.2} s after it was struck",
+            k as f32 * FRAME
+        )),
+        later.last().unwrap().heat_release
+    );
+    assert!(lit_at.is_some(), "the match did not light the wick");
+    assert!(
+        later.iter().all(|f| f.burning),
+        "the relit candle went out again"
+    );
+    assert!(later.last().unwrap().heat_release > 40.0);
+}
