@@ -348,9 +348,10 @@ pub struct FireStats {
     /// Smoke in the volume, kg: soot and condensed vapour.
     pub smoke_mass: f32,
     /// The gas in each of the volume's first
-    /// [`MEASURED_SOURCES`](crate::sim::MEASURED_SOURCES) fuel sources' boxes, in the order of
-    /// [`FireVolumeInputs::fuel_sources`](crate::FireVolumeInputs::fuel_sources): what their
-    /// wicks feel of their flames.
+    /// [`MEASURED_SOURCES`](crate::sim::MEASURED_SOURCES) source boxes
+    /// ([`FireVolumeInputs::sources`](crate::FireVolumeInputs::sources)): its fuel sources',
+    /// in the order of [`FireVolumeInputs::fuel_sources`](crate::FireVolumeInputs::fuel_sources),
+    /// then its heat sources'. What the wicks feel of their flames.
     pub source_gas: [crate::sim::SourceGas; crate::sim::MEASURED_SOURCES],
 }
 

@@ -379,3 +379,36 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
     );
     assert!(later.last().unwrap().heat_release > 40.0);
 }
+
+/// A bucket of water thrown over a lit candle: a cold zone (a heat source at 15 °C) around
+/// its flame for a fifth of a second. The flame goes out with a [`FuelWentOut`], and the wick,
+/// cooled with it, stays out.
+#[test]
+fn water_thrown_over_a_candle_puts_it_out() {
+    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
+    run(&mut app, volume, wick, 0.75);
+    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
+    let water = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(Vec3::new(0.04, 0.08, 0.04)).with_temperature(15.0),
+            Transform::from_translation(wick_at + Vec3::Y * 0.03),
+        ))
+        .id();
+    let doused = run(&mut app, volume, wick, 0.2);
+    app.world_mut().despawn(water);
+    let after = run(&mut app, volume, wick, 0.75);
+    let out_at = doused.iter().chain(&after).position(|f| f.went_out);
+    println!(
+        "water over a lit candle for 0.2 s: FuelWentOut {} s after it landed; 0.75 s later \
+         {:.1} W, wick at {:.0} °C",
+        out_at.map_or(f32::NAN, |k| k as f32 * FRAME),
+        after.last().unwrap().heat_release,
+        after.last().unwrap().wick
+    );
+    assert!(out_at.is_some(), "the water did not put the candle out");
+    assert!(
+        after.iter().skip(15).all(|f| !f.burning),
+        "the candle relit"
+    );
+}

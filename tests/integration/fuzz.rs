@@ -4,9 +4,9 @@
 
 use crate::common::{create_app, create_gpu_app, read_particles, settle};
 use bevy::prelude::*;
-use bevy_sph_fire::CpuSimulation;
 use bevy_sph_fire::paper::TestBench;
 use bevy_sph_fire::prelude::*;
+use bevy_sph_fire::{CpuSimulation, FuelRelease, Wick};
 
 /// A small xorshift generator, so every run writes the same values, and the entities it
 /// writes into.
@@ -15,6 +15,7 @@ struct Rng {
     volume: Entity,
     source: Entity,
     collider: Entity,
+    fuel: Entity,
 }
 
 impl Rng {
@@ -24,6 +25,7 @@ impl Rng {
             volume: fire.volume,
             source: fire.source,
             collider: fire.collider,
+            fuel: fire.fuel,
         }
     }
 
@@ -126,6 +128,48 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.radiative_absorption" => |w, r| float!(w.resource_mut::<FireSettings>().radiative_absorption, r),
         "FireSettings.thermal_expansion" => |w, r| float!(w.resource_mut::<FireSettings>().thermal_expansion, r),
         "FireSettings.air_drag" => |w, r| float!(w.resource_mut::<FireSettings>().air_drag, r),
+        "FireSettings.combustion" => |w, r| {
+            let mut s = w.resource_mut::<FireSettings>();
+            let c = &mut s.combustion;
+            match r.below(7) {
+                0 => float!(c.heat_of_combustion, r),
+                1 => float!(c.stoichiometric_oxygen, r),
+                2 => float!(c.ignition_temperature, r),
+                3 => float!(c.burn_rate, r),
+                4 => float!(c.soot_yield, r),
+                5 => float!(c.condensation_temperature, r),
+                _ => float!(c.condensation_rate, r),
+            }
+        },
+        "FuelSource" => |w, r| {
+            let mut fuel = w.get_mut::<FuelSource>(r.fuel).unwrap();
+            match r.below(5) {
+                axis @ 0..3 => float!(fuel.size[axis], r),
+                3 => float!(fuel.vapour_temperature, r),
+                _ => fuel.enabled = r.below(2) == 0,
+            }
+        },
+        "FuelSource.release" => |w, r| {
+            let mut fuel = w.get_mut::<FuelSource>(r.fuel).unwrap();
+            let mut wick = Wick::CANDLE;
+            match r.below(6) {
+                0 => float!(wick.rate, r),
+                1 => float!(wick.ignition_temperature, r),
+                2 => float!(wick.burning_temperature, r),
+                3 => float!(wick.response_time, r),
+                4 => float!(wick.heating_rate, r),
+                _ => {
+                    let mut rate = 1e-3;
+                    float!(rate, r);
+                    fuel.release = FuelRelease::Burner { rate };
+                    return;
+                }
+            }
+            fuel.release = FuelRelease::Wick(wick);
+        },
+        "FuelSourceState.ignite" => |w, r| {
+            w.get_mut::<FuelSourceState>(r.fuel).unwrap().ignite();
+        },
         "Wind.base" => |w, r| {
             let axis = r.below(3);
             float!(w.resource_mut::<Wind>().base[axis], r)
@@ -259,9 +303,11 @@ fn restore(world: &mut World, fire: &SmallFire) {
         volume,
         source,
         collider,
+        fuel,
         size: volume_size,
         wick,
     } = *fire;
+    *world.get_mut::<FuelSource>(fuel).unwrap() = burner();
     let (ball, at) = collider_at(wick);
     *world.get_mut::<FireCollider>(collider).unwrap() = ball;
     *world.get_mut::<Transform>(collider).unwrap() = at;
@@ -279,12 +325,18 @@ fn restore(world: &mut World, fire: &SmallFire) {
     *world.get_mut::<Transform>(source).unwrap() = Transform::from_translation(wick);
 }
 
+/// The fuzzed fire's gas burner, beside its heat source.
+fn burner() -> FuelSource {
+    FuelSource::burner(Vec3::splat(0.2), 1e-3, 25.0)
+}
+
 /// A small fire's entities, size and wick.
 #[derive(Clone, Copy)]
 struct SmallFire {
     volume: Entity,
     source: Entity,
     collider: Entity,
+    fuel: Entity,
     size: Vec3,
     wick: Vec3,
 }
@@ -308,10 +360,15 @@ fn small_fire(mut app: App) -> (App, SmallFire) {
         ))
         .id();
     let collider = app.world_mut().spawn(collider_at(wick)).id();
+    let fuel = app
+        .world_mut()
+        .spawn((burner(), Transform::from_translation(wick + Vec3::X * 0.3)))
+        .id();
     let fire = SmallFire {
         volume,
         source,
         collider,
+        fuel,
         size,
         wick,
     };
