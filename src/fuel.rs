@@ -189,7 +189,9 @@ pub struct FuelSourceState {
     gas_temperature: Option<f32>,
     /// How many particles its box held, as last measured.
     box_particles: Option<u32>,
-    /// Whether it burns: it releases fuel and the gas in its box is above its fuel's ignition
+    /// The hottest gas in its box, as last measured, °C.
+    hottest_gas: Option<f32>,
+    /// Whether it burns: it releases fuel and gas in its box is above its fuel's ignition
     /// temperature.
     burning: bool,
     /// Fuel it releases now, kg/s.
@@ -215,8 +217,8 @@ impl FuelSourceState {
         self.lighting = LIGHTING_TIME;
     }
 
-    /// Whether it is burning: releasing fuel, with the gas in its box above its fuel's
-    /// ignition temperature.
+    /// Whether it is burning: releasing fuel, with gas in its box above its fuel's ignition
+    /// temperature (a flame there).
     pub fn is_burning(&self) -> bool {
         self.burning
     }
@@ -234,6 +236,11 @@ impl FuelSourceState {
     /// The mean temperature of the gas in its box, °C, once measured.
     pub fn gas_temperature(&self) -> Option<f32> {
         self.gas_temperature
+    }
+
+    /// The hottest gas in its box, °C, once measured.
+    pub fn hottest_gas(&self) -> Option<f32> {
+        self.hottest_gas
     }
 
     /// How many particles its box held when last measured: its release is shared among them.
@@ -267,6 +274,7 @@ impl FuelSourceState {
             self.box_particles = Some(gas.particles);
             if let Some(t) = gas.mean_temperature() {
                 self.gas_temperature = Some(t);
+                self.hottest_gas = gas.hottest();
             }
         }
         let gas = self.gas_temperature.unwrap_or(ambient);
@@ -294,8 +302,10 @@ impl FuelSourceState {
         };
         self.released += self.release_rate as f64 * dt as f64;
         self.lighting = (self.lighting - dt).max(0.0);
-        // A match's heat alone is not a burning source: it must be giving off fuel too.
-        let burning = gas > ignition && self.release_rate > 0.0;
+        // Burning: a flame in its box (gas past the ignition temperature there) fed by its
+        // fuel; a match's heat alone is not.
+        let hottest = self.hottest_gas.unwrap_or(gas);
+        let burning = hottest > ignition && self.release_rate > 0.0;
         (burning != self.burning).then(|| {
             self.burning = burning;
             burning
@@ -303,7 +313,7 @@ impl FuelSourceState {
     }
 }
 
-/// Sent when a [`FuelSource`] catches: it releases fuel and the gas in its box rose above its
+/// Sent when a [`FuelSource`] catches: it releases fuel and gas in its box rose above its
 /// fuel's ignition temperature.
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FuelIgnited {
@@ -311,7 +321,7 @@ pub struct FuelIgnited {
     pub source: Entity,
 }
 
-/// Sent when a [`FuelSource`] goes out: the gas in its box fell below its fuel's ignition
+/// Sent when a [`FuelSource`] goes out: all the gas in its box fell below its fuel's ignition
 /// temperature (blown out, starved, or put out) or it stopped releasing fuel.
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FuelWentOut {
@@ -442,6 +452,7 @@ mod tests {
         SourceGas {
             temperature_sum: 27.0 * t,
             particles: 27,
+            max_temperature: t,
         }
     }
 

@@ -131,6 +131,7 @@ pub mod clock;
 pub mod collider;
 mod cpu;
 pub mod description;
+pub mod flammable;
 pub mod fuel;
 pub mod heat;
 pub mod inputs;
@@ -150,6 +151,7 @@ pub use clock::FireClock;
 pub use collider::{ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use cpu::{CpuSimulation, FireCpuThreads};
 pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution};
+pub use flammable::{Flammable, FlammableBurntOut, FlammableState};
 pub use fuel::{
     Combustion, FuelIgnited, FuelRelease, FuelSource, FuelSourceState, FuelWentOut, Wick,
 };
@@ -205,9 +207,9 @@ pub mod prelude {
     pub use crate::{
         ActiveFireQuality, ColliderShape, FaceKind, FireAppearance, FireBackend, FireClock,
         FireCollider, FireCpuThreads, FireDescription, FirePalette, FirePlugin, FirePreset,
-        FireQuality, FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus,
-        FuelIgnited, FuelSource, FuelSourceState, FuelWentOut, HeatSource, VolumeBoundary,
-        VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
+        FireQuality, FireSettings, FireStats, FireSystems, FireVolume, FireVolumeStatus, Flammable,
+        FlammableBurntOut, FlammableState, FuelIgnited, FuelSource, FuelSourceState, FuelWentOut,
+        HeatSource, VolumeBoundary, VolumeFireSettings, Wind, WindGust, WindZone, ZoneShape,
     };
 }
 
@@ -219,8 +221,9 @@ pub mod prelude {
 pub enum FireSystems {
     /// Validates changed [`FireSettings`], checks every volume into its [`FireVolumeStatus`],
     /// folds [`WindGust`]s into [`Wind`], samples colliders, advances the [`FireClock`], keeps
-    /// every [`FuelSource`]'s state (sending [`FuelIgnited`] and [`FuelWentOut`]) and computes
-    /// each volume's [`FireVolumeInputs`].
+    /// every [`FuelSource`]'s state (sending [`FuelIgnited`] and [`FuelWentOut`]) and every
+    /// [`Flammable`]'s load (sending [`FlammableBurntOut`]), and computes each volume's
+    /// [`FireVolumeInputs`].
     Configure,
     /// Creates and frees volumes' particles and steps the simulation.
     Simulate,
@@ -343,6 +346,7 @@ impl Plugin for FireSimulationPlugin {
             .add_message::<WindGust>()
             .add_message::<FuelIgnited>()
             .add_message::<FuelWentOut>()
+            .add_message::<FlammableBurntOut>()
             .init_resource::<Wind>()
             .init_resource::<ActiveFireSettings>();
         if !app.world().contains_resource::<FireSettings>() {
@@ -383,6 +387,8 @@ fn register_fire_types(app: &mut App) {
         .register_type::<HeatSource>()
         .register_type::<FuelSource>()
         .register_type::<FuelSourceState>()
+        .register_type::<Flammable>()
+        .register_type::<FlammableState>()
         .register_type::<Wind>()
         .register_type::<WindZone>()
         .register_type::<FireQuality>()
@@ -418,6 +424,7 @@ fn add_configure_systems(app: &mut App, schedule: InternedScheduleLabel) {
                 motion::track_fire_motion,
                 collider::update_volume_solids,
                 fuel::update_fuel_sources,
+                flammable::update_flammables,
                 inputs::update_volume_inputs,
             )
                 .chain()
@@ -426,6 +433,7 @@ fn add_configure_systems(app: &mut App, schedule: InternedScheduleLabel) {
             collider::warn_invalid_fire_colliders,
             heat::warn_invalid_heat_sources,
             fuel::warn_invalid_fuel_sources,
+            flammable::warn_invalid_flammables,
             wind::warn_invalid_wind_zones,
             render::restore_fire_backend,
         )

@@ -477,6 +477,8 @@ pub struct GpuFlameStats {
     pub source_temperature_sum: [f32; MEASURED_SOURCES],
     /// How many particles are inside each of them.
     pub source_particles: [u32; MEASURED_SOURCES],
+    /// The hottest of the particles inside each of them, °C.
+    pub source_max_temperature: [f32; MEASURED_SOURCES],
 }
 
 // The WGSL holds the measured sources' sums in `vec4`s.
@@ -511,6 +513,7 @@ impl GpuFlameStats {
             sources: std::array::from_fn(|k| SourceGas {
                 temperature_sum: self.source_temperature_sum[k],
                 particles: self.source_particles[k],
+                max_temperature: self.source_max_temperature[k],
             }),
         }
     }

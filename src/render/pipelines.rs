@@ -34,7 +34,7 @@ pub const PARTICLE_WORKGROUP: u32 = 64;
 /// size of the cell clear.
 pub const SCAN_BLOCK: u32 = 256;
 /// Invocations per workgroup of the stats reduction (`STATS_WORKGROUP` in WGSL): 128 of the
-/// 112-byte `GpuFlameStats` in the tree's workgroup memory fit the 16 KiB every device has.
+/// 128-byte `GpuFlameStats` in the tree's workgroup memory fill the 16 KiB every device has.
 pub const STATS_WORKGROUP: u32 = 128;
 /// Particles each invocation of the stats reduction folds in before its workgroup's tree
 /// (`STATS_PARTICLES_PER_LANE` in WGSL): on lavapipe the tree's barriers were most of the

@@ -22,9 +22,10 @@ struct GpuFlameStats {
     smoke_mass: f32,
     padding: u32,
     // The gas inside each of the first MEASURED_SOURCES source boxes: its temperatures'
-    // sum and how many particles.
+    // sum, how many particles, and the hottest.
     source_temperature_sum: vec4<f32>,
     source_particles: vec4<u32>,
+    source_max_temperature: vec4<f32>,
 }
 
 const MEASURED_SOURCES: u32 = #{MEASURED_SOURCES}u;
@@ -51,7 +52,7 @@ var<workgroup> scratch: array<GpuFlameStats, STATS_WORKGROUP>;
 fn empty() -> GpuFlameStats {
     return GpuFlameStats(
         vec3<f32>(0.0), -BIG, vec3<f32>(0.0), 0u, vec3<f32>(BIG), 0u, vec3<f32>(-BIG), 0u,
-        0.0, 0.0, 0.0, 0u, vec4<f32>(0.0), vec4<u32>(0u)
+        0.0, 0.0, 0.0, 0u, vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(-BIG)
     );
 }
 
@@ -72,6 +73,7 @@ fn merge(a: GpuFlameStats, b: GpuFlameStats) -> GpuFlameStats {
     out.smoke_mass = a.smoke_mass + b.smoke_mass;
     out.source_temperature_sum = a.source_temperature_sum + b.source_temperature_sum;
     out.source_particles = a.source_particles + b.source_particles;
+    out.source_max_temperature = max(a.source_max_temperature, b.source_max_temperature);
     return out;
 }
 
@@ -165,6 +167,8 @@ fn reduce_flame(
                 if all(abs(local) <= source_boxes[b].half_extents) {
                     value.source_temperature_sum[b] += p.temperature;
                     value.source_particles[b] += 1u;
+                    value.source_max_temperature[b] =
+                        max(value.source_max_temperature[b], p.temperature);
                 }
             }
         }

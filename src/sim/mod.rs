@@ -409,12 +409,19 @@ pub struct SourceGas {
     pub temperature_sum: f32,
     /// How many there are.
     pub particles: u32,
+    /// The hottest of them, °C (meaningless where there are none).
+    pub max_temperature: f32,
 }
 
 impl SourceGas {
     /// Their mean temperature, °C; `None` where the box holds no particle.
     pub fn mean_temperature(&self) -> Option<f32> {
         (self.particles > 0).then(|| self.temperature_sum / self.particles as f32)
+    }
+
+    /// The hottest of them, °C; `None` where the box holds no particle.
+    pub fn hottest(&self) -> Option<f32> {
+        (self.particles > 0).then_some(self.max_temperature)
     }
 }
 
@@ -465,6 +472,11 @@ pub fn summarize_flame(
         for (&p, &t) in particles.positions.iter().zip(&particles.temperatures) {
             if source.contains(p) {
                 gas.temperature_sum += t;
+                gas.max_temperature = if gas.particles == 0 {
+                    t
+                } else {
+                    gas.max_temperature.max(t)
+                };
                 gas.particles += 1;
             }
         }

@@ -12,6 +12,7 @@ use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::combustion::{Composition, GAS_SPECIFIC_HEAT};
 use bevy_sph_fire::sim::{Particles, lattice_fill};
 use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles, Wick};
+use bevy_sph_fire::{Flammable, FlammableBurntOut, FlammableState};
 
 /// The candle preset's volume with a lit candle wick where its heat source would be, in `app`
 /// at 60 frames a second: the volume and the wick.
@@ -411,4 +412,71 @@ fn water_thrown_over_a_candle_puts_it_out() {
         after.iter().skip(15).all(|f| !f.burning),
         "the candle relit"
     );
+}
+
+/// A lit candle with a sheet of paper (a 10 mm flammable box, 0.1 mg of fuel burning at up
+/// to 1 mg/s) 14 mm above its wick, in its plume, and another beside it and below it, out of the
+/// plume: the one in the plume catches ([`FuelIgnited`]) within the time printed, burns its
+/// load and burns out ([`FlammableBurntOut`]); the one beside the candle never catches.
+#[test]
+fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not() {
+    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
+    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
+    let paper = Flammable::paper(1e-7, 1e-6);
+    let mut spawn_paper = |offset: Vec3| {
+        app.world_mut()
+            .spawn((
+                FireCollider::cuboid(Vec3::splat(0.01)),
+                paper,
+                Transform::from_translation(wick_at + offset),
+            ))
+            .id()
+    };
+    let above = spawn_paper(Vec3::Y * 0.014);
+    let beside = spawn_paper(Vec3::new(0.017, -0.015, 0.0));
+    let mut caught = None;
+    let mut burnt_out = None;
+    let mut beside_caught = false;
+    let frames = (3.0 / FRAME).round() as u32;
+    for k in 0..frames {
+        app.update();
+        let t = (k + 1) as f32 * FRAME;
+        if sent::<FuelIgnited>(&app, |m| m.source == above) {
+            caught.get_or_insert(t);
+        }
+        if sent::<FlammableBurntOut>(&app, |m| m.entity == above) {
+            burnt_out.get_or_insert(t);
+        }
+        beside_caught |= sent::<FuelIgnited>(&app, |m| m.source == beside);
+    }
+    let remaining = |e: Entity| {
+        let world = app.world();
+        world
+            .get::<FlammableState>(e)
+            .unwrap()
+            .remaining(world.get::<Flammable>(e).unwrap())
+    };
+    let beside_state = app.world().get::<FuelSourceState>(beside).unwrap();
+    println!(
+        "paper 14 mm above a lit candle: caught {caught:?} s after the candle was lit, burnt out \
+         at {burnt_out:?} s, {:.2e} kg left; paper beside it: {}, its surface at {:.0} °C, \
+         {:.2e} kg left; the candle burns: {}",
+        remaining(above),
+        if beside_caught {
+            "caught"
+        } else {
+            "never caught"
+        },
+        beside_state.wick_temperature().unwrap_or(f32::NAN),
+        remaining(beside),
+        frame(&app, volume, wick).burning
+    );
+    assert!(caught.is_some(), "the paper in the plume never caught");
+    assert!(
+        burnt_out.is_some(),
+        "the paper in the plume never burnt out"
+    );
+    assert_eq!(remaining(above), 0.0);
+    assert!(!beside_caught, "the paper beside the candle caught");
+    assert_eq!(remaining(beside), 1e-7);
 }

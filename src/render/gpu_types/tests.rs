@@ -401,6 +401,7 @@ fn rust_structs_match_their_wgsl_layout() {
             smoke_mass,
             source_temperature_sum,
             source_particles,
+            source_max_temperature,
         ]
     );
 }
