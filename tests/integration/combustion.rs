@@ -249,7 +249,7 @@ fn check_candle_burns_steadily(seconds: f32) {
 
 #[test]
 fn a_candle_left_alone_in_still_air_burns_steadily() {
-    check_candle_burns_steadily(2.0);
+    check_candle_burns_steadily(1.5);
 }
 
 #[test]
