@@ -467,8 +467,9 @@ mod tests {
         );
         assert_eq!(state.release_rate(), 0.0);
         // Gas at 1,600 °C for one response time: the wick is 1 − 1/e of the way there.
+        let response = Wick::CANDLE.response_time;
         assert_eq!(
-            state.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, 0.25),
+            state.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, response),
             Some(true)
         );
         let t = state.wick_temperature().unwrap();
@@ -476,11 +477,11 @@ mod tests {
         assert!((t - expected).abs() < 0.5, "{t} against {expected}");
         // 1,020 °C is past the burning temperature: the full rate.
         assert_eq!(state.release_rate(), Wick::CANDLE.rate);
-        // The same hour in one frame or in many: the wick's temperature does not depend on
+        // The same time in one frame or in fifty: the wick's temperature does not depend on
         // the frame rate.
         let mut fine = FuelSourceState::default();
-        for _ in 0..25 {
-            fine.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, 0.01);
+        for _ in 0..50 {
+            fine.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, response / 50.0);
         }
         assert!((fine.wick_temperature().unwrap() - t).abs() < 0.5);
         // Cold gas again: it stops burning at once, and its wick cools and stops releasing.
@@ -489,7 +490,7 @@ mod tests {
             Some(false)
         );
         assert!(state.release_rate() > 0.0, "a hot wick still smokes");
-        state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 2.0);
+        state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 8.0 * response);
         assert_eq!(state.release_rate(), 0.0);
     }
 

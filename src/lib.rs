@@ -164,7 +164,7 @@ pub use render::simulation::FIRE_GPU_STAGES;
 pub use render::{
     FireAppearance, FireBackend, FireBillboardPlugin, FireGpuMemory, FireGpuSimulationPlugin,
     FirePalette, FireParticleUpload, FireParticlesReadback, GpuFireStatus, GpuParticle,
-    ReadbackFireParticles,
+    ReadbackFireParticles, SMOKE_REFERENCE_FRACTION,
 };
 
 /// The render world's side of the fire, for tools and tests that look into it: the GPU

@@ -573,6 +573,8 @@ pub struct GpuBillboardParams {
     pub world_from_volume: [[f32; 4]; 4],
     /// Colour of a reaction zone's bottom, times the flame's opacity.
     pub reaction_color: [f32; 4],
+    /// The light smoke scatters towards the camera ([`FireAppearance::smoke_color`](crate::FireAppearance)).
+    pub smoke_color: [f32; 4],
     /// The palette's [`EmissionTable`](super::palette::EmissionTable), times the flame's
     /// opacity.
     pub emission: [[f32; 4]; EMISSION_SAMPLES],
@@ -595,6 +597,14 @@ pub struct GpuBillboardParams {
     pub max_stretch: f32,
     /// Reaction zones in use.
     pub reaction_zone_count: u32,
+    /// Smoke's opacity per unit of a particle's smoke fraction: a billboard of gas with
+    /// smoke fraction `Y` is `1 − e^(−smoke_absorption·Y)` opaque.
+    pub smoke_absorption: f32,
+    /// The heat release, W/kg, at which burning gas glows the reaction colour in full (its
+    /// reaction zone: blue, where the fuel meets the air).
+    pub full_glow_heat_release: f32,
+    /// Pads the uniform to its WGSL size.
+    pub padding: [f32; 2],
 }
 
 #[cfg(test)]

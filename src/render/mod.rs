@@ -37,7 +37,7 @@ pub use results::{
     GpuStatsReport, ReadbackFireParticles, receive_gpu_results,
 };
 
-pub use billboard::FireAppearance;
+pub use billboard::{FireAppearance, SMOKE_REFERENCE_FRACTION};
 pub use gpu_types::{GpuFlameStats, GpuParticle};
 pub use palette::FirePalette;
 

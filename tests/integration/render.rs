@@ -670,3 +670,96 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         "blue only in the flame's bottom quarter: 95 % of it up to {high_blue:.2} of the way up"
     );
 }
+
+/// The candle preset burning on its own wick, seen from the side against black at the quality
+/// CI draws: lit, its flame draws; blown out by a 2 m/s gust, two thirds of a second later the
+/// frame shows grey smoke (the wick's vapour condensing as it cools) above the wick and no
+/// flame.
+#[test]
+fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
+    let preset = FirePreset::Candle;
+    let settings = FireQuality::Low
+        .apply(&preset.settings())
+        .expect("the low quality candle is valid");
+    let frame_time = 1.0 / 30.0;
+    let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(settings), frame_time)) else {
+        return;
+    };
+    let (wick, wick_size) = preset.heat_source();
+    let world = app.world_mut();
+    world.insert_resource(ClearColor(Color::BLACK));
+    world.spawn(preset.volume());
+    world.spawn((
+        FuelSource::candle_wick(wick_size),
+        FuelSourceState::lit(),
+        Transform::from_translation(wick),
+    ));
+    let image = Image::new_target_texture(
+        240,
+        240,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        None,
+    );
+    let target = world.resource_mut::<Assets<Image>>().add(image);
+    // Level with the wick, so that the image's middle row is the wick's height.
+    world.spawn((
+        Camera3d::default(),
+        Transform::from_translation(wick + Vec3::Z * 0.15).looking_at(wick, Vec3::Y),
+        RenderTarget::from(target.clone()),
+    ));
+    // What a frame shows: flame pixels (bright and coloured), and grey pixels of smoke (no
+    // channel far from the others) with how far above the wick's row they are on average, as
+    // a share of the image's height.
+    let look = |image: &Image| {
+        let size = image.size();
+        let (mut flame, mut smoke, mut height) = (0, 0, 0.0);
+        for py in 0..size.y {
+            for px in 0..size.x {
+                let c = image.get_color_at(px, py).unwrap().to_srgba();
+                let (lo, hi) = (
+                    c.red.min(c.green).min(c.blue),
+                    c.red.max(c.green).max(c.blue),
+                );
+                let luminance = 0.2126 * c.red + 0.7152 * c.green + 0.0722 * c.blue;
+                if luminance >= 0.35 && hi - lo >= 0.5 * hi {
+                    flame += 1;
+                } else if lo > 0.04 && hi - lo < 0.25 * hi {
+                    smoke += 1;
+                    height += (size.y as f32 / 2.0 - py as f32) / size.y as f32;
+                }
+            }
+        }
+        (flame, smoke, height / smoke.max(1) as f32)
+    };
+    for _ in 0..27 {
+        app.update();
+    }
+    let lit = look(&capture(&mut app, &target));
+
+    app.insert_resource(Wind::blowing(Vec3::X * 2.0));
+    for _ in 0..15 {
+        app.update();
+    }
+    app.insert_resource(Wind::default());
+    for _ in 0..20 {
+        app.update();
+    }
+    let out = look(&capture(&mut app, &target));
+    println!(
+        "lit: {} flame pixels, {} grey pixels {:.2} of the image above the wick on average; \
+         blown out: {} flame pixels, {} grey pixels {:.2} above the wick",
+        lit.0, lit.1, lit.2, out.0, out.1, out.2
+    );
+    assert!(lit.0 > 50, "the lit candle draws a flame: {} pixels", lit.0);
+    assert_eq!(out.0, 0, "the blown-out candle draws no flame");
+    assert!(
+        out.1 > 200,
+        "the blown-out candle smokes: {} grey pixels",
+        out.1
+    );
+    assert!(
+        out.2 > 0.1,
+        "its smoke rises above the wick: on average {:.2} of the image above it",
+        out.2
+    );
+}

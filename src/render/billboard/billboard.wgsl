@@ -3,6 +3,8 @@
 // (`src/render/palette.rs`: blackbody emission, tone-mapped, or an artist's ramp), and the
 // heat sources' reaction zones glow blue at their bottom; ambient air is not drawn at all.
 // Blending is additive, so overlapping billboards give the same result in any draw order.
+// With SMOKE the same quads draw the particles' smoke instead, a grey over what is behind it
+// by its opacity (Beer-Lambert in the smoke fraction), in a pass before the flame's.
 // In a view with a depth prepass they are soft particles: they fade near the scene's
 // geometry.
 #import bevy_render::view::View
@@ -26,6 +28,8 @@ struct GpuBillboardParams {
     world_from_volume: mat4x4<f32>,
     // Premultiplied by opacity, as is the table.
     reaction_color: vec4<f32>,
+    // The light smoke sends towards the camera.
+    smoke_color: vec4<f32>,
     // Emission at temperatures evenly spaced from ambient to the hottest source.
     emission: array<vec4<f32>, EMISSION_SAMPLES>,
     reaction_zones: array<GpuReactionZone, MAX_REACTION_ZONES>,
@@ -39,6 +43,10 @@ struct GpuBillboardParams {
     velocity_stretch: f32,
     max_stretch: f32,
     reaction_zone_count: u32,
+    // A billboard of smoke fraction Y is 1 - exp(-smoke_absorption Y) opaque.
+    smoke_absorption: f32,
+    // The heat release, W/kg, at which burning gas glows the reaction colour in full.
+    full_glow_heat_release: f32,
 }
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -58,6 +66,8 @@ struct VertexOutput {
     @location(0) corner: vec2<f32>,
     // Premultiplied by opacity.
     @location(1) color: vec3<f32>,
+    // The smoke's opacity (0 in the flame's additive pass).
+    @location(2) alpha: f32,
 }
 
 // How much of a particle at `x` glows as reaction zone `zone`: fully in the box's lower
@@ -72,15 +82,17 @@ fn reaction(zone: GpuReactionZone, x: vec3<f32>) -> f32 {
     return 1.0 - smoothstep(0.4, 1.0, height);
 }
 
-// Colour (premultiplied by opacity) of `particle`: the palette at its temperature, or its
-// reaction zone's glow.
+// Colour (premultiplied by opacity) of `particle`: the palette at its temperature, or the
+// reaction's glow where it burns or sits in a heat source's reaction zone.
 fn emission(particle: GpuParticle) -> vec3<f32> {
     let span = max(billboard.hottest_temperature - billboard.ambient_temperature, 1e-3);
     let u = clamp((particle.temperature - billboard.ambient_temperature) / span, 0.0, 1.0)
         * f32(EMISSION_SAMPLES - 1u);
     let below = min(u32(u), EMISSION_SAMPLES - 2u);
     let glow = mix(billboard.emission[below].rgb, billboard.emission[below + 1u].rgb, u - f32(below));
-    var zone = 0.0;
+    // Where fuel burns, the reaction glows by the heat it releases; in a heat source's box,
+    // at the box's bottom.
+    var zone = clamp(particle.heat_release / billboard.full_glow_heat_release, 0.0, 1.0);
     for (var z = 0u; z < billboard.reaction_zone_count; z++) {
         zone = max(zone, reaction(billboard.reaction_zones[z], particle.position));
     }
@@ -99,8 +111,15 @@ fn vertex(
     let particle = particles[instance_index];
     var out: VertexOutput;
     out.corner = corners[vertex_index];
+#ifdef SMOKE
+    out.alpha = 1.0 - exp(-billboard.smoke_absorption * particle.composition.z);
+    out.color = billboard.smoke_color.rgb * out.alpha;
+    if out.alpha < 1.0 / 1024.0 {
+#else
+    out.alpha = 0.0;
     out.color = emission(particle);
     if max(out.color.r, max(out.color.g, out.color.b)) < 1.0 / 1024.0 {
+#endif
         // Invisible air: a degenerate quad outside the clip volume, so no fragment runs.
         out.clip_position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
         return out;
@@ -150,5 +169,5 @@ fn fragment(in: VertexOutput) -> @location(0) vec4<f32> {
     let gap = view_distance(scene) - view_distance(in.clip_position.z);
     falloff *= clamp(gap / billboard.soft_distance, 0.0, 1.0);
 #endif
-    return vec4<f32>(in.color * falloff, 0.0);
+    return vec4<f32>(in.color * falloff, in.alpha * falloff);
 }

@@ -31,15 +31,15 @@ use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::GpuResourceAppExt;
 use bevy::render::render_phase::{
-    AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand,
-    RenderCommandResult, SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
+    AddRenderCommand, CachedRenderPipelinePhaseItem, DrawFunctions, PhaseItem, PhaseItemExtraIndex,
+    RenderCommand, RenderCommandResult, SetItemPipeline, TrackedRenderPass, ViewSortedRenderPhases,
 };
 use bevy::render::render_resource::{
     BindGroup, BindGroupEntries, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BlendComponent,
-    BlendFactor, BlendOperation, BlendState, Buffer, BufferUsages, ColorTargetState, ColorWrites,
-    CompareFunction, DepthStencilState, FragmentState, MultisampleState, PipelineCache,
-    RenderPipelineDescriptor, ShaderStages, SpecializedRenderPipeline, SpecializedRenderPipelines,
-    TextureFormat, VertexState,
+    BlendFactor, BlendOperation, BlendState, Buffer, BufferUsages, CachedRenderPipelineId,
+    ColorTargetState, ColorWrites, CompareFunction, DepthStencilState, FragmentState,
+    MultisampleState, PipelineCache, RenderPipelineDescriptor, ShaderStages,
+    SpecializedRenderPipeline, SpecializedRenderPipelines, TextureFormat, VertexState,
     binding_types::{
         storage_buffer_read_only_sized, texture_depth_2d, texture_depth_2d_multisampled,
         uniform_buffer, uniform_buffer_sized,
@@ -123,7 +123,18 @@ pub struct FireAppearance {
     /// room's flame then draws 2.35 times taller than wide instead of 1.90 times, narrowing to
     /// a tip (the render test `the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`).
     pub velocity_stretch: f32,
+    /// The light smoke sends towards the camera, linear: a grey lit by the room. Smoke is
+    /// drawn in this one colour; it is not lit by the scene's lights.
+    pub smoke_color: LinearRgba,
+    /// Opacity of one billboard of gas that is [`SMOKE_REFERENCE_FRACTION`] smoke, `[0, 1)`:
+    /// gas of smoke fraction `Y` is `1 − (1 − opacity)^(Y / 1 %)` opaque (Beer–Lambert), and 0
+    /// draws no smoke.
+    pub smoke_opacity: f32,
 }
+
+/// The smoke fraction at which a billboard is [`FireAppearance::smoke_opacity`] opaque: 1 %, a
+/// blown-out candle's trail.
+pub const SMOKE_REFERENCE_FRACTION: f32 = 0.01;
 
 /// The most a billboard is lengthened by [`FireAppearance::velocity_stretch`], as a multiple of
 /// its size.
@@ -139,6 +150,8 @@ impl Default for FireAppearance {
             softness: 2.5,
             soft_particle_spacings: 1.0,
             velocity_stretch: 0.3,
+            smoke_color: LinearRgba::rgb(0.1, 0.1, 0.11),
+            smoke_opacity: 0.15,
         }
     }
 }
@@ -148,7 +161,10 @@ impl FireAppearance {
     /// a positive size and softness.
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "FireAppearance";
-        let mut colors = vec![("reaction_color", self.reaction_color)];
+        let mut colors = vec![
+            ("reaction_color", self.reaction_color),
+            ("smoke_color", self.smoke_color),
+        ];
         match &self.palette {
             FirePalette::Blackbody { brightness } => {
                 check(OWNER, "palette.brightness", *brightness, Rule::NonNegative)?;
@@ -201,7 +217,19 @@ impl FireAppearance {
             "velocity_stretch",
             self.velocity_stretch,
             Rule::NonNegative,
+        )?;
+        check(
+            OWNER,
+            "smoke_opacity",
+            self.smoke_opacity,
+            Rule::Range(0.0, 0.999),
         )
+    }
+
+    /// [`smoke_opacity`](Self::smoke_opacity) per unit of smoke fraction: the absorption a
+    /// billboard's opacity `1 − e^(−absorption·Y)` takes.
+    pub fn smoke_absorption(&self) -> f32 {
+        -(1.0 - self.smoke_opacity.clamp(0.0, 0.999)).ln() / SMOKE_REFERENCE_FRACTION
     }
 }
 

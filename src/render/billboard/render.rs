@@ -14,14 +14,29 @@ pub struct FireBillboardPipeline {
     shader: Handle<Shader>,
 }
 
-/// What the billboard pipeline is specialised on: the view's target, and whether it reads
-/// the view's depth prepass (soft particles).
+/// What the billboard pipeline is specialised on: the view's target, whether it reads the
+/// view's depth prepass (soft particles), and whether it draws the smoke.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FireBillboardKey {
     format: TextureFormat,
     samples: u32,
     soft: bool,
+    smoke: bool,
 }
+
+/// Draws smoke over what is behind it: premultiplied colour over the scene, by its opacity.
+pub(super) const SMOKE_OVER: BlendState = BlendState {
+    color: BlendComponent {
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::OneMinusSrcAlpha,
+        operation: BlendOperation::Add,
+    },
+    alpha: BlendComponent {
+        src_factor: BlendFactor::Zero,
+        dst_factor: BlendFactor::One,
+        operation: BlendOperation::Add,
+    },
+};
 
 /// Adds a source's light to what is already there, so order does not matter.
 pub(super) const ADDITIVE: BlendState = BlendState {
@@ -42,7 +57,11 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
 
     fn specialize(&self, key: Self::Key) -> RenderPipelineDescriptor {
         let mut layout = vec![self.view_layout.clone(), self.volume_layout.clone()];
-        let mut shader_defs = crate::render::pipelines::fire_shader_defs();
+        let mut vertex_defs = crate::render::pipelines::fire_shader_defs();
+        if key.smoke {
+            vertex_defs.push("SMOKE".into());
+        }
+        let mut shader_defs = vertex_defs.clone();
         if key.soft {
             let multisampled = key.samples > 1;
             layout.push(self.depth_layouts[usize::from(multisampled)].clone());
@@ -52,11 +71,15 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
             }
         }
         RenderPipelineDescriptor {
-            label: Some(Cow::Borrowed("fire_billboards")),
+            label: Some(Cow::Borrowed(if key.smoke {
+                "fire_smoke_billboards"
+            } else {
+                "fire_billboards"
+            })),
             layout,
             vertex: VertexState {
                 shader: self.shader.clone(),
-                shader_defs: crate::render::pipelines::fire_shader_defs(),
+                shader_defs: vertex_defs,
                 entry_point: Some(Cow::Borrowed("vertex")),
                 ..default()
             },
@@ -66,7 +89,7 @@ impl SpecializedRenderPipeline for FireBillboardPipeline {
                 entry_point: Some(Cow::Borrowed("fragment")),
                 targets: vec![Some(ColorTargetState {
                     format: key.format,
-                    blend: Some(ADDITIVE),
+                    blend: Some(if key.smoke { SMOKE_OVER } else { ADDITIVE }),
                     write_mask: ColorWrites::ALL,
                 })],
             }),
@@ -225,14 +248,19 @@ pub fn prepare_fire_view_depth(
     }
 }
 
-/// A volume's heat sources: the source boxes that hold the air at a temperature.
+/// The burn rate, 1/s (the share of a particle's mass burnt a second), at which burning gas
+/// glows the reaction colour in full: a candle's burning gas is past it at its base.
+const FULL_GLOW_BURN_RATE: f32 = 10.0;
+
+/// A volume's heat sources: the source boxes that hold the air at a temperature (not the
+/// wicks, which heat it at a rate; where fuel burns, its own heat release glows instead).
 fn heat_sources(
     volume: &ExtractedFireVolume,
 ) -> impl Iterator<Item = &crate::render::gpu_types::GpuSourceBox> {
     volume
         .sources
         .iter()
-        .filter(|source| source.holds_temperature == 1)
+        .filter(|source| source.holds_temperature == 1 && source.heating_rate == 0.0)
 }
 
 /// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
@@ -279,6 +307,10 @@ pub(super) fn billboard_params(
         velocity_stretch: look.velocity_stretch,
         max_stretch: MAX_STRETCH,
         reaction_zone_count: count,
+        smoke_color: look.smoke_color.to_f32_array(),
+        smoke_absorption: look.smoke_absorption(),
+        full_glow_heat_release: volume.settings.combustion.heat_of_combustion * FULL_GLOW_BURN_RATE,
+        padding: [0.0; 2],
     }
 }
 
@@ -376,6 +408,7 @@ pub fn queue_fire_billboards(
     pipeline_cache: Res<PipelineCache>,
     mut phases: ResMut<ViewSortedRenderPhases<Transparent3d>>,
     views: Query<(
+        Entity,
         &ExtractedView,
         &Msaa,
         &RenderVisibleEntities,
@@ -384,12 +417,13 @@ pub fn queue_fire_billboards(
     volumes: Query<&ExtractedFireVolume>,
     appearance: Res<ExtractedFireAppearance>,
     mut queued: ResMut<QueuedFireDraws>,
+    mut commands: Commands,
 ) {
     queued.per_camera.clear();
     let Some(draw) = draw_functions.read().get_id::<DrawFireBillboards>() else {
         return;
     };
-    for (view, msaa, visible, depth_prepass) in &views {
+    for (view_entity, view, msaa, visible, depth_prepass) in &views {
         let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
             continue;
         };
@@ -400,12 +434,20 @@ pub fn queue_fire_billboards(
         let Some(visible) = visible.get::<FireVolume>() else {
             continue;
         };
-        let key = FireBillboardKey {
+        let key = |smoke| FireBillboardKey {
             format: view.target_format,
             samples: msaa.samples(),
             soft: depth_prepass && appearance.0.soft_particle_spacings > 0.0,
+            smoke,
         };
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, key(false));
+        // The smoke is drawn by the same item, in its own pipeline, before the flame: a sorted
+        // phase keeps one item an entity.
+        let smoke = (appearance.0.smoke_opacity > 0.0)
+            .then(|| pipelines.specialize(&pipeline_cache, &pipeline, key(true)));
+        commands
+            .entity(view_entity)
+            .insert(FireSmokePipeline(smoke));
         for &(entity, main) in &visible.entities_cpu_culling {
             let Ok(volume) = volumes.get(entity) else {
                 continue;
@@ -427,6 +469,11 @@ pub fn queue_fire_billboards(
         }
     }
 }
+
+/// The smoke pipeline of a view's billboards (`None` while smoke is not drawn): a component
+/// of the view.
+#[derive(Component)]
+pub struct FireSmokePipeline(Option<CachedRenderPipelineId>);
 
 /// The render commands of one volume's billboards.
 pub type DrawFireBillboards = (
@@ -485,22 +532,35 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetFireViewBindGroup<I> 
 /// Binds a volume's particles and draws six vertices per particle.
 pub struct DrawFireParticles<const I: usize>;
 
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for DrawFireParticles<I> {
-    type Param = ();
-    type ViewQuery = ();
+impl<P: CachedRenderPipelinePhaseItem, const I: usize> RenderCommand<P> for DrawFireParticles<I> {
+    type Param = SRes<PipelineCache>;
+    type ViewQuery = Option<Read<FireSmokePipeline>>;
     type ItemQuery = Read<VolumeBillboards>;
 
     fn render<'w>(
-        _item: &P,
-        _view: (),
+        item: &P,
+        smoke: Option<&'w FireSmokePipeline>,
         volume: Option<&'w VolumeBillboards>,
-        _param: SystemParamItem<'w, '_, Self::Param>,
+        cache: SystemParamItem<'w, '_, Self::Param>,
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
         let Some(volume) = volume else {
             return RenderCommandResult::Skip;
         };
         pass.set_bind_group(I, &volume.bind_group, &[]);
+        let cache = cache.into_inner();
+        let smoke = smoke
+            .and_then(|smoke| smoke.0)
+            .and_then(|id| cache.get_render_pipeline(id));
+        // The smoke over what is behind it, then the flame's light over both (the pipelines
+        // share their layouts, so the bind groups stay bound).
+        if let (Some(smoke), Some(flame)) =
+            (smoke, cache.get_render_pipeline(item.cached_pipeline()))
+        {
+            pass.set_render_pipeline(smoke);
+            pass.draw(0..6, 0..volume.count);
+            pass.set_render_pipeline(flame);
+        }
         pass.draw(0..6, 0..volume.count);
         RenderCommandResult::Success
     }

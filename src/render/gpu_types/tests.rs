@@ -364,6 +364,7 @@ fn rust_structs_match_their_wgsl_layout() {
         [
             world_from_volume,
             reaction_color,
+            smoke_color,
             emission,
             reaction_zones,
             ambient_temperature,
@@ -374,6 +375,8 @@ fn rust_structs_match_their_wgsl_layout() {
             velocity_stretch,
             max_stretch,
             reaction_zone_count,
+            smoke_absorption,
+            full_glow_heat_release,
         ]
     );
     assert_eq!(
