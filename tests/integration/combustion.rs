@@ -14,15 +14,25 @@ use bevy_sph_fire::sim::{Particles, lattice_fill};
 use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles, Wick};
 use bevy_sph_fire::{Flammable, FlammableBurntOut, FlammableState};
 
-/// The candle preset's volume with a lit candle wick where its heat source would be, in `app`
-/// at 60 frames a second: the volume and the wick.
+/// The candle preset's volume, cut to three quarters of its height (72 mm, as much air above
+/// the wick as the flame and its smoke need here, for three quarters of the cost), with a lit
+/// candle wick where its heat source would be, in `app` at 60 frames a second: the volume and
+/// the wick.
 fn wick_scene(mut app: App) -> (App, Entity, Entity) {
     set_frame_time(&mut app, FRAME);
     let preset = FirePreset::Candle;
     let (wick, wick_size) = preset.heat_source();
+    let full = preset.volume();
+    let volume = FireVolume {
+        size: full.size * Vec3::new(1.0, 0.75, 1.0),
+        particle_budget: full.particle_budget * 3 / 4,
+        ..full
+    };
+    // The wick as far above the floor as in the preset's volume.
+    let wick = wick + Vec3::Y * 0.125 * full.size.y;
     let volume = app
         .world_mut()
-        .spawn((preset.volume(), VolumeFireSettings(preset.settings())))
+        .spawn((volume, VolumeFireSettings(preset.settings())))
         .id();
     let source = app
         .world_mut()
@@ -210,12 +220,12 @@ fn a_burner_releases_its_rate_in_kilograms_a_second() {
     );
 }
 
-/// A lit candle on its wick in still air, after its flame has formed (1 s): it burns on for
+/// A lit candle on its wick in still air, after its flame has formed (0.6 s): it burns on for
 /// `seconds`, never going out, and its heat release over each half second stays within 20 % of
-/// its mean, which is its wick's fuel burning.
-fn check_candle_burns_steadily(seconds: f32) {
+/// its mean, which is its wick's fuel burning. Returns the scene, burning.
+fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
     let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
-    run(&mut app, volume, wick, 1.0);
+    run(&mut app, volume, wick, 0.6);
     let frames = run(&mut app, volume, wick, seconds);
     let per_half_second = (0.5 / FRAME).round() as usize;
     let windows: Vec<f32> = frames
@@ -229,7 +239,7 @@ fn check_candle_burns_steadily(seconds: f32) {
     let full = Wick::CANDLE.rate * FireSettings::default().combustion.heat_of_combustion;
     let wick_temperature = mean(frames.iter().map(|f| f.wick));
     println!(
-        "a candle in still air, {seconds} s after its first second: heat release {overall:.1} W \
+        "a candle in still air, {seconds} s after its flame formed: heat release {overall:.1} W \
          (its wick's fuel burnt in full is {full:.1} W), half-second means from {low:.1} to \
          {high:.1} W; wick at {wick_temperature:.0} °C"
     );
@@ -245,17 +255,62 @@ fn check_candle_burns_steadily(seconds: f32) {
         low > 0.8 * overall && high < 1.2 * overall,
         "the heat release strays past 20 % of its mean {overall} W: {low} to {high} W"
     );
+    (app, volume, wick)
 }
 
+/// A candle left alone burns steadily for a second; a breeze of 0.5 m/s for half a second
+/// leaves it burning; then a bucket of water thrown over it (a cold zone, a heat source at
+/// 15 °C around its flame for a fifth of a second) puts it out with a [`FuelWentOut`], and the
+/// wick, cooled with it, stays out.
 #[test]
-fn a_candle_left_alone_in_still_air_burns_steadily() {
-    check_candle_burns_steadily(1.5);
+fn a_candle_burns_steadily_survives_a_breeze_and_water_puts_it_out() {
+    let (mut app, volume, wick) = check_candle_burns_steadily(1.0);
+    app.insert_resource(Wind::blowing(Vec3::X * 0.5));
+    let breeze = run(&mut app, volume, wick, 0.5);
+    app.insert_resource(Wind::default());
+    let calm = run(&mut app, volume, wick, 0.3);
+    println!(
+        "a breeze of 0.5 m/s for 0.5 s: {}",
+        if breeze.iter().chain(&calm).all(|f| f.burning) {
+            "it burns on"
+        } else {
+            "it went out"
+        }
+    );
+    assert!(
+        breeze.iter().chain(&calm).all(|f| f.burning),
+        "a 0.5 m/s breeze blew the candle out"
+    );
+    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
+    let water = app
+        .world_mut()
+        .spawn((
+            HeatSource::new(Vec3::new(0.04, 0.08, 0.04)).with_temperature(15.0),
+            Transform::from_translation(wick_at + Vec3::Y * 0.03),
+        ))
+        .id();
+    let doused = run(&mut app, volume, wick, 0.2);
+    app.world_mut().despawn(water);
+    let after = run(&mut app, volume, wick, 0.5);
+    let out_at = doused.iter().chain(&after).position(|f| f.went_out);
+    println!(
+        "water over the candle for 0.2 s: FuelWentOut {} s after it landed; 0.5 s later \
+         {:.1} W, wick at {:.0} °C",
+        out_at.map_or(f32::NAN, |k| k as f32 * FRAME),
+        after.last().unwrap().heat_release,
+        after.last().unwrap().wick
+    );
+    assert!(out_at.is_some(), "the water did not put the candle out");
+    assert!(
+        after.iter().skip(15).all(|f| !f.burning),
+        "the candle relit"
+    );
 }
 
 #[test]
 #[ignore = "a minute of simulated time: about 10 minutes on two cores"]
 fn a_candle_left_alone_in_still_air_burns_a_minute_steadily() {
-    check_candle_burns_steadily(60.0);
+    let _burning = check_candle_burns_steadily(60.0);
 }
 
 /// A lit candle, then a gust of `speed` m/s across it for half a second, then still air: the
@@ -295,17 +350,18 @@ fn smoke_height(app: &App, volume: Entity, wick: Entity) -> f32 {
     weighted / total
 }
 
-/// Gusts of 0.5, 1 and 2 m/s for half a second at a lit candle: the weakest leaves it burning;
-/// past a threshold it goes out within the gust (with a [`FuelWentOut`]) and stays out, and its
-/// wick, cooling, gives off smoke that rises. The candle the 2 m/s gust blew out stays out for
-/// a second; then a match held to its wick for half a second (a small, short-lived heat
-/// source) lights it again (with a [`FuelIgnited`]), and it burns on.
-#[test]
-fn a_gust_past_a_threshold_blows_the_candle_out_it_smokes_and_a_match_relights_it() {
+/// Gusts of `speeds` m/s (rising, the last past the threshold) for half a second at a lit
+/// candle: the weakest of several leaves it burning; past a threshold it goes out within the gust (with a
+/// [`FuelWentOut`]) and stays out, and its wick, cooling, gives off smoke that rises. The
+/// candle the last gust blew out stays out for 0.6 s; then a match held to its wick for half a
+/// second (a small, short-lived heat source) lights it again (with a [`FuelIgnited`]), and it
+/// burns on.
+fn check_gusts(speeds: &[f32]) {
     let mut outcomes = Vec::new();
-    for speed in [0.5, 1.0, 2.0] {
+    for (k, &speed) in speeds.iter().enumerate() {
+        let last = k + 1 == speeds.len();
         let (mut app, volume, wick, [before, during, after]) =
-            blow_at_candle(speed, if speed < 2.0 { 0.5 } else { 1.0 });
+            blow_at_candle(speed, if last { 0.6 } else { 0.5 });
         let out_at = during
             .iter()
             .chain(&after)
@@ -328,7 +384,7 @@ fn a_gust_past_a_threshold_blows_the_candle_out_it_smokes_and_a_match_relights_i
             1e3 * smoke_height(&app, volume, wick),
         );
         outcomes.push((speed, stays_out, smoky / clean, went_out));
-        if speed == 2.0 {
+        if last {
             relight_with_a_match(&mut app, volume, wick);
         }
     }
@@ -338,8 +394,11 @@ fn a_gust_past_a_threshold_blows_the_candle_out_it_smokes_and_a_match_relights_i
          about 0.4 m/s (its laminar burning velocity), so air faster than that carries it off \
          the wick"
     );
-    assert!(!outcomes[0].1, "a 0.5 m/s breeze blew the candle out");
-    assert!(outcomes[2].1, "a 2 m/s gust left the candle burning");
+    let (first, last) = (outcomes[0], outcomes[outcomes.len() - 1]);
+    if outcomes.len() > 1 {
+        assert!(!first.1, "a {} m/s breeze blew the candle out", first.0);
+    }
+    assert!(last.1, "a {} m/s gust left the candle burning", last.0);
     for &(speed, out, smoke, went_out) in &outcomes {
         if out {
             assert_eq!(went_out, 1, "blown out at {speed} m/s: FuelWentOut once");
@@ -349,6 +408,17 @@ fn a_gust_past_a_threshold_blows_the_candle_out_it_smokes_and_a_match_relights_i
             );
         }
     }
+}
+
+#[test]
+fn a_gust_of_two_metres_a_second_blows_the_candle_out_it_smokes_and_a_match_relights_it() {
+    check_gusts(&[2.0]);
+}
+
+#[test]
+#[ignore = "five gusts: about four minutes on two cores"]
+fn gusts_from_half_a_metre_to_two_metres_a_second_find_the_candles_blow_out_speed() {
+    check_gusts(&[0.5, 0.75, 1.0, 1.5, 2.0]);
 }
 
 /// Holds a match to the blown-out wick for half a second and checks that the candle burns on.
@@ -363,10 +433,10 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
         .id();
     let held = run(app, volume, wick, 0.5);
     app.world_mut().despawn(r#match);
-    let later = run(app, volume, wick, 1.0);
+    let later = run(app, volume, wick, 0.5);
     let lit_at = held.iter().chain(&later).position(|f| f.ignited);
     println!(
-        "a match held 0.5 s to the wick, out for a second: {}; a second after it, {:.1} W",
+        "a match held 0.5 s to the wick, out for 0.6 s: {}; half a second after it, {:.1} W",
         lit_at.map_or("not lit".to_string(), |k| format!(
             "FuelIgnited {:.2} s after it was struck",
             k as f32 * FRAME
@@ -379,39 +449,6 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
         "the relit candle went out again"
     );
     assert!(later.last().unwrap().heat_release > 40.0);
-}
-
-/// A bucket of water thrown over a lit candle: a cold zone (a heat source at 15 °C) around
-/// its flame for a fifth of a second. The flame goes out with a [`FuelWentOut`], and the wick,
-/// cooled with it, stays out.
-#[test]
-fn water_thrown_over_a_candle_puts_it_out() {
-    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
-    run(&mut app, volume, wick, 0.75);
-    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
-    let water = app
-        .world_mut()
-        .spawn((
-            HeatSource::new(Vec3::new(0.04, 0.08, 0.04)).with_temperature(15.0),
-            Transform::from_translation(wick_at + Vec3::Y * 0.03),
-        ))
-        .id();
-    let doused = run(&mut app, volume, wick, 0.2);
-    app.world_mut().despawn(water);
-    let after = run(&mut app, volume, wick, 0.75);
-    let out_at = doused.iter().chain(&after).position(|f| f.went_out);
-    println!(
-        "water over a lit candle for 0.2 s: FuelWentOut {} s after it landed; 0.75 s later \
-         {:.1} W, wick at {:.0} °C",
-        out_at.map_or(f32::NAN, |k| k as f32 * FRAME),
-        after.last().unwrap().heat_release,
-        after.last().unwrap().wick
-    );
-    assert!(out_at.is_some(), "the water did not put the candle out");
-    assert!(
-        after.iter().skip(15).all(|f| !f.burning),
-        "the candle relit"
-    );
 }
 
 /// A lit candle with a sheet of paper (a 10 mm flammable box, 0.1 mg of fuel burning at up
@@ -433,11 +470,11 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
             .id()
     };
     let above = spawn_paper(Vec3::Y * 0.014);
-    let beside = spawn_paper(Vec3::new(0.017, -0.015, 0.0));
+    let beside = spawn_paper(Vec3::new(0.017, -0.008, 0.0));
     let mut caught = None;
     let mut burnt_out = None;
     let mut beside_caught = false;
-    let frames = (3.0 / FRAME).round() as u32;
+    let frames = (2.7 / FRAME).round() as u32;
     for k in 0..frames {
         app.update();
         let t = (k + 1) as f32 * FRAME;

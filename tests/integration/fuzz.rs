@@ -224,8 +224,10 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         },
         "FireAppearance" => |w, r| {
             if let Some(mut look) = w.get_resource_mut::<FireAppearance>() {
-                match r.below(8) {
+                match r.below(10) {
                     0 => float!(look.flame_opacity, r),
+                    7 => float!(look.smoke_opacity, r),
+                    8 => float!(look.smoke_color.green, r),
                     1 => match &mut look.palette {
                         FirePalette::Blackbody { brightness } => float!(*brightness, r),
                         FirePalette::Ramp {
@@ -273,6 +275,15 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
             let t = if r.below(3) == 0 { None } else { Some(r.value(300.0)) };
             w.get_mut::<FireCollider>(r.collider).unwrap().temperature = t;
         },
+        "Flammable" => |w, r| {
+            let mut flammable = w.get_mut::<Flammable>(r.collider).unwrap();
+            match r.below(4) {
+                0 => float!(flammable.fuel_load, r),
+                1 => float!(flammable.surface.rate, r),
+                2 => float!(flammable.surface.ignition_temperature, r),
+                _ => float!(flammable.surface.response_time, r),
+            }
+        },
         "FireCollider.enabled" => |w, r| {
             w.get_mut::<FireCollider>(r.collider).unwrap().enabled = r.below(2) == 0;
         },
@@ -288,11 +299,12 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
     }
 }
 
-/// Where the collider stands while values are valid: a ball beside the flame.
-fn collider_at(wick: Vec3) -> (FireCollider, Transform) {
+/// Where the collider stands while values are valid: a ball of paper beside the flame.
+fn collider_at(wick: Vec3) -> (FireCollider, Flammable, Transform) {
     let spacing = FireSettings::default().rest_spacing();
     (
         FireCollider::sphere(spacing),
+        Flammable::paper(1e-3, 1e-4),
         Transform::from_translation(wick + Vec3::new(2.5, 3.0, 0.0) * spacing),
     )
 }
@@ -308,8 +320,9 @@ fn restore(world: &mut World, fire: &SmallFire) {
         wick,
     } = *fire;
     *world.get_mut::<FuelSource>(fuel).unwrap() = burner();
-    let (ball, at) = collider_at(wick);
+    let (ball, paper, at) = collider_at(wick);
     *world.get_mut::<FireCollider>(collider).unwrap() = ball;
+    *world.get_mut::<Flammable>(collider).unwrap() = paper;
     *world.get_mut::<Transform>(collider).unwrap() = at;
     let bench = TestBench::Bench2;
     let settings = FireSettings::default();
