@@ -18,7 +18,7 @@ use crate::FireSettings;
 use crate::settings::{ConfigError, Rule, check};
 pub use crate::sim::combustion::Combustion;
 use crate::sim::{SourceBox, SourceGas};
-use bevy::math::Affine3A;
+use bevy::math::{Affine3A, Vec3A};
 use bevy::prelude::*;
 
 /// How long [`FuelSourceState::ignite`] lights a source for, s: as long as a match is held to
@@ -354,13 +354,22 @@ pub(crate) fn fuel_source_boxes<'a>(
         ),
     >,
     world_from_sim: &Affine3A,
+    half_size: Vec3,
     settings: &FireSettings,
 ) -> (Vec<SourceBox>, Vec<Entity>) {
+    let sim_from_world = world_from_sim.inverse();
     sources
         .filter(|(_, source, _, transform)| {
             source.validate().is_ok()
                 && transform.affine().is_finite()
                 && transform.affine().matrix3.determinant().is_normal()
+        })
+        // Only the sources whose box can reach into the volume: each takes one of the few
+        // measured places.
+        .filter(|(_, source, _, transform)| {
+            let centre = sim_from_world.transform_point3(transform.translation());
+            let reach = (transform.affine().matrix3 * Vec3A::from(0.5 * source.size)).length();
+            (centre.abs() - half_size).max_element() <= reach
         })
         .map(|(entity, source, state, transform)| {
             let world_volume =
@@ -413,10 +422,13 @@ pub fn update_fuel_sources(
         .map(|(clock, ..)| clock.steps_this_frame() as f32 * clock.step_length())
         .fold(0.0, f32::max);
     for (entity, source, mut state) in &mut sources {
-        // As the first volume that measures it saw it.
+        // As the first volume whose particles fill its box saw it.
         let measured = volumes.iter().find_map(|(clock, stats, inputs)| {
             let k = inputs.fuel_sources.iter().position(|&e| e == entity)?;
             let gas = stats.source_gas.get(k).copied();
+            if gas.is_some_and(|g| g.particles == 0) {
+                return None;
+            }
             let settings = &inputs.settings;
             Some((
                 gas,

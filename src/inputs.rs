@@ -123,7 +123,8 @@ pub fn update_volume_inputs(
         }
         let world_from_sim = simulation_frame(transform);
         let volume = volume.in_world(transform);
-        let (mut boxes, fuel_sources) = fuel_source_boxes(fuel.iter(), &world_from_sim, settings);
+        let (mut boxes, fuel_sources) =
+            fuel_source_boxes(fuel.iter(), &world_from_sim, 0.5 * volume.size, settings);
         boxes.extend(heat_source_boxes(
             sources.iter(),
             &world_from_sim,
