@@ -15,7 +15,7 @@
 //! it again.
 
 use crate::FireSettings;
-use crate::settings::{ConfigError, Rule, check};
+use crate::settings::{ConfigError, MAX_TEMPERATURE_CELSIUS, Rule, check, check_vec};
 pub use crate::sim::combustion::Combustion;
 use crate::sim::{SourceBox, SourceGas};
 use bevy::math::{Affine3A, Vec3A};
@@ -127,12 +127,12 @@ impl FuelSource {
     /// temperature is above its ignition temperature.
     pub fn validate(&self) -> Result<(), ConfigError> {
         const OWNER: &str = "FuelSource";
-        for (field, v) in ["size.x", "size.y", "size.z"]
-            .into_iter()
-            .zip(self.size.to_array())
-        {
-            check(OWNER, field, v, Rule::Positive)?;
-        }
+        check_vec(
+            OWNER,
+            ["size.x", "size.y", "size.z"],
+            self.size,
+            Rule::Positive,
+        )?;
         check(
             OWNER,
             "vapour_temperature",
@@ -149,17 +149,12 @@ impl FuelSource {
                     wick.ignition_temperature,
                     Rule::AboveAbsoluteZero,
                 )?;
+                // Above its ignition temperature, which is above absolute zero.
                 check(
                     OWNER,
                     "release.burning_temperature",
                     wick.burning_temperature,
-                    Rule::AboveAbsoluteZero,
-                )?;
-                check(
-                    OWNER,
-                    "release.burning_temperature",
-                    wick.burning_temperature,
-                    Rule::Range(wick.ignition_temperature, f32::MAX),
+                    Rule::Range(wick.ignition_temperature, MAX_TEMPERATURE_CELSIUS),
                 )?;
                 check(
                     OWNER,
