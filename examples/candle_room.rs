@@ -1,11 +1,15 @@
-//! A candle on a table in a small room with a window. Open the window and the draught bends
-//! the flame away from it; close it and the flame steadies. Pass a hand over it (H) and the
-//! flame is dragged along. A point light at the flame follows
-//! its `FireStats`, so the room flickers with it.
+//! A candle burning on its wick on a table in a small room with a window. Open the window
+//! (Space) and the draught bends the flame away from it; close it and the flame steadies. A
+//! gust that bursts the window open (G) blows the candle out: it gutters, goes out and smoke
+//! rises from the wick. A match struck at the wick (M) lights it again. Hold a twist of paper
+//! over the flame (P) and it catches, burns and burns out. Pass a hand over it (H) and the
+//! flame is dragged along. A point light at the flame follows its `FireStats`, so the room
+//! flickers with it. The candle's and the paper's events are printed as they happen.
 //!
 //! ```text
 //! cargo run --example candle_room                      # in a window: Space opens the window
 //! cargo run --example candle_room -- --headless --frames 150 --open-at 60 --out frames
+//! cargo run --example candle_room -- --headless --frames 210 --gust-at 45 --match-at 120
 //! ```
 //!
 //! The fire's resolution is the quality the plugin picks for the device ([`FireQuality`]:
@@ -17,7 +21,9 @@
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into `--out`
 //! for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window, the window's
 //! size, 1280x720 by default); the window opens at frame `--open-at` (and closes again at
-//! `--close-at`, if given). `--apng PATH` then writes an animation of every `--apng-every`th
+//! `--close-at`, if given), a gust bursts it open at `--gust-at` (and it shuts again a second
+//! later), a match is struck at `--match-at` and the paper held over the flame at
+//! `--paper-at`. `--apng PATH` then writes an animation of every `--apng-every`th
 //! frame (4 by default) from `--apng-from` on, cropped to `--apng-crop WIDTHxHEIGHT` round the
 //! middle of the frame, where the flame is (half the frame each way by default), at 30 fps /
 //! every; with `--reuse-frames` it does only that, from the frames already in `--out`. Without
@@ -47,10 +53,10 @@ use bevy::window::WindowResolution;
 use bevy_sph_fire::FIRE_GPU_STAGES;
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, Orbit,
-    PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, ROOM_BLOCKS, Surface, WICK, WindowDraught,
-    block_collider, candle_camera, candle_collider, candle_settings, hand_at, hand_collider,
-    spawn_candle_fire, window_draught,
+    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, MATCH_TIME,
+    Orbit, PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, PAPER_SIZE, ROOM_BLOCKS, Surface, WICK,
+    WindowDraught, block_collider, candle_camera, candle_collider, candle_settings, hand_at,
+    hand_collider, match_flame, paper_spill, spawn_candle_fire, window_air_speed, window_draught,
 };
 use std::path::PathBuf;
 
@@ -64,6 +70,11 @@ struct Options {
     frames: u32,
     open_at: Option<u32>,
     close_at: Option<u32>,
+    /// `--gust-at`, `--match-at`, `--paper-at`: the frames at which the capture mode's script
+    /// bursts the window open, strikes a match and holds the paper over the flame.
+    gust_at: Option<u32>,
+    match_at: Option<u32>,
+    paper_at: Option<u32>,
     out: PathBuf,
     /// `--size`: the frames' size off screen (640×400 unless given), the window's in one.
     size: Option<UVec2>,
@@ -101,6 +112,9 @@ impl Options {
             frames: number("--frames").unwrap_or(150),
             open_at: number("--open-at").or(Some(60)),
             close_at: number("--close-at"),
+            gust_at: number("--gust-at"),
+            match_at: number("--match-at"),
+            paper_at: number("--paper-at"),
             out: value("--out")
                 .map(PathBuf::from)
                 .unwrap_or_else(|| "frames".into()),
@@ -201,7 +215,31 @@ fn pixels(value: &str) -> Option<UVec2> {
 struct WindowState {
     open: bool,
     frame: u32,
+    /// Seconds since a gust burst the window open (G or `--gust-at`), while it blows and until
+    /// the window shuts again.
+    since_gust: Option<f32>,
 }
+
+/// How long the capture mode's script leaves the window open after a gust burst it open.
+const GUST_OPEN_FOR: f32 = 1.0;
+
+/// Whether a capture mode's script acts at this frame (`at`) or a key was pressed.
+fn triggered(
+    keys: &Option<Res<ButtonInput<KeyCode>>>,
+    key: KeyCode,
+    frame: u32,
+    at: Option<u32>,
+) -> bool {
+    keys.as_ref().is_some_and(|k| k.just_pressed(key)) || Some(frame) == at
+}
+
+/// A struck match at the wick: how long it has burnt.
+#[derive(Component)]
+struct Match(f32);
+
+/// The twist of paper held over the candle.
+#[derive(Component)]
+struct Paper;
 
 #[derive(Component)]
 struct WindowPane;
@@ -233,8 +271,9 @@ fn main() -> AppExit {
                     // The controls live in the title, which needs no text renderer (and no font stack to
                     // build) in the examples' dependencies.
                     title:
-                        "bevy_sph_fire: candle room  |  Space: open / close the window  |  H: pass \
-                        a hand over the candle  |  drag: orbit  |  scroll: zoom"
+                        "bevy_sph_fire: candle room  |  Space: open / close the window  |  G: a \
+                        gust  |  M: strike a match  |  P: hold a paper over the flame  |  H: pass \
+                        a hand over it  |  drag: orbit  |  scroll: zoom"
                             .into(),
                     resolution,
                     ..default()
@@ -266,7 +305,10 @@ fn main() -> AppExit {
         .add_systems(
             Update,
             (
-                toggle_window,
+                (toggle_window, blow_through_window).chain(),
+                strike_match,
+                hold_paper_over_the_flame,
+                report_fire_events,
                 swing_window_pane,
                 follow_flame_with_light,
                 orbit_camera,
@@ -460,35 +502,152 @@ fn orbit_camera(
     }
 }
 
-/// Opens or closes the window (Space, or the script), sending the gust of air that moves
-/// and setting the draught that stays while it is open, both in the window's zone.
+/// Opens or closes the window (Space, or the script), sending the push of air that moves as
+/// it swings in the window's zone; a gust (G, or the script) bursts it open.
 fn toggle_window(
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
     time: Res<Time>,
     mut state: ResMut<WindowState>,
-    mut wind_zones: Query<(Entity, &mut WindZone), With<WindowDraught>>,
+    wind_zones: Query<Entity, With<WindowDraught>>,
     mut gusts: MessageWriter<WindGust>,
 ) {
     let frame = state.frame;
     state.frame += 1;
-    let pressed = keys.is_some_and(|k| k.just_pressed(KeyCode::Space));
+    if let Some(t) = &mut state.since_gust {
+        *t += time.delta_secs();
+    }
+    let gust = triggered(&keys, KeyCode::KeyG, frame, options.gust_at);
+    let pressed = keys
+        .as_ref()
+        .is_some_and(|k| k.just_pressed(KeyCode::Space));
     let scripted = if options.headless {
-        Some(frame) == options.open_at || Some(frame) == options.close_at
+        Some(frame) == options.open_at
+            || Some(frame) == options.close_at
+            || (state.open && state.since_gust.is_some_and(|t| t >= GUST_OPEN_FOR))
     } else {
         // Every six seconds in a window with --scripted.
         options.scripted && (time.elapsed_secs() % 6.0) < time.delta_secs() && frame > 0
     };
-    if !(pressed || scripted) {
+    if gust {
+        state.since_gust = Some(0.0);
+    }
+    if !((pressed || scripted) || (gust && !state.open)) {
         return;
     }
     state.open = !state.open;
-    let Ok((entity, mut zone)) = wind_zones.single_mut() else {
-        return;
+    if !state.open {
+        state.since_gust = None;
+    }
+    if let Ok(entity) = wind_zones.single() {
+        gusts.write(window_draught(state.open, entity).1);
+    }
+}
+
+/// The air at the window: a gust's while it blows, the draught's while the window is open.
+fn blow_through_window(
+    state: Res<WindowState>,
+    mut wind_zones: Query<&mut WindZone, With<WindowDraught>>,
+) {
+    for mut zone in &mut wind_zones {
+        zone.air_speed = window_air_speed(state.open, state.since_gust);
+    }
+}
+
+/// M (or the script) strikes a match at the wick; it burns out after [`MATCH_TIME`].
+fn strike_match(
+    mut commands: Commands,
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    options: Res<Options>,
+    state: Res<WindowState>,
+    time: Res<Time>,
+    mut matches: Query<(Entity, &mut Match)>,
+) {
+    for (entity, mut burning) in &mut matches {
+        burning.0 += time.delta_secs();
+        if burning.0 > MATCH_TIME {
+            commands.entity(entity).despawn();
+        }
+    }
+    // `toggle_window` has counted this frame already.
+    let frame = state.frame.saturating_sub(1);
+    if triggered(&keys, KeyCode::KeyM, frame, options.match_at) && matches.is_empty() {
+        println!("a match is struck at the wick");
+        commands.spawn((match_flame(), Transform::from_translation(WICK), Match(0.0)));
+    }
+}
+
+/// P (or the script) holds a twist of paper over the flame; it chars as it burns and is gone
+/// once it has burnt out.
+fn hold_paper_over_the_flame(
+    mut commands: Commands,
+    keys: Option<Res<ButtonInput<KeyCode>>>,
+    options: Res<Options>,
+    state: Res<WindowState>,
+    papers: Query<
+        (
+            Entity,
+            &Flammable,
+            &FlammableState,
+            &MeshMaterial3d<StandardMaterial>,
+        ),
+        With<Paper>,
+    >,
+    mut burnt_out: MessageReader<FlammableBurntOut>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let burnt: Vec<Entity> = burnt_out.read().map(|m| m.entity).collect();
+    for (entity, flammable, burning, material) in &papers {
+        if burnt.contains(&entity) {
+            commands.entity(entity).despawn();
+        } else if let Some(material) = materials.get_mut(&material.0) {
+            let left = burning.remaining(flammable) / flammable.fuel_load;
+            material.base_color =
+                Color::srgb(0.05, 0.04, 0.03).mix(&Color::srgb(0.9, 0.88, 0.8), left);
+        }
+    }
+    let frame = state.frame.saturating_sub(1);
+    if triggered(&keys, KeyCode::KeyP, frame, options.paper_at) && papers.is_empty() {
+        println!("a twist of paper is held over the flame");
+        commands.spawn((
+            paper_spill(),
+            Mesh3d(meshes.add(Sphere::new(0.5 * PAPER_SIZE.x))),
+            MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: Color::srgb(0.9, 0.88, 0.8),
+                perceptual_roughness: 0.9,
+                ..default()
+            })),
+            Paper,
+        ));
+    }
+}
+
+/// Prints when the candle or the paper catches, goes out or burns out.
+fn report_fire_events(
+    time: Res<Time>,
+    papers: Query<(), With<Paper>>,
+    mut ignited: MessageReader<FuelIgnited>,
+    mut went_out: MessageReader<FuelWentOut>,
+    mut burnt_out: MessageReader<FlammableBurntOut>,
+) {
+    let at = time.elapsed_secs();
+    let what = |entity: Entity| {
+        if papers.contains(entity) {
+            "the paper"
+        } else {
+            "the candle"
+        }
     };
-    let (air_speed, gust) = window_draught(state.open, entity);
-    zone.air_speed = air_speed;
-    gusts.write(gust);
+    for m in ignited.read() {
+        println!("{at:.2} s: {} caught", what(m.source));
+    }
+    for m in went_out.read() {
+        println!("{at:.2} s: {} went out", what(m.source));
+    }
+    for _ in burnt_out.read() {
+        println!("{at:.2} s: the paper burnt out");
+    }
 }
 
 /// H passes a hand over the candle: it pushes the flame the way it moves and holds its tip

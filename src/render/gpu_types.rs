@@ -565,6 +565,23 @@ impl GpuReactionZone {
     }
 }
 
+/// Point lights that light a volume's smoke: the brightest at the volume.
+pub const MAX_SMOKE_LIGHTS: usize = 4;
+
+/// A point light as the smoke sees it (Bevy's `PointLight`): where it is and how bright.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuSmokeLight {
+    /// World position.
+    pub position: [f32; 3],
+    /// `1 / range²`: the light fades to nothing at its range, as Bevy's lights do.
+    pub inverse_range_squared: f32,
+    /// Linear colour times luminous intensity, candela (the light's lumens over 4π).
+    pub intensity: [f32; 3],
+    /// Uniforms are padded to 16 bytes.
+    pub padding: f32,
+}
+
 /// How one volume's billboards are drawn (the uniform of `billboard.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -573,13 +590,20 @@ pub struct GpuBillboardParams {
     pub world_from_volume: [[f32; 4]; 4],
     /// Colour of a reaction zone's bottom, times the flame's opacity.
     pub reaction_color: [f32; 4],
-    /// The light smoke scatters towards the camera ([`FireAppearance::smoke_color`](crate::FireAppearance)).
+    /// The share of the light falling on smoke that it scatters towards the camera, per
+    /// channel ([`FireAppearance::smoke_color`](crate::FireAppearance)).
     pub smoke_color: [f32; 4],
+    /// Light falling on smoke from everywhere at once, as the radiance a white diffuse surface
+    /// would send back, cd/m²: the global ambient light's, plus each directional light's
+    /// illuminance over π.
+    pub smoke_uniform_light: [f32; 4],
     /// The palette's [`EmissionTable`](super::palette::EmissionTable), times the flame's
     /// opacity.
     pub emission: [[f32; 4]; EMISSION_SAMPLES],
     /// The reaction zones; the first `reaction_zone_count` are in use.
     pub reaction_zones: [GpuReactionZone; MAX_REACTION_ZONES],
+    /// The point lights that light the smoke; the first `smoke_light_count` are in use.
+    pub smoke_lights: [GpuSmokeLight; MAX_SMOKE_LIGHTS],
     /// Temperature of the table's first sample (the still air's).
     pub ambient_temperature: f32,
     /// Temperature of its last (the hottest heat source's).
@@ -603,8 +627,10 @@ pub struct GpuBillboardParams {
     /// The heat release, W/kg, at which burning gas glows the reaction colour in full (its
     /// reaction zone: blue, where the fuel meets the air).
     pub full_glow_heat_release: f32,
+    /// Point lights in use.
+    pub smoke_light_count: u32,
     /// Pads the uniform to its WGSL size.
-    pub padding: [f32; 2],
+    pub padding: f32,
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! and the one source of the constants and binding numbers the shaders share with Rust
 //! ([`fire_shader_defs`], [`SimBinding`]).
 
-use super::gpu_types::MAX_REACTION_ZONES;
+use super::gpu_types::{MAX_REACTION_ZONES, MAX_SMOKE_LIGHTS};
 use super::palette::EMISSION_SAMPLES;
 use crate::collider::MAX_FIRE_COLLIDERS;
 use crate::wind::MAX_WIND_ZONES;
@@ -141,6 +141,7 @@ pub fn fire_shader_defs() -> Vec<ShaderDefVal> {
         count("MAX_FIRE_COLLIDERS", MAX_FIRE_COLLIDERS),
         count("EMISSION_SAMPLES", EMISSION_SAMPLES),
         count("MAX_REACTION_ZONES", MAX_REACTION_ZONES),
+        count("MAX_SMOKE_LIGHTS", MAX_SMOKE_LIGHTS),
         count("MEASURED_SOURCES", crate::sim::MEASURED_SOURCES),
     ];
     defs.extend(

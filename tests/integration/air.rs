@@ -384,7 +384,7 @@ fn air_report() {
             scene: |mut app| {
                 use crate::candle::candle_fire::{WICK, spawn_candle_fire, spawn_room_colliders};
                 set_frame_time(&mut app, FRAME);
-                let (volume, _) = spawn_candle_fire(app.world_mut());
+                let volume = spawn_candle_fire(app.world_mut()).volume;
                 spawn_room_colliders(app.world_mut());
                 Scene {
                     app,

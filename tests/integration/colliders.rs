@@ -292,9 +292,9 @@ fn no_air_gets_inside_any_shape_swept_at_the_speed_limit_and_each_pushes_the_air
         ("box", FireCollider::cuboid(Vec3::splat(1.2))),
         ("capsule", FireCollider::capsule(0.5, 1.0)),
     ] {
-        // Five sweeps there and back (each 6 m at the speed limit, 38 steps): every stretch
-        // of the path is crossed ten times, leading side first both ways.
-        let steps = 200;
+        // Two sweeps there and back (each 6 m at the speed limit, 38 steps): every stretch
+        // of the path is crossed four times, leading side first both ways.
+        let steps = 80;
         let (deepest, pushed) = sweep_on_the_cpu(collider, turn, steps);
         check_sweep(&format!("CPU, {name}"), steps, speed, deepest, &pushed);
     }

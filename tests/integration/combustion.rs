@@ -6,6 +6,7 @@
 //! `cargo test --test integration combustion -- --nocapture` prints the figures.
 
 use crate::air::FRAME;
+use crate::candle::candle_fire::{MATCH_TIME, match_flame};
 use crate::common::{create_app, create_gpu_app, mean, read_particles, set_frame_time};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
@@ -426,12 +427,9 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
     let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
     let r#match = app
         .world_mut()
-        .spawn((
-            HeatSource::new(Vec3::splat(0.016)).with_temperature(1_200.0),
-            Transform::from_translation(wick_at),
-        ))
+        .spawn((match_flame(), Transform::from_translation(wick_at)))
         .id();
-    let held = run(app, volume, wick, 0.5);
+    let held = run(app, volume, wick, MATCH_TIME);
     app.world_mut().despawn(r#match);
     let later = run(app, volume, wick, 0.5);
     let lit_at = held.iter().chain(&later).position(|f| f.ignited);

@@ -672,9 +672,10 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
 }
 
 /// The candle preset burning on its own wick, seen from the side against black at the quality
-/// CI draws: lit, its flame draws; blown out by a 2 m/s gust, two thirds of a second later the
-/// frame shows grey smoke (the wick's vapour condensing as it cools) above the wick and no
-/// flame.
+/// CI draws, a white lamp beside it: lit, its flame draws; blown out by a 2 m/s gust, two
+/// thirds of a second later the frame shows grey smoke (the wick's vapour condensing as it
+/// cools) above the wick and no flame. The smoke is lit by the scene's lights: with the white
+/// lamp swapped for a red one, the same smoke draws red.
 #[test]
 fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
     let preset = FirePreset::Candle;
@@ -694,6 +695,14 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
         FuelSourceState::lit(),
         Transform::from_translation(wick),
     ));
+    let lamp_at = Transform::from_translation(wick + Vec3::new(-0.1, 0.05, 0.1));
+    let lamp = |color: Color| PointLight {
+        color,
+        intensity: 200.0,
+        range: 2.0,
+        ..default()
+    };
+    let white_lamp = world.spawn((lamp(Color::WHITE), lamp_at)).id();
     let image = Image::new_target_texture(
         240,
         240,
@@ -744,7 +753,28 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
     for _ in 0..20 {
         app.update();
     }
-    let out = look(&capture(&mut app, &target));
+    let smoked = capture(&mut app, &target);
+    let out = look(&smoked);
+    app.world_mut().despawn(white_lamp);
+    app.world_mut()
+        .spawn((lamp(Color::srgb(1.0, 0.1, 0.05)), lamp_at));
+    let red_lit = capture(&mut app, &target);
+    // Red over blue summed over the image: the smoke's colour under each lamp.
+    let redness = |image: &Image| {
+        let (mut red, mut blue) = (0.0, 0.0);
+        for py in 0..image.size().y {
+            for px in 0..image.size().x {
+                let c = image.get_color_at(px, py).unwrap().to_linear();
+                red += c.red;
+                blue += c.blue;
+            }
+        }
+        red / blue.max(1e-6)
+    };
+    let (white, red) = (redness(&smoked), redness(&red_lit));
+    println!(
+        "the smoke's red over blue: {white:.2} under the white lamp, {red:.2} under the red one"
+    );
     println!(
         "lit: {} flame pixels, {} grey pixels {:.2} of the image above the wick on average; \
          blown out: {} flame pixels, {} grey pixels {:.2} above the wick",
@@ -761,5 +791,13 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
         out.2 > 0.1,
         "its smoke rises above the wick: on average {:.2} of the image above it",
         out.2
+    );
+    assert!(
+        (0.7..1.4).contains(&white),
+        "grey smoke under a white lamp: red over blue {white}"
+    );
+    assert!(
+        red > 3.0 * white,
+        "the smoke is lit by the red lamp: red over blue {red} against {white}"
     );
 }

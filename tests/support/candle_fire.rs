@@ -7,10 +7,11 @@
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 
-/// The candle's fire is the [`FirePreset::Candle`]: a 12 mm hot zone at 2,000 °C in 25 °C
-/// air, radiating like a sooty wax flame, its sound ten times the 0.3 m/s its gases rise at.
+/// The candle's fire is the [`FirePreset::Candle`]'s air (25 °C, radiating like a sooty wax
+/// flame, its sound ten times the 0.3 m/s its gases rise at) burning paraffin from a
+/// [`bevy_sph_fire::Wick::CANDLE`] in the box of the preset's heat source, 12 mm across.
 pub const FIRE: FirePreset = FirePreset::Candle;
-/// The wick: the heat source's centre, its hot zone's bottom 9 mm above the top of the
+/// The wick: its box's centre, the box's bottom 9 mm above the top of the
 /// candle (0.93 m). The fire's box (4.8 cm wide) then ends 1.92 cm below the wick, so the
 /// candle's domed top reaches 4 mm into its floor but not its sides: air that wraps round
 /// from one side never comes back in inside the wax.
@@ -24,8 +25,9 @@ pub const DRAUGHT_ZONE_CENTRE: Vec3 = Vec3::new(1.75, 1.2, 0.0);
 pub const DRAUGHT_ZONE_SIZE: Vec3 = Vec3::new(0.5, 1.0, 1.0);
 pub const DRAUGHT_FALLOFF: f32 = 3.0;
 /// Speed of the air coming in at the window while it is open, m/s: a draught through an open
-/// window on a breezy day, 0.5 m/s at the candle.
-pub const DRAUGHT_AIR_SPEED: f32 = 2.0;
+/// window on a breezy day, 0.375 m/s at the candle, which bends its flame but leaves it
+/// burning (at 0.5 m/s held for a second it went out).
+pub const DRAUGHT_AIR_SPEED: f32 = 1.5;
 
 /// A camera circling a point: its distance, and its yaw and pitch (radians) from looking
 /// along −z.
@@ -183,16 +185,25 @@ pub fn candle_settings() -> FireSettings {
     FIRE.settings()
 }
 
-/// The fire's heat source.
+/// The wick's box: the preset's heat source's.
 pub fn candle_wick_size() -> Vec3 {
     FIRE.heat_source().1
 }
 
+/// What [`spawn_candle_fire`] spawned: the fire's volume, the wick's fuel source and the
+/// window's draught.
+#[derive(Clone, Copy, Debug)]
+pub struct CandleFire {
+    pub volume: Entity,
+    pub wick: Entity,
+    pub window_zone: Entity,
+}
+
 /// Spawns the fire's volume (open to the room on every face, so the air the draught blows
-/// out of it comes back in as room air), its heat source on the wick, and the window's
-/// draught, still until the window opens; returns the volume and the draught. The volume
-/// holds as many particles as the world's [`FireSettings`] ask for (more at a finer quality).
-pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
+/// out of it comes back in as room air), the candle's wick (a [`FuelSource::candle_wick`],
+/// lit), and the window's draught, still until the window opens. The volume holds as many
+/// particles as the world's [`FireSettings`] ask for (more at a finer quality).
+pub fn spawn_candle_fire(world: &mut World) -> CandleFire {
     let (wick_local, _) = FIRE.heat_source();
     // The volume is placed so that its heat source sits on the candle's wick.
     let particle_budget = world
@@ -205,10 +216,13 @@ pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
             Transform::from_translation(WICK - wick_local),
         ))
         .id();
-    world.spawn((
-        HeatSource::new(candle_wick_size()),
-        Transform::from_translation(WICK),
-    ));
+    let wick = world
+        .spawn((
+            FuelSource::candle_wick(candle_wick_size()),
+            FuelSourceState::lit(),
+            Transform::from_translation(WICK),
+        ))
+        .id();
     let window_zone = world
         .spawn((
             WindZone::new(ZoneShape::Box(DRAUGHT_ZONE_SIZE), DRAUGHT, 0.0)
@@ -217,7 +231,11 @@ pub fn spawn_candle_fire(world: &mut World) -> (Entity, Entity) {
             WindowDraught,
         ))
         .id();
-    (volume, window_zone)
+    CandleFire {
+        volume,
+        wick,
+        window_zone,
+    }
 }
 
 /// Spawns the room's solids as colliders alone, for a scene without meshes: its blocks, the
@@ -242,7 +260,7 @@ pub fn window_draught(open: bool, window_zone: Entity) -> (f32, WindGust) {
     if open {
         (
             DRAUGHT_AIR_SPEED,
-            WindGust::new(DRAUGHT, 24.0)
+            WindGust::new(DRAUGHT, 6.0)
                 .with_envelope(0.3, 0.7, 1.0)
                 .in_zone(window_zone),
         )
@@ -256,12 +274,51 @@ pub fn window_draught(open: bool, window_zone: Entity) -> (f32, WindGust) {
     }
 }
 
-/// A finger passed over the candle: a capsule (along z) 3 cm above the wick, through the
-/// flame's faint tip, swept along +x at `HAND_SPEED` from `HAND_START` for `HAND_SWEEP`
+/// A gust that bursts the window open: the air at the window moves at this speed, m/s, for
+/// [`GUST_TIME`] seconds (2 m/s at the candle, which blows it out) before it settles to the
+/// open window's draught.
+pub const GUST_AIR_SPEED: f32 = 8.0;
+pub const GUST_TIME: f32 = 0.5;
+
+/// The window's air speed, m/s, `since_gust` seconds after a gust burst it open (`None`: no
+/// gust blows), with the window `open` or shut.
+pub fn window_air_speed(open: bool, since_gust: Option<f32>) -> f32 {
+    match since_gust {
+        Some(t) if t < GUST_TIME => GUST_AIR_SPEED,
+        _ if open => DRAUGHT_AIR_SPEED,
+        _ => 0.0,
+    }
+}
+
+/// A match struck at the wick: a 16 mm flame at 1,200 °C (a short-lived heat source), held
+/// for [`MATCH_TIME`] seconds.
+pub const MATCH_TIME: f32 = 0.5;
+
+/// The struck match's flame, to spawn at the wick and despawn after [`MATCH_TIME`].
+pub fn match_flame() -> HeatSource {
+    HeatSource::new(Vec3::splat(0.016)).with_temperature(1_200.0)
+}
+
+/// A twist of paper held over the candle: a 10 mm ball 14 mm above the wick, in its plume,
+/// holding 0.1 mg of fuel that burns at up to 1 mg/s.
+pub const PAPER_SIZE: Vec3 = Vec3::splat(0.01);
+pub const PAPER_ABOVE_WICK: f32 = 0.014;
+
+/// The paper spill's collider, its [`Flammable`] and where it is held.
+pub fn paper_spill() -> (FireCollider, Flammable, Transform) {
+    (
+        FireCollider::cuboid(PAPER_SIZE),
+        Flammable::paper(1e-7, 1e-6),
+        Transform::from_translation(WICK + Vec3::Y * PAPER_ABOVE_WICK),
+    )
+}
+
+/// A finger passed over the candle: a capsule (along z) 10 mm above the wick, through the
+/// flame's upper half (it reaches about 18 mm), swept along +x at `HAND_SPEED` from `HAND_START` for `HAND_SWEEP`
 /// seconds.
 pub const HAND_RADIUS: f32 = 0.008;
 pub const HAND_LENGTH: f32 = 0.06;
-pub const HAND_HEIGHT: f32 = WICK.y + 0.03;
+pub const HAND_HEIGHT: f32 = WICK.y + 0.01;
 pub const HAND_SPEED: f32 = 0.15;
 pub const HAND_START: f32 = -0.1;
 pub const HAND_SWEEP: f32 = 1.4;

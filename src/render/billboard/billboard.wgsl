@@ -3,16 +3,18 @@
 // (`src/render/palette.rs`: blackbody emission, tone-mapped, or an artist's ramp), and the
 // heat sources' reaction zones glow blue at their bottom; ambient air is not drawn at all.
 // Blending is additive, so overlapping billboards give the same result in any draw order.
-// With SMOKE the same quads draw the particles' smoke instead, a grey over what is behind it
-// by its opacity (Beer-Lambert in the smoke fraction), in a pass before the flame's.
+// With SMOKE the same quads draw the particles' smoke instead, over what is behind it by its
+// opacity (Beer-Lambert in the smoke fraction), lit by the scene's lights, in a pass before
+// the flame's.
 // In a view with a depth prepass they are soft particles: they fade near the scene's
 // geometry.
 #import bevy_render::view::View
 #import bevy_sph_fire::common::GpuParticle
 
-// `palette::EMISSION_SAMPLES` and `gpu_types::MAX_REACTION_ZONES`.
+// `palette::EMISSION_SAMPLES`, `gpu_types::MAX_REACTION_ZONES` and `MAX_SMOKE_LIGHTS`.
 const EMISSION_SAMPLES: u32 = #{EMISSION_SAMPLES}u;
 const MAX_REACTION_ZONES: u32 = #{MAX_REACTION_ZONES}u;
+const MAX_SMOKE_LIGHTS: u32 = #{MAX_SMOKE_LIGHTS}u;
 
 // A heat source, the flame's reaction zone (`GpuReactionZone`).
 struct GpuReactionZone {
@@ -24,15 +26,27 @@ struct GpuReactionZone {
     padding_b: f32,
 }
 
+// A point light that lights the smoke (`GpuSmokeLight`).
+struct GpuSmokeLight {
+    position: vec3<f32>,
+    inverse_range_squared: f32,
+    // Linear colour times luminous intensity, cd.
+    intensity: vec3<f32>,
+    padding: f32,
+}
+
 struct GpuBillboardParams {
     world_from_volume: mat4x4<f32>,
     // Premultiplied by opacity, as is the table.
     reaction_color: vec4<f32>,
-    // The light smoke sends towards the camera.
+    // The share of the light on smoke that it scatters towards the camera.
     smoke_color: vec4<f32>,
+    // Ambient and directional light on smoke, as a white diffuse surface's radiance, cd/m².
+    smoke_uniform_light: vec4<f32>,
     // Emission at temperatures evenly spaced from ambient to the hottest source.
     emission: array<vec4<f32>, EMISSION_SAMPLES>,
     reaction_zones: array<GpuReactionZone, MAX_REACTION_ZONES>,
+    smoke_lights: array<GpuSmokeLight, MAX_SMOKE_LIGHTS>,
     ambient_temperature: f32,
     hottest_temperature: f32,
     size: f32,
@@ -47,6 +61,7 @@ struct GpuBillboardParams {
     smoke_absorption: f32,
     // The heat release, W/kg, at which burning gas glows the reaction colour in full.
     full_glow_heat_release: f32,
+    smoke_light_count: u32,
 }
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -99,6 +114,22 @@ fn emission(particle: GpuParticle) -> vec3<f32> {
     return mix(glow, billboard.reaction_color.rgb, zone);
 }
 
+// The light falling on smoke at `x`, world space, as the radiance a white diffuse surface
+// facing every light would send back (Bevy's units, before the view's exposure): the uniform
+// light, and each point light's illuminance over pi with Bevy's distance and range falloff.
+// Smoke scatters light every way, so it takes no normal, and it casts no shadow.
+fn smoke_light(x: vec3<f32>) -> vec3<f32> {
+    var light = billboard.smoke_uniform_light.rgb;
+    for (var i = 0u; i < billboard.smoke_light_count; i++) {
+        let lamp = billboard.smoke_lights[i];
+        let to_lamp = lamp.position - x;
+        let distance_squared = dot(to_lamp, to_lamp);
+        let range = saturate(1.0 - pow(distance_squared * lamp.inverse_range_squared, 2.0));
+        light += lamp.intensity * range * range / (max(distance_squared, 1e-4) * 3.14159265);
+    }
+    return light;
+}
+
 @vertex
 fn vertex(
     @builtin(vertex_index) vertex_index: u32,
@@ -111,9 +142,10 @@ fn vertex(
     let particle = particles[instance_index];
     var out: VertexOutput;
     out.corner = corners[vertex_index];
+    let center = (billboard.world_from_volume * vec4<f32>(particle.position, 1.0)).xyz;
 #ifdef SMOKE
     out.alpha = 1.0 - exp(-billboard.smoke_absorption * particle.composition.z);
-    out.color = billboard.smoke_color.rgb * out.alpha;
+    out.color = billboard.smoke_color.rgb * smoke_light(center) * view.exposure * out.alpha;
     if out.alpha < 1.0 / 1024.0 {
 #else
     out.alpha = 0.0;
@@ -124,7 +156,6 @@ fn vertex(
         out.clip_position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
         return out;
     }
-    let center = (billboard.world_from_volume * vec4<f32>(particle.position, 1.0)).xyz;
     let right = view.world_from_view[0].xyz;
     let up = view.world_from_view[1].xyz;
     // The size is in the volume's units, so it scales with the volume.

@@ -5,14 +5,16 @@
 //! [`FireAppearance`] holds the look: the palette (sampled into the emission table of
 //! [`super::palette`] whenever it or the volume's temperatures change), the reaction zones'
 //! glow, billboard size, opacity and the soft falloff (computed in the shader, so no texture
-//! asset is needed). Billboards are
+//! asset is needed); [`smoke_lights`] the scene's lights that light the smoke. Billboards are
 //! depth-tested against the scene without writing depth, and blend additively, so overlapping
 //! particles give the same image in any draw order. On the CPU backend the particles are
 //! uploaded each frame and drawn by the same pipeline.
 
 mod render;
+mod smoke_lights;
 
 pub use render::*;
+pub use smoke_lights::*;
 
 use super::GpuMemoryCounter;
 use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
@@ -68,12 +70,16 @@ pub(crate) fn add_billboards(app: &mut App, backend: super::FireBackend) {
     let render_app = app.sub_app_mut(bevy::render::RenderApp);
     render_app
         .init_resource::<ExtractedFireAppearance>()
+        .init_resource::<ExtractedSmokeLights>()
         .init_gpu_resource::<FireBillboardPipeline>()
         .init_gpu_resource::<FireBillboardBindGroups>()
         .init_resource::<QueuedFireDraws>()
         .init_resource::<SpecializedRenderPipelines<FireBillboardPipeline>>()
         .add_render_command::<Transparent3d, DrawFireBillboards>()
-        .add_systems(bevy::render::ExtractSchedule, extract_fire_appearance)
+        .add_systems(
+            bevy::render::ExtractSchedule,
+            (extract_fire_appearance, extract_smoke_lights),
+        )
         .add_systems(
             bevy::render::Render,
             (
@@ -123,8 +129,12 @@ pub struct FireAppearance {
     /// room's flame then draws 2.35 times taller than wide instead of 1.90 times, narrowing to
     /// a tip (the render test `the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip`).
     pub velocity_stretch: f32,
-    /// The light smoke sends towards the camera, linear: a grey lit by the room. Smoke is
-    /// drawn in this one colour; it is not lit by the scene's lights.
+    /// The smoke's colour, linear: the share of the light falling on it that it scatters
+    /// towards the camera, per channel (its albedo). Smoke is lit by the scene's global
+    /// ambient light, its directional lights and its brightest point lights at the volume
+    /// (up to [`MAX_SMOKE_LIGHTS`](super::gpu_types::MAX_SMOKE_LIGHTS)), as a diffuse surface
+    /// facing each light would be, so it looks orange beside a candle and vanishes in the dark.
+    /// The default is a pale grey: the trail of a blown-out candle is mostly condensed wax.
     pub smoke_color: LinearRgba,
     /// Opacity of one billboard of gas that is [`SMOKE_REFERENCE_FRACTION`] smoke, `[0, 1)`:
     /// gas of smoke fraction `Y` is `1 − (1 − opacity)^(Y / 1 %)` opaque (Beer–Lambert), and 0
@@ -150,7 +160,7 @@ impl Default for FireAppearance {
             softness: 2.5,
             soft_particle_spacings: 1.0,
             velocity_stretch: 0.3,
-            smoke_color: LinearRgba::rgb(0.1, 0.1, 0.11),
+            smoke_color: LinearRgba::rgb(0.6, 0.6, 0.62),
             smoke_opacity: 0.15,
         }
     }

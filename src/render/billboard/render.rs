@@ -276,13 +276,16 @@ pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTempe
 }
 
 /// A volume's billboard uniform: its frame, the look's colours scaled by its opacity, the
-/// reaction zones over its heat sources (their up is against its buoyancy), and the
-/// billboards' sizes in its spacings.
+/// reaction zones over its heat sources (their up is against its buoyancy), the lights on its
+/// smoke, and the billboards' sizes in its spacings.
 pub(super) fn billboard_params(
     volume: &ExtractedFireVolume,
     look: &FireAppearance,
     emission: &EmissionTable,
+    lights: &ExtractedSmokeLights,
 ) -> GpuBillboardParams {
+    let (smoke_lights, smoke_light_count) =
+        lights.brightest_at(volume.world_from_volume.transform_point3(Vec3::ZERO));
     let opacity = look.flame_opacity;
     let up = -Vec3::from_array(volume.params.buoyancy);
     let up = up.try_normalize().unwrap_or(Vec3::Y);
@@ -308,9 +311,12 @@ pub(super) fn billboard_params(
         max_stretch: MAX_STRETCH,
         reaction_zone_count: count,
         smoke_color: look.smoke_color.to_f32_array(),
+        smoke_uniform_light: lights.uniform.extend(0.0).to_array(),
+        smoke_lights,
+        smoke_light_count,
         smoke_absorption: look.smoke_absorption(),
         full_glow_heat_release: volume.settings.combustion.heat_of_combustion * FULL_GLOW_BURN_RATE,
-        padding: [0.0; 2],
+        padding: 0.0,
     }
 }
 
@@ -326,6 +332,7 @@ pub fn prepare_fire_billboards(
         Option<&mut VolumeBillboards>,
     )>,
     appearance: Res<ExtractedFireAppearance>,
+    lights: Res<ExtractedSmokeLights>,
     pipeline: Res<FireBillboardPipeline>,
     pipeline_cache: Res<PipelineCache>,
     view_uniforms: Res<ViewUniforms>,
@@ -367,7 +374,7 @@ pub fn prepare_fire_billboards(
         };
         let Some(kept) = billboards.as_deref_mut() else {
             let emission = EmissionTable::new(&look.palette, temperatures);
-            let params = billboard_params(volume, look, &emission);
+            let params = billboard_params(volume, look, &emission, &lights);
             let uniform = alloc.uniform("fire_billboard_params", bytemuck::bytes_of(&params));
             commands.entity(entity).insert(VolumeBillboards {
                 bind_group: bind_group(&uniform),
@@ -382,7 +389,7 @@ pub fn prepare_fire_billboards(
         if kept.emission.temperatures != temperatures || kept.emission.palette != look.palette {
             kept.emission = EmissionTable::new(&look.palette, temperatures);
         }
-        let params = billboard_params(volume, look, &kept.emission);
+        let params = billboard_params(volume, look, &kept.emission, &lights);
         queue.write_buffer(&kept.uniform, 0, bytemuck::bytes_of(&params));
         kept.bind_group = bind_group(&kept.uniform);
         kept.count = count;

@@ -360,13 +360,20 @@ fn rust_structs_match_their_wgsl_layout() {
     );
     assert_layout!(
         struct_only,
+        GpuSmokeLight,
+        [position, inverse_range_squared, intensity]
+    );
+    assert_layout!(
+        struct_only,
         GpuBillboardParams,
         [
             world_from_volume,
             reaction_color,
             smoke_color,
+            smoke_uniform_light,
             emission,
             reaction_zones,
+            smoke_lights,
             ambient_temperature,
             hottest_temperature,
             size,
@@ -377,6 +384,7 @@ fn rust_structs_match_their_wgsl_layout() {
             reaction_zone_count,
             smoke_absorption,
             full_glow_heat_release,
+            smoke_light_count,
         ]
     );
     assert_eq!(
@@ -386,6 +394,10 @@ fn rust_structs_match_their_wgsl_layout() {
     assert_eq!(
         wgsl_constant(struct_only, "MAX_REACTION_ZONES"),
         MAX_REACTION_ZONES as f64
+    );
+    assert_eq!(
+        wgsl_constant(struct_only, "MAX_SMOKE_LIGHTS"),
+        MAX_SMOKE_LIGHTS as f64
     );
     assert_layout!(
         include_str!("../stats.wgsl"),
