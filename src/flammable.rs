@@ -12,7 +12,7 @@
 //! [`FuelWentOut`](crate::FuelWentOut) are sent for it as for any fuel source.
 
 use crate::collider::{ColliderShape, FireCollider};
-use crate::fuel::{FuelRelease, FuelSource, FuelSourceState, Wick};
+use crate::fuel::{FuelRelease, FuelSource, FuelSourceState, SurfaceGas, Wick};
 use crate::settings::{ActiveFireSettings, ConfigError, Rule, check};
 use bevy::prelude::*;
 
@@ -34,7 +34,7 @@ pub struct Flammable {
 impl Flammable {
     /// A sheet of paper's surface: it gives off fuel from 250 °C (paper ignites at about
     /// 230–250 °C, the 451 °F of Bradbury's title being 233 °C), at full rate from 500 °C,
-    /// heating over a fifth of a second; `rate` kg/s burning, `fuel_load` kg in all.
+    /// heating over a fifth of a second towards the hottest gas that touches it; `rate` kg/s burning, `fuel_load` kg in all.
     pub fn paper(fuel_load: f32, rate: f32) -> Self {
         Self {
             fuel_load,
@@ -44,6 +44,7 @@ impl Flammable {
                 burning_temperature: 500.0,
                 response_time: 0.2,
                 heating_rate: 200.0,
+                follows: SurfaceGas::Hottest,
             },
         }
     }

@@ -78,6 +78,20 @@ pub struct Wick {
     /// How fast the gas in its box takes the wick's temperature, 1/s: the hot wick heats the
     /// vapour and air that touch it, which is what holds a flame's base on it.
     pub heating_rate: f32,
+    /// Which of its box's gas temperatures it follows.
+    pub follows: SurfaceGas,
+}
+
+/// The gas temperature a [`Wick`]'s temperature follows.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SurfaceGas {
+    /// The mean of the gas in its box: a wick, standing in its own flame's base.
+    #[default]
+    Mean,
+    /// The hottest gas in its box: a surface that chars wherever a flame licks it, as paper
+    /// held over a candle does (the mean over a box round a sheet wider than the flame stays
+    /// cool: at the mean, paper 14 mm over a candle never passed 228 °C).
+    Hottest,
 }
 
 impl Wick {
@@ -90,7 +104,16 @@ impl Wick {
         burning_temperature: 600.0,
         response_time: 0.5,
         heating_rate: 200.0,
+        follows: SurfaceGas::Mean,
     };
+
+    /// The box a candle's wick releases its vapour in, full extents, m: 6 mm across and 10 mm
+    /// tall, the wick and the dark zone of vapour round it. The fuel then leaves the box rich
+    /// and burns as it mixes with the air round it, so the flame is a candle's shape: at the
+    /// candle preset's resolution a 12 mm box burnt a flame 18.5 mm tall and 11.1 mm wide (the
+    /// extents of its flame particles' centres), this one 23.7 mm by 5.2 mm, and a 4 mm box
+    /// kept too few particles to take its full heat (40 W).
+    pub const CANDLE_BOX: Vec3 = Vec3::new(0.006, 0.010, 0.006);
 
     /// What it releases at `temperature` °C, kg/s: nothing below its ignition temperature, its
     /// full rate above its burning temperature, in proportion between.
@@ -111,8 +134,8 @@ impl FuelSource {
         }
     }
 
-    /// A candle's wick of the given full extents ([`Wick::CANDLE`]), its vapour at paraffin's
-    /// boiling point, 400 °C.
+    /// A candle's wick of the given full extents ([`Wick::CANDLE`]; [`Wick::CANDLE_BOX`] is a
+    /// candle's), its vapour at paraffin's boiling point, 400 °C.
     pub fn candle_wick(size: Vec3) -> Self {
         Self {
             size,
@@ -273,6 +296,7 @@ impl FuelSourceState {
             }
         }
         let gas = self.gas_temperature.unwrap_or(ambient);
+        let hottest = self.hottest_gas.unwrap_or(gas);
         self.release_rate = match source.release {
             _ if !source.enabled => 0.0,
             FuelRelease::Burner { rate } => rate,
@@ -287,7 +311,11 @@ impl FuelSourceState {
                 } else {
                     1.0
                 };
-                t += follow * (gas - t);
+                let surface_gas = match wick.follows {
+                    SurfaceGas::Mean => gas,
+                    SurfaceGas::Hottest => hottest,
+                };
+                t += follow * (surface_gas - t);
                 if self.lighting > 0.0 {
                     t = t.max(wick.burning_temperature);
                 }
@@ -299,7 +327,6 @@ impl FuelSourceState {
         self.lighting = (self.lighting - dt).max(0.0);
         // Burning: a flame in its box (gas past the ignition temperature there) fed by its
         // fuel; a match's heat alone is not.
-        let hottest = self.hottest_gas.unwrap_or(gas);
         let burning = hottest > ignition && self.release_rate > 0.0;
         (burning != self.burning).then(|| {
             self.burning = burning;
@@ -499,6 +526,35 @@ mod tests {
         assert!(state.release_rate() > 0.0, "a hot wick still smokes");
         state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 8.0 * response);
         assert_eq!(state.release_rate(), 0.0);
+    }
+
+    #[test]
+    fn a_surface_that_follows_the_hottest_gas_heats_where_a_flame_licks_it() {
+        // A box of 27 particles, one of them at 1,000 °C and the rest at 25 °C: the mean is
+        // 61.1 °C. Over one response time a wick heats 1 − 1/e of the way to the mean, a
+        // surface that follows the hottest gas as far towards 1,000 °C.
+        let licked = SourceGas {
+            temperature_sum: 26.0 * 25.0 + 1_000.0,
+            particles: 27,
+            max_temperature: 1_000.0,
+        };
+        let heat = |follows: SurfaceGas| {
+            let surface = Wick {
+                follows,
+                ..Wick::CANDLE
+            };
+            let source = FuelSource {
+                release: FuelRelease::Wick(surface),
+                ..FuelSource::candle_wick(Vec3::splat(0.01))
+            };
+            let mut state = FuelSourceState::default();
+            state.advance(&source, Some(licked), 25.0, 600.0, surface.response_time);
+            state.wick_temperature().unwrap()
+        };
+        let step = 1.0 - (-1.0f32).exp();
+        let mean = 25.0 + 975.0 / 27.0;
+        assert!((heat(SurfaceGas::Mean) - (25.0 + step * (mean - 25.0))).abs() < 0.01);
+        assert!((heat(SurfaceGas::Hottest) - (25.0 + step * 975.0)).abs() < 0.1);
     }
 
     #[test]

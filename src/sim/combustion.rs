@@ -127,6 +127,13 @@ pub struct Combustion {
     pub condensation_temperature: f32,
     /// Rate, 1/s, at which cooled vapour condenses.
     pub condensation_rate: f32,
+    /// The hottest its flame burns in open air, °C: not used by the simulation, but the top of
+    /// the palette of a volume that burns it with no hotter heat source (the hot core then
+    /// glows the palette's core colour, as a heat source's box does). A candle flame's
+    /// luminous zone measures about 1,400 °C (thermocouple surveys such as Hamins, Bundy and
+    /// Dillon 2005; from memory, no copy here); the candle's wick burns to 1,351 °C at the
+    /// preset's resolution.
+    pub flame_temperature: f32,
 }
 
 impl Combustion {
@@ -139,6 +146,7 @@ impl Combustion {
         soot_yield: 0.05,
         condensation_temperature: 250.0,
         condensation_rate: 20.0,
+        flame_temperature: 1_400.0,
     };
 
     /// The temperature rise of gas that burns a mass fraction `burnt` of itself, K.

@@ -22,7 +22,7 @@ use bevy_sph_fire::{Flammable, FlammableBurntOut, FlammableState};
 fn wick_scene(mut app: App) -> (App, Entity, Entity) {
     set_frame_time(&mut app, FRAME);
     let preset = FirePreset::Candle;
-    let (wick, wick_size) = preset.heat_source();
+    let (wick, _) = preset.heat_source();
     let full = preset.volume();
     let volume = FireVolume {
         size: full.size * Vec3::new(1.0, 0.75, 1.0),
@@ -38,7 +38,7 @@ fn wick_scene(mut app: App) -> (App, Entity, Entity) {
     let source = app
         .world_mut()
         .spawn((
-            FuelSource::candle_wick(wick_size),
+            FuelSource::candle_wick(Wick::CANDLE_BOX),
             FuelSourceState::lit(),
             Transform::from_translation(wick),
         ))
@@ -261,8 +261,9 @@ fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
 
 /// A candle left alone burns steadily for a second; a breeze of 0.5 m/s for half a second
 /// leaves it burning; then a bucket of water thrown over it (a cold zone, a heat source at
-/// 15 °C around its flame for a fifth of a second) puts it out with a [`FuelWentOut`], and the
-/// wick, cooled with it, stays out.
+/// 15 °C around its flame, soaking the wick for 0.8 s) puts it out with a [`FuelWentOut`], and
+/// the wick, cooled with it (its temperature follows the gas round it over half a second),
+/// stays out.
 #[test]
 fn a_candle_burns_steadily_survives_a_breeze_and_water_puts_it_out() {
     let (mut app, volume, wick) = check_candle_burns_steadily(1.0);
@@ -290,22 +291,19 @@ fn a_candle_burns_steadily_survives_a_breeze_and_water_puts_it_out() {
             Transform::from_translation(wick_at + Vec3::Y * 0.03),
         ))
         .id();
-    let doused = run(&mut app, volume, wick, 0.2);
+    let doused = run(&mut app, volume, wick, 0.8);
     app.world_mut().despawn(water);
-    let after = run(&mut app, volume, wick, 0.5);
+    let after = run(&mut app, volume, wick, 0.4);
     let out_at = doused.iter().chain(&after).position(|f| f.went_out);
     println!(
-        "water over the candle for 0.2 s: FuelWentOut {} s after it landed; 0.5 s later \
+        "water over the candle for 0.8 s: FuelWentOut {} s after it landed; 0.4 s later \
          {:.1} W, wick at {:.0} °C",
         out_at.map_or(f32::NAN, |k| k as f32 * FRAME),
         after.last().unwrap().heat_release,
         after.last().unwrap().wick
     );
     assert!(out_at.is_some(), "the water did not put the candle out");
-    assert!(
-        after.iter().skip(15).all(|f| !f.burning),
-        "the candle relit"
-    );
+    assert!(after.iter().all(|f| !f.burning), "the candle relit");
 }
 
 #[test]
@@ -449,15 +447,18 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
     assert!(later.last().unwrap().heat_release > 40.0);
 }
 
-/// A lit candle with a sheet of paper (a 10 mm flammable box, 0.1 mg of fuel burning at up
-/// to 1 mg/s) 14 mm above its wick, in its plume, and another beside it and below it, out of the
-/// plume: the one in the plume catches ([`FuelIgnited`]) within the time printed, burns its
+/// A candle whose flame has formed (0.6 s after it was lit), then a sheet of paper (a 10 mm
+/// flammable box, 0.1 mg of fuel burning at up to 1 mg/s) held 14 mm above its wick, in its
+/// plume, and another beside it and below it, out of the plume: the one in the plume catches ([`FuelIgnited`]) within the time printed, burns its
 /// load and burns out ([`FlammableBurntOut`]); the one beside the candle never catches.
 #[test]
 fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not() {
     let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
     let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
     let paper = Flammable::paper(1e-7, 1e-6);
+    // The flame forms first: what catches the paper is the candle's own flame, not the
+    // lighting's.
+    run(&mut app, volume, wick, 0.6);
     let mut spawn_paper = |offset: Vec3| {
         app.world_mut()
             .spawn((
@@ -472,7 +473,7 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
     let mut caught = None;
     let mut burnt_out = None;
     let mut beside_caught = false;
-    let frames = (2.7 / FRAME).round() as u32;
+    let frames = (2.1 / FRAME).round() as u32;
     for k in 0..frames {
         app.update();
         let t = (k + 1) as f32 * FRAME;
@@ -493,7 +494,7 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
     };
     let beside_state = app.world().get::<FuelSourceState>(beside).unwrap();
     println!(
-        "paper 14 mm above a lit candle: caught {caught:?} s after the candle was lit, burnt out \
+        "paper held 14 mm above a burning candle: caught {caught:?} s after it was put there, burnt out \
          at {burnt_out:?} s, {:.2e} kg left; paper beside it: {}, its surface at {:.0} °C, \
          {:.2e} kg left; the candle burns: {}",
         remaining(above),
@@ -514,4 +515,53 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
     assert_eq!(remaining(above), 0.0);
     assert!(!beside_caught, "the paper beside the candle caught");
     assert_eq!(remaining(beside), 1e-7);
+}
+
+/// A lit candle wick in the candle preset's whole volume with boxes of three sizes, 0.5 s
+/// after 0.7 s: the flame's height and width (the extents of its flame particles' centres),
+/// its heat release and hottest gas. The figures of [`Wick::CANDLE_BOX`]'s docs.
+#[test]
+#[ignore = "a report: about a minute"]
+fn the_wick_box_sets_the_flames_shape() {
+    for size in [
+        Vec3::splat(0.012),
+        Vec3::new(0.006, 0.010, 0.006),
+        Vec3::new(0.004, 0.008, 0.004),
+    ] {
+        let mut app = create_app(FirePreset::Candle.settings());
+        set_frame_time(&mut app, FRAME);
+        let preset = FirePreset::Candle;
+        let (wick_at, _) = preset.heat_source();
+        let volume = app.world_mut().spawn(preset.volume()).id();
+        let wick = app
+            .world_mut()
+            .spawn((
+                FuelSource::candle_wick(size),
+                FuelSourceState::lit(),
+                Transform::from_translation(wick_at),
+            ))
+            .id();
+        run(&mut app, volume, wick, 0.7);
+        let mut h = Vec::new();
+        let mut w = Vec::new();
+        let mut q = Vec::new();
+        let mut top = Vec::new();
+        for _ in 0..30 {
+            app.update();
+            let s = *app.world().get::<FireStats>(volume).unwrap();
+            h.push(s.size().y);
+            w.push(s.size().x);
+            q.push(s.heat_release_rate);
+            top.push(s.max_temperature);
+        }
+        let st = app.world().get::<FuelSourceState>(wick).unwrap();
+        println!(
+            "wick {size}: flame {:.1} mm tall, {:.1} mm wide, {:.1} W, max T {:.0}, burning {}",
+            mean(h) * 1e3,
+            mean(w) * 1e3,
+            mean(q),
+            mean(top),
+            st.is_burning()
+        );
+    }
 }

@@ -131,13 +131,14 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.combustion" => |w, r| {
             let mut s = w.resource_mut::<FireSettings>();
             let c = &mut s.combustion;
-            match r.below(7) {
+            match r.below(8) {
                 0 => float!(c.heat_of_combustion, r),
                 1 => float!(c.stoichiometric_oxygen, r),
                 2 => float!(c.ignition_temperature, r),
                 3 => float!(c.burn_rate, r),
                 4 => float!(c.soot_yield, r),
                 5 => float!(c.condensation_temperature, r),
+                6 => float!(c.flame_temperature, r),
                 _ => float!(c.condensation_rate, r),
             }
         },

@@ -686,12 +686,12 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
     let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(settings), frame_time)) else {
         return;
     };
-    let (wick, wick_size) = preset.heat_source();
+    let (wick, _) = preset.heat_source();
     let world = app.world_mut();
     world.insert_resource(ClearColor(Color::BLACK));
     world.spawn(preset.volume());
     world.spawn((
-        FuelSource::candle_wick(wick_size),
+        FuelSource::candle_wick(bevy_sph_fire::Wick::CANDLE_BOX),
         FuelSourceState::lit(),
         Transform::from_translation(wick),
     ));

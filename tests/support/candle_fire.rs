@@ -9,10 +9,11 @@ use bevy_sph_fire::prelude::*;
 
 /// The candle's fire is the [`FirePreset::Candle`]'s air (25 °C, radiating like a sooty wax
 /// flame, its sound ten times the 0.3 m/s its gases rise at) burning paraffin from a
-/// [`bevy_sph_fire::Wick::CANDLE`] in the box of the preset's heat source, 12 mm across.
+/// [`bevy_sph_fire::Wick::CANDLE`] in a candle's wick box, 6 mm across and 10 mm tall, where
+/// the preset's heat source is.
 pub const FIRE: FirePreset = FirePreset::Candle;
-/// The wick: its box's centre, the box's bottom 9 mm above the top of the
-/// candle (0.93 m). The fire's box (4.8 cm wide) then ends 1.92 cm below the wick, so the
+/// The wick: its box's centre, where the preset's 12 mm heat source's is, 15 mm above the
+/// top of the candle (0.93 m). The fire's box (4.8 cm wide) then ends 1.92 cm below the wick, so the
 /// candle's domed top reaches 4 mm into its floor but not its sides: air that wraps round
 /// from one side never comes back in inside the wax.
 pub const WICK: Vec3 = Vec3::new(0.0, 0.945, 0.0);
@@ -185,9 +186,9 @@ pub fn candle_settings() -> FireSettings {
     FIRE.settings()
 }
 
-/// The wick's box: the preset's heat source's.
+/// The wick's box: a candle's ([`bevy_sph_fire::Wick::CANDLE_BOX`]).
 pub fn candle_wick_size() -> Vec3 {
-    FIRE.heat_source().1
+    bevy_sph_fire::Wick::CANDLE_BOX
 }
 
 /// What [`spawn_candle_fire`] spawned: the fire's volume, the wick's fuel source and the
@@ -300,7 +301,7 @@ pub fn match_flame() -> HeatSource {
 }
 
 /// A twist of paper held over the candle: a 10 mm ball 14 mm above the wick, in its plume,
-/// holding 0.1 mg of fuel that burns at up to 1 mg/s.
+/// holding 0.5 mg of fuel that burns at up to 1 mg/s (half a second of flame).
 pub const PAPER_SIZE: Vec3 = Vec3::splat(0.01);
 pub const PAPER_ABOVE_WICK: f32 = 0.014;
 
@@ -308,7 +309,7 @@ pub const PAPER_ABOVE_WICK: f32 = 0.014;
 pub fn paper_spill() -> (FireCollider, Flammable, Transform) {
     (
         FireCollider::cuboid(PAPER_SIZE),
-        Flammable::paper(1e-7, 1e-6),
+        Flammable::paper(5e-7, 1e-6),
         Transform::from_translation(WICK + Vec3::Y * PAPER_ABOVE_WICK),
     )
 }

@@ -264,14 +264,26 @@ fn heat_sources(
 }
 
 /// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
-/// hottest heat source.
+/// hottest heat source, and at least its settings' heat source temperature or, in a volume
+/// with fuel sources, its fuel's
+/// [`flame_temperature`](crate::sim::combustion::Combustion::flame_temperature) (a match held
+/// to a wick does not change the palette).
 pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
+    let burns_fuel = volume
+        .sources
+        .iter()
+        .any(|source| source.fuel_release > 0.0 || source.heating_rate > 0.0);
+    let base = if burns_fuel {
+        volume.settings.combustion.flame_temperature
+    } else {
+        volume.settings.heat_source_temperature
+    };
     PaletteTemperatures {
         ambient: volume.params.ambient_temperature,
         flame_threshold: volume.params.flame_threshold,
         hottest: heat_sources(volume)
             .map(|heat| heat.temperature)
-            .fold(volume.settings.heat_source_temperature, f32::max),
+            .fold(base, f32::max),
     }
 }
 
