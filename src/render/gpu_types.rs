@@ -293,6 +293,14 @@ pub struct GpuSourceBox {
     pub heating_rate: f32,
 }
 
+impl GpuSourceBox {
+    /// Whether it is a heat source: it holds its air at its temperature at once (not a wick,
+    /// which heats it at a rate, nor a burner, which heats none).
+    pub fn is_heat_source(&self) -> bool {
+        self.holds_temperature == 1 && self.heating_rate == 0.0
+    }
+}
+
 impl From<&SourceBox> for GpuSourceBox {
     fn from(source: &SourceBox) -> Self {
         Self {
@@ -540,8 +548,9 @@ pub struct GpuReactionZone {
     pub volume_to_box: [[f32; 4]; 4],
     /// Half the box's extents.
     pub half_extents: [f32; 3],
-    /// Uniforms are padded to 16 bytes.
-    pub padding_a: f32,
+    /// 1 where only burning gas glows (a wick's flame base: nothing once it is out), 0 where
+    /// all of the box's bottom does (a heat source's).
+    pub burning_only: u32,
     /// Up (against gravity) in the box's frame, unit length: the zone glows at its bottom.
     pub up: [f32; 3],
     /// Uniforms are padded to 16 bytes.
@@ -549,12 +558,14 @@ pub struct GpuReactionZone {
 }
 
 impl GpuReactionZone {
-    /// The zone of `heat`, with `up` the volume's up.
+    /// The zone of `heat`, with `up` the volume's up: a heat source's whole bottom, or a
+    /// fuel source's burning gas there.
     pub fn new(heat: &GpuSourceBox, up: Vec3) -> Self {
         let volume_to_box = Mat4::from_cols_array_2d(&heat.volume_to_box);
         Self {
             volume_to_box: heat.volume_to_box,
             half_extents: heat.half_extents,
+            burning_only: u32::from(!heat.is_heat_source()),
             up: volume_to_box
                 .transform_vector3(up)
                 .try_normalize()

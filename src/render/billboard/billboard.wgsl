@@ -20,7 +20,8 @@ const MAX_SMOKE_LIGHTS: u32 = #{MAX_SMOKE_LIGHTS}u;
 struct GpuReactionZone {
     volume_to_box: mat4x4<f32>,
     half_extents: vec3<f32>,
-    padding_a: f32,
+    // 1: only burning gas glows (a wick's flame base).
+    burning_only: u32,
     // Against gravity, in the box's frame.
     up: vec3<f32>,
     padding_b: f32,
@@ -107,9 +108,18 @@ fn emission(particle: GpuParticle) -> vec3<f32> {
     let glow = mix(billboard.emission[below].rgb, billboard.emission[below + 1u].rgb, u - f32(below));
     // Where fuel burns, the reaction glows by the heat it releases; in a heat source's box,
     // at the box's bottom.
-    var zone = clamp(particle.heat_release / billboard.full_glow_heat_release, 0.0, 1.0);
+    let burning = clamp(particle.heat_release / billboard.full_glow_heat_release, 0.0, 1.0);
+    var zone = burning;
+    // At a wick's flame base, gas that burns at a hundredth of the full glow's rate glows
+    // fully: that is where the fuel meets the air, blue in a candle.
+    let base = clamp(100.0 * burning, 0.0, 1.0);
     for (var z = 0u; z < billboard.reaction_zone_count; z++) {
-        zone = max(zone, reaction(billboard.reaction_zones[z], particle.position));
+        let reaction_zone = billboard.reaction_zones[z];
+        var glow = reaction(reaction_zone, particle.position);
+        if reaction_zone.burning_only == 1u {
+            glow *= base;
+        }
+        zone = max(zone, glow);
     }
     return mix(glow, billboard.reaction_color.rgb, zone);
 }

@@ -160,7 +160,7 @@ impl Default for FireAppearance {
             softness: 2.5,
             soft_particle_spacings: 1.0,
             velocity_stretch: 0.3,
-            smoke_color: LinearRgba::rgb(0.6, 0.6, 0.62),
+            smoke_color: LinearRgba::rgb(0.6, 0.6, 0.6),
             smoke_opacity: 0.15,
         }
     }

@@ -253,14 +253,14 @@ pub fn prepare_fire_view_depth(
 const FULL_GLOW_BURN_RATE: f32 = 10.0;
 
 /// A volume's heat sources: the source boxes that hold the air at a temperature (not the
-/// wicks, which heat it at a rate; where fuel burns, its own heat release glows instead).
+/// wicks, which heat it at a rate).
 fn heat_sources(
     volume: &ExtractedFireVolume,
 ) -> impl Iterator<Item = &crate::render::gpu_types::GpuSourceBox> {
     volume
         .sources
         .iter()
-        .filter(|source| source.holds_temperature == 1 && source.heating_rate == 0.0)
+        .filter(|source| source.is_heat_source())
 }
 
 /// The temperatures a volume's palette spans: its ambient air, its flame threshold, and its
@@ -303,7 +303,7 @@ pub(super) fn billboard_params(
     let up = up.try_normalize().unwrap_or(Vec3::Y);
     let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
     let mut count = 0;
-    for (zone, heat) in reaction_zones.iter_mut().zip(heat_sources(volume)) {
+    for (zone, heat) in reaction_zones.iter_mut().zip(&volume.sources) {
         *zone = GpuReactionZone::new(heat, up);
         count += 1;
     }

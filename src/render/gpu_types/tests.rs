@@ -356,7 +356,7 @@ fn rust_structs_match_their_wgsl_layout() {
     assert_layout!(
         struct_only,
         GpuReactionZone,
-        [volume_to_box, half_extents, up]
+        [volume_to_box, half_extents, burning_only, up]
     );
     assert_layout!(
         struct_only,
