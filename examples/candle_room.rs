@@ -299,6 +299,12 @@ fn main() -> AppExit {
             brightness: 30.0,
             ..default()
         })
+        // A blown-out candle's trail of smoke, thicker than the default look's so it shows in
+        // the dark room.
+        .insert_resource(FireAppearance {
+            smoke_opacity: 0.35,
+            ..default()
+        })
         .insert_resource(options.clone())
         .init_resource::<WindowState>()
         .add_systems(Startup, (setup_room, setup_fire, setup_camera))
@@ -448,6 +454,15 @@ fn setup_fire(mut commands: Commands, options: Res<Options>, active: Res<ActiveF
     commands.queue(|world: &mut World| {
         spawn_candle_fire(world);
     });
+    // The night outside, through the window: what shows the smoke once the candle is out.
+    commands.spawn((
+        DirectionalLight {
+            color: Color::srgb(0.6, 0.7, 1.0),
+            illuminance: 500.0,
+            ..default()
+        },
+        Transform::from_xyz(3.0, 2.5, 0.5).looking_at(WICK, Vec3::Y),
+    ));
     commands.spawn((
         PointLight {
             color: Color::srgb(1.0, 0.62, 0.3),
@@ -601,7 +616,7 @@ fn hold_paper_over_the_flame(
     for (entity, flammable, burning, material) in &papers {
         if burnt.contains(&entity) {
             commands.entity(entity).despawn();
-        } else if let Some(material) = materials.get_mut(&material.0) {
+        } else if let Some(mut material) = materials.get_mut(&material.0) {
             let left = burning.remaining(flammable) / flammable.fuel_load;
             material.base_color =
                 Color::srgb(0.05, 0.04, 0.03).mix(&Color::srgb(0.9, 0.88, 0.8), left);

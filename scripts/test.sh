@@ -26,10 +26,11 @@ fi
 cargo test --lib --tests -- --skip gpu --skip render::
 cargo test --lib --tests -- --test-threads 1 gpu render::
 cargo test --doc
-# The candle room's scripted mode renders a few frames off screen, opening the window on the
-# way, and must exit 0.
-cargo run --example candle_room -- --headless --frames 6 --open-at 3 \
-  --out "$CARGO_TARGET_DIR/candle_room_frames"
+# The candle room's scripted mode renders a few frames off screen, opening the window, blowing
+# a gust through it, striking a match and holding the paper over the flame on the way, and
+# must exit 0.
+cargo run --example candle_room -- --headless --frames 8 --open-at 2 --gust-at 3 \
+  --match-at 5 --paper-at 6 --out "$CARGO_TARGET_DIR/candle_room_frames"
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
 # With the examples, rustdoc resolves the dev-dependencies' features too, so it reuses the

@@ -142,8 +142,8 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
         .collect();
     let hand = app.world_mut().spawn((hand_collider(), hand_at(0.0))).id();
     let (mut over, mut deepest) = (Vec::new(), f32::MIN);
-    // It is over the wick 0.57 to 0.77 s into its pass.
-    for k in 1..=54 {
+    // It is over the wick 0.3 to 0.5 s into its pass.
+    for k in 1..=30 {
         let t = k as f32 * frame;
         *app.world_mut().get_mut::<Transform>(hand).unwrap() = hand_at(t);
         app.update();

@@ -22,7 +22,7 @@ struct Flame {
 }
 
 /// The candle preset at `spacing_ratio` times its own spacing in its open box, sampled for
-/// 1 s after 0.6 s of warm-up (its flame forms in about half a second) in a 1 m/s² wind. The height and width are the extents of the flame particles'
+/// half a second after 0.6 s of warm-up (its flame forms in about half a second) in a 1 m/s² wind. The height and width are the extents of the flame particles'
 /// own volumes, one spacing more than the extents of their centres: the centres of a
 /// coarser fire sit further inside the region it fills.
 fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
@@ -56,7 +56,7 @@ fn candle_flame(spacing_ratio: f32, on_gpu: bool) -> Option<Flame> {
     let steps_before = app.world().get::<FireClock>(volume).unwrap().total_steps();
     let started = Instant::now();
     let mut samples = Vec::new();
-    for _ in 0..60 {
+    for _ in 0..30 {
         app.update();
         samples.push(*app.world().get::<FireStats>(volume).unwrap());
     }

@@ -315,13 +315,13 @@ pub fn paper_spill() -> (FireCollider, Flammable, Transform) {
 }
 
 /// A finger passed over the candle: a capsule (along z) 10 mm above the wick, through the
-/// flame's upper half (it reaches about 18 mm), swept along +x at `HAND_SPEED` from `HAND_START` for `HAND_SWEEP`
+/// flame's lower half (it reaches about 30 mm), swept along +x at `HAND_SPEED` from `HAND_START` for `HAND_SWEEP`
 /// seconds.
 pub const HAND_RADIUS: f32 = 0.008;
 pub const HAND_LENGTH: f32 = 0.06;
 pub const HAND_HEIGHT: f32 = WICK.y + 0.01;
 pub const HAND_SPEED: f32 = 0.15;
-pub const HAND_START: f32 = -0.1;
+pub const HAND_START: f32 = -0.06;
 pub const HAND_SWEEP: f32 = 1.4;
 
 /// The hand's collider.
