@@ -314,6 +314,7 @@ fn main() -> AppExit {
                 (toggle_window, blow_through_window).chain(),
                 strike_match,
                 hold_paper_over_the_flame,
+                char_burning_paper,
                 report_fire_events,
                 swing_window_pane,
                 follow_flame_with_light,
@@ -592,13 +593,38 @@ fn strike_match(
     }
 }
 
-/// P (or the script) holds a twist of paper over the flame; it chars as it burns and is gone
-/// once it has burnt out.
+/// P (or the script) holds a twist of paper over the flame.
 fn hold_paper_over_the_flame(
     mut commands: Commands,
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
     state: Res<WindowState>,
+    papers: Query<(), With<Paper>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let frame = state.frame.saturating_sub(1);
+    if triggered(&keys, KeyCode::KeyP, frame, options.paper_at) && papers.is_empty() {
+        println!("a twist of paper is held over the flame");
+        commands.spawn((
+            paper_spill(),
+            Mesh3d(meshes.add(Sphere::new(0.5 * PAPER_SIZE.x))),
+            MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: UNBURNT_PAPER,
+                perceptual_roughness: 0.9,
+                ..default()
+            })),
+            Paper,
+        ));
+    }
+}
+
+const UNBURNT_PAPER: Color = Color::srgb(0.9, 0.88, 0.8);
+
+/// The paper chars as it burns (black once its load is spent) and is gone once it has burnt
+/// out.
+fn char_burning_paper(
+    mut commands: Commands,
     papers: Query<
         (
             Entity,
@@ -609,7 +635,6 @@ fn hold_paper_over_the_flame(
         With<Paper>,
     >,
     mut burnt_out: MessageReader<FlammableBurntOut>,
-    mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
     let burnt: Vec<Entity> = burnt_out.read().map(|m| m.entity).collect();
@@ -618,23 +643,8 @@ fn hold_paper_over_the_flame(
             commands.entity(entity).despawn();
         } else if let Some(mut material) = materials.get_mut(&material.0) {
             let left = burning.remaining(flammable) / flammable.fuel_load;
-            material.base_color =
-                Color::srgb(0.05, 0.04, 0.03).mix(&Color::srgb(0.9, 0.88, 0.8), left);
+            material.base_color = Color::srgb(0.05, 0.04, 0.03).mix(&UNBURNT_PAPER, left);
         }
-    }
-    let frame = state.frame.saturating_sub(1);
-    if triggered(&keys, KeyCode::KeyP, frame, options.paper_at) && papers.is_empty() {
-        println!("a twist of paper is held over the flame");
-        commands.spawn((
-            paper_spill(),
-            Mesh3d(meshes.add(Sphere::new(0.5 * PAPER_SIZE.x))),
-            MeshMaterial3d(materials.add(StandardMaterial {
-                base_color: Color::srgb(0.9, 0.88, 0.8),
-                perceptual_roughness: 0.9,
-                ..default()
-            })),
-            Paper,
-        ));
     }
 }
 
