@@ -210,8 +210,10 @@ pub struct FuelSourceState {
     /// The hottest gas in its box, as last measured, °C.
     hottest_gas: Option<f32>,
     /// Whether it burns: it releases fuel and gas in its box is above its fuel's ignition
-    /// temperature.
+    /// temperature, or was less than [`GUTTER_TIME`] ago.
     burning: bool,
+    /// Seconds since it last had a flame in its box, while it still counts as burning.
+    guttering: f32,
     /// Fuel it releases now, kg/s.
     release_rate: f32,
     /// Fuel it has released since it was spawned, kg.
@@ -236,7 +238,7 @@ impl FuelSourceState {
     }
 
     /// Whether it is burning: releasing fuel, with gas in its box above its fuel's ignition
-    /// temperature (a flame there).
+    /// temperature (a flame there), or with one there less than [`GUTTER_TIME`] ago.
     pub fn is_burning(&self) -> bool {
         self.burning
     }
@@ -326,14 +328,22 @@ impl FuelSourceState {
         self.released += self.release_rate as f64 * dt as f64;
         self.lighting = (self.lighting - dt).max(0.0);
         // Burning: a flame in its box (gas past the ignition temperature there) fed by its
-        // fuel; a match's heat alone is not.
-        let burning = hottest > ignition && self.release_rate > 0.0;
+        // fuel; a match's heat alone is not. It goes out once it has had none for the gutter
+        // time, so a flame that flickers off its wick for a frame neither goes out nor
+        // catches again.
+        let flame = hottest > ignition && self.release_rate > 0.0;
+        self.guttering = if flame { 0.0 } else { self.guttering + dt };
+        let burning = flame || (self.burning && self.guttering < GUTTER_TIME);
         (burning != self.burning).then(|| {
             self.burning = burning;
             burning
         })
     }
 }
+
+/// How long a burning [`FuelSource`] can have no flame in its box before it counts as out, s:
+/// a guttering candle whose flame leaves its wick for a frame or two has not gone out.
+pub const GUTTER_TIME: f32 = 0.1;
 
 /// Sent when a [`FuelSource`] catches: it releases fuel and gas in its box rose above its
 /// fuel's ignition temperature.
@@ -343,8 +353,9 @@ pub struct FuelIgnited {
     pub source: Entity,
 }
 
-/// Sent when a [`FuelSource`] goes out: all the gas in its box fell below its fuel's ignition
-/// temperature (blown out, starved, or put out) or it stopped releasing fuel.
+/// Sent when a [`FuelSource`] goes out: all the gas in its box has been below its fuel's
+/// ignition temperature, or it has released no fuel, for [`GUTTER_TIME`] (blown out, starved,
+/// or put out).
 #[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FuelWentOut {
     /// The source's entity.
@@ -518,9 +529,15 @@ mod tests {
             fine.advance(&wick, Some(gas(1_600.0)), 25.0, 600.0, response / 50.0);
         }
         assert!((fine.wick_temperature().unwrap() - t).abs() < 0.5);
-        // Cold gas again: it stops burning at once, and its wick cools and stops releasing.
+        // Cold gas again: it gutters for the gutter time, then it is out, and its wick cools
+        // and stops releasing.
         assert_eq!(
-            state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.01),
+            state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.5 * GUTTER_TIME),
+            None
+        );
+        assert!(state.is_burning());
+        assert_eq!(
+            state.advance(&wick, Some(gas(25.0)), 25.0, 600.0, 0.6 * GUTTER_TIME),
             Some(false)
         );
         assert!(state.release_rate() > 0.0, "a hot wick still smokes");
