@@ -210,11 +210,19 @@ fn pixels(value: &str) -> Option<UVec2> {
     Some(UVec2::new(w.parse().ok()?, h.parse().ok()?)).filter(|s| s.min_element() >= 16)
 }
 
+/// The number of the frame being run, from 0: what the capture mode's script counts by.
+/// Advanced in `Last`, so every system of a frame sees the same number whatever its order.
+#[derive(Resource, Default)]
+struct ScriptFrame(u32);
+
+fn count_frames(mut frame: ResMut<ScriptFrame>) {
+    frame.0 += 1;
+}
+
 /// The window's state, toggled by Space or the script.
 #[derive(Resource, Default)]
 struct WindowState {
     open: bool,
-    frame: u32,
     /// Seconds since a gust burst the window open (G or `--gust-at`), while it blows and until
     /// the window shuts again.
     since_gust: Option<f32>,
@@ -307,6 +315,8 @@ fn main() -> AppExit {
         })
         .insert_resource(options.clone())
         .init_resource::<WindowState>()
+        .init_resource::<ScriptFrame>()
+        .add_systems(Last, count_frames)
         .add_systems(Startup, (setup_room, setup_fire, setup_camera))
         .add_systems(
             Update,
@@ -524,12 +534,12 @@ fn toggle_window(
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
     time: Res<Time>,
+    frame: Res<ScriptFrame>,
     mut state: ResMut<WindowState>,
     wind_zones: Query<Entity, With<WindowDraught>>,
     mut gusts: MessageWriter<WindGust>,
 ) {
-    let frame = state.frame;
-    state.frame += 1;
+    let frame = frame.0;
     if let Some(t) = &mut state.since_gust {
         *t += time.delta_secs();
     }
@@ -556,7 +566,7 @@ fn toggle_window(
         state.since_gust = None;
     }
     if let Ok(entity) = wind_zones.single() {
-        gusts.write(window_draught(state.open, entity).1);
+        gusts.write(window_draught(state.open, entity));
     }
 }
 
@@ -575,7 +585,7 @@ fn strike_match(
     mut commands: Commands,
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
-    state: Res<WindowState>,
+    frame: Res<ScriptFrame>,
     time: Res<Time>,
     mut matches: Query<(Entity, &mut Match)>,
 ) {
@@ -585,9 +595,7 @@ fn strike_match(
             commands.entity(entity).despawn();
         }
     }
-    // `toggle_window` has counted this frame already.
-    let frame = state.frame.saturating_sub(1);
-    if triggered(&keys, KeyCode::KeyM, frame, options.match_at) && matches.is_empty() {
+    if triggered(&keys, KeyCode::KeyM, frame.0, options.match_at) && matches.is_empty() {
         println!("a match is struck at the wick");
         commands.spawn((match_flame(), Transform::from_translation(WICK), Match(0.0)));
     }
@@ -598,13 +606,12 @@ fn hold_paper_over_the_flame(
     mut commands: Commands,
     keys: Option<Res<ButtonInput<KeyCode>>>,
     options: Res<Options>,
-    state: Res<WindowState>,
+    frame: Res<ScriptFrame>,
     papers: Query<(), With<Paper>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    let frame = state.frame.saturating_sub(1);
-    if triggered(&keys, KeyCode::KeyP, frame, options.paper_at) && papers.is_empty() {
+    if triggered(&keys, KeyCode::KeyP, frame.0, options.paper_at) && papers.is_empty() {
         println!("a twist of paper is held over the flame");
         commands.spawn((
             paper_spill(),
@@ -746,15 +753,17 @@ fn capture_frame(
     mut commands: Commands,
     offscreen: Option<Res<Offscreen>>,
     options: Res<Options>,
-    state: Res<WindowState>,
+    frame: Res<ScriptFrame>,
 ) {
     let Some(offscreen) = offscreen else {
         return;
     };
-    if state.frame > options.frames {
+    // Frames are numbered from 1 in their files.
+    let number = frame.0 + 1;
+    if number > options.frames {
         return;
     }
-    let path = options.out.join(format!("frame_{:04}.png", state.frame));
+    let path = options.out.join(format!("frame_{number:04}.png"));
     commands
         .spawn(Screenshot::image(offscreen.0.clone()))
         .observe(save_to_disk(path));

@@ -299,6 +299,12 @@ impl GpuSourceBox {
     pub fn is_heat_source(&self) -> bool {
         self.holds_temperature == 1 && self.heating_rate == 0.0
     }
+
+    /// Whether it is a fuel source: it releases fuel, or heats its air at a rate (a wick that
+    /// has gone out). A wick being lit is both.
+    pub fn is_fuel_source(&self) -> bool {
+        self.fuel_release > 0.0 || self.heating_rate > 0.0
+    }
 }
 
 impl From<&SourceBox> for GpuSourceBox {

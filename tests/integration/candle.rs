@@ -13,7 +13,7 @@ use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
     CandleFire, WICK, candle_settings, candle_wick_size, spawn_candle_fire, spawn_room_colliders,
-    window_draught,
+    window_air_speed, window_draught,
 };
 
 /// What the flame does with the window shut and then open.
@@ -52,7 +52,10 @@ fn burn() -> Outcome {
         .iter()
         .map(|s| s.max.x - WICK.x)
         .fold(f32::MIN, f32::max);
-    let (air_speed, gust) = window_draught(true, window_zone);
+    let (air_speed, gust) = (
+        window_air_speed(true, None),
+        window_draught(true, window_zone),
+    );
     app.world_mut()
         .get_mut::<WindZone>(window_zone)
         .unwrap()

@@ -37,6 +37,17 @@ fn add_camera(world: &mut World, from: Vec3, extra: impl Bundle) -> Handle<Image
     add_camera_looking(world, from, Vec3::ZERO, extra).0
 }
 
+/// A new `width` × `height` sRGB image for a camera to draw into.
+fn add_target(world: &mut World, width: u32, height: u32) -> Handle<Image> {
+    let image = Image::new_target_texture(
+        width,
+        height,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        None,
+    );
+    world.resource_mut::<Assets<Image>>().add(image)
+}
+
 /// A camera at `from` looking at `at`, into a new image: the image and the camera.
 fn add_camera_looking(
     world: &mut World,
@@ -44,13 +55,7 @@ fn add_camera_looking(
     at: Vec3,
     extra: impl Bundle,
 ) -> (Handle<Image>, Entity) {
-    let image = Image::new_target_texture(
-        WIDTH,
-        HEIGHT,
-        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
-        None,
-    );
-    let target = world.resource_mut::<Assets<Image>>().add(image);
+    let target = add_target(world, WIDTH, HEIGHT);
     let camera = world.spawn((
         Camera3d::default(),
         RenderTarget::from(target.clone()),
@@ -594,13 +599,7 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         Cylinder::new(CANDLE_RADIUS, CANDLE_HEIGHT),
         Transform::from_translation(CANDLE_CENTRE),
     );
-    let image = Image::new_target_texture(
-        640,
-        400,
-        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
-        None,
-    );
-    let target = world.resource_mut::<Assets<Image>>().add(image);
+    let target = add_target(world, 640, 400);
     world.spawn((candle_camera(), RenderTarget::from(target.clone())));
     for _ in 0..30 {
         app.update();
@@ -707,13 +706,7 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
         ..default()
     };
     let white_lamp = world.spawn((lamp(Color::WHITE), lamp_at)).id();
-    let image = Image::new_target_texture(
-        240,
-        240,
-        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
-        None,
-    );
-    let target = world.resource_mut::<Assets<Image>>().add(image);
+    let target = add_target(world, 240, 240);
     // Level with the wick, so that the image's middle row is the wick's height.
     world.spawn((
         Camera3d::default(),

@@ -255,23 +255,17 @@ pub fn spawn_room_colliders(world: &mut World) {
     ));
 }
 
-/// Opens or shuts the window: the draught's steady air speed, m/s, and the gust of air that
-/// moves as the window swings (a push in, or a last puff as it shuts), blowing in its zone.
-pub fn window_draught(open: bool, window_zone: Entity) -> (f32, WindGust) {
+/// The push of air as the window swings open (in) or shut (a last puff), blowing in its zone;
+/// the steady air it lets in is [`window_air_speed`]'s.
+pub fn window_draught(open: bool, window_zone: Entity) -> WindGust {
     if open {
-        (
-            DRAUGHT_AIR_SPEED,
-            WindGust::new(DRAUGHT, 6.0)
-                .with_envelope(0.3, 0.7, 1.0)
-                .in_zone(window_zone),
-        )
+        WindGust::new(DRAUGHT, 6.0)
+            .with_envelope(0.3, 0.7, 1.0)
+            .in_zone(window_zone)
     } else {
-        (
-            0.0,
-            WindGust::new(DRAUGHT, 8.0)
-                .with_envelope(0.1, 0.1, 0.4)
-                .in_zone(window_zone),
-        )
+        WindGust::new(DRAUGHT, 8.0)
+            .with_envelope(0.1, 0.1, 0.4)
+            .in_zone(window_zone)
     }
 }
 

@@ -17,7 +17,9 @@ pub use render::*;
 pub use smoke_lights::*;
 
 use super::GpuMemoryCounter;
-use super::gpu_types::{GpuBillboardParams, GpuParticle, GpuReactionZone, MAX_REACTION_ZONES};
+use super::gpu_types::{
+    GpuBillboardParams, GpuParticle, GpuReactionZone, GpuSourceBox, MAX_REACTION_ZONES,
+};
 use super::palette::{EmissionTable, FirePalette, PaletteTemperatures};
 use super::simulation::{Allocator, ExtractedFireVolume, GpuFireVolume, TrackedBuffer};
 use crate::FireVolume;

@@ -254,9 +254,7 @@ const FULL_GLOW_BURN_RATE: f32 = 10.0;
 
 /// A volume's heat sources: the source boxes that hold the air at a temperature (not the
 /// wicks, which heat it at a rate).
-fn heat_sources(
-    volume: &ExtractedFireVolume,
-) -> impl Iterator<Item = &crate::render::gpu_types::GpuSourceBox> {
+fn heat_sources(volume: &ExtractedFireVolume) -> impl Iterator<Item = &GpuSourceBox> {
     volume
         .sources
         .iter()
@@ -269,11 +267,7 @@ fn heat_sources(
 /// [`flame_temperature`](crate::sim::combustion::Combustion::flame_temperature) (a match held
 /// to a wick does not change the palette).
 pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTemperatures {
-    let burns_fuel = volume
-        .sources
-        .iter()
-        .any(|source| source.fuel_release > 0.0 || source.heating_rate > 0.0);
-    let base = if burns_fuel {
+    let base = if volume.sources.iter().any(GpuSourceBox::is_fuel_source) {
         volume.settings.combustion.flame_temperature
     } else {
         volume.settings.heat_source_temperature
