@@ -39,6 +39,9 @@ pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<(
     Ok(())
 }
 
+/// A plot's size in pixels.
+const PLOT_SIZE: (u32, u32) = (1280, 800);
+
 /// Draws `series` as lines with markers into a 1280×800 PNG at `path`.
 pub fn write_line_plot(
     path: &Path,
@@ -57,7 +60,28 @@ pub fn write_line_plot(
     if x_min > x_max {
         return Err("nothing to plot".into());
     }
-    let root = BitMapBackend::new(path, (1280, 800)).into_drawing_area();
+    // Drawn into memory and encoded with the `png` crate the examples already build: plotters'
+    // own PNG encoder would build a second image library into every test build.
+    let (width, height) = PLOT_SIZE;
+    let mut pixels = vec![0; width as usize * height as usize * 3];
+    draw_line_plot(&mut pixels, spec, series, [x_min, x_max, y_min, y_max])?;
+    let file = std::fs::File::create(path)?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.write_header()?.write_image_data(&pixels)?;
+    Ok(())
+}
+
+/// Draws the plot into `pixels` (RGB, [`PLOT_SIZE`]) over the data's bounds
+/// `[x_min, x_max, y_min, y_max]`.
+fn draw_line_plot(
+    pixels: &mut [u8],
+    spec: &PlotSpec,
+    series: &[Series],
+    [x_min, x_max, y_min, y_max]: [f64; 4],
+) -> Result<(), Box<dyn Error>> {
+    let root = BitMapBackend::with_buffer(pixels, PLOT_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
     let mut builder = ChartBuilder::on(&root);
     builder

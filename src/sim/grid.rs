@@ -247,6 +247,9 @@ pub struct UniformGrid {
     sorted: Vec<u32>,
     /// Positions in cell order, so a cell's candidates are read contiguously.
     sorted_positions: Vec<Vec3A>,
+    /// The box round each cell's particles (low and high corners; empty cells invert it), so
+    /// a search skips a cell none of whose particles can be in reach.
+    cell_bounds: Vec<[Vec3A; 2]>,
     cell_of_particle: Vec<u32>,
     /// Whether a search finds the images of this grid's points across an open face.
     across_open_faces: bool,
@@ -263,6 +266,7 @@ impl UniformGrid {
             cell_start: Vec::new(),
             sorted: Vec::new(),
             sorted_positions: Vec::new(),
+            cell_bounds: Vec::new(),
             cell_of_particle: Vec::new(),
             across_open_faces: true,
         }
@@ -332,6 +336,15 @@ impl UniformGrid {
                 .iter()
                 .map(|&i| Vec3A::from(positions[i as usize])),
         );
+        self.cell_bounds.clear();
+        self.cell_bounds
+            .extend(self.cell_start.windows(2).map(|range| {
+                self.sorted_positions[range[0] as usize..range[1] as usize]
+                    .iter()
+                    .fold([Vec3A::INFINITY, Vec3A::NEG_INFINITY], |[lo, hi], &q| {
+                        [lo.min(q), hi.max(q)]
+                    })
+            }));
     }
 
     /// Every particle index in cell order, after [`UniformGrid::build`].
@@ -429,21 +442,39 @@ impl UniformGrid {
             }
             let p = Vec3A::from(p);
             for &(cell, image, across) in &visit {
-                let range = self.cell_start[cell as usize] as usize
-                    ..self.cell_start[cell as usize + 1] as usize;
-                for (&j, &q) in self.sorted[range.clone()]
-                    .iter()
-                    .zip(&self.sorted_positions[range])
-                {
-                    if scanned_whole.any() {
-                        push_if_near(&self.domain, p, j, q, support, self.across_open_faces, out);
+                // About a quarter of the 27 cells, the corners and edges away from `p`, hold
+                // nothing in reach; the margin keeps a candidate that rounding puts on the
+                // edge of reach, so the rows are the same as without the skip.
+                if !scanned_whole.any() {
+                    let [lo, hi] = self.cell_bounds[cell as usize];
+                    let gap = (lo + image - p).max(p - hi - image).max(Vec3A::ZERO);
+                    if gap.length_squared() > support * support * (1.0 + 1e-4) {
                         continue;
                     }
-                    let offset = p - (q + image);
-                    if offset.length_squared() < support * support {
-                        out.entries.push(Neighbor::new(j, offset.into(), across));
-                    }
                 }
+                let range = self.cell_start[cell as usize] as usize
+                    ..self.cell_start[cell as usize + 1] as usize;
+                let candidates = self.sorted[range.clone()]
+                    .iter()
+                    .zip(&self.sorted_positions[range.clone()]);
+                if scanned_whole.any() {
+                    for (&j, &q) in candidates {
+                        push_if_near(&self.domain, p, j, q, support, self.across_open_faces, out);
+                    }
+                    continue;
+                }
+                // Every candidate is written to the next free slot, which only one in reach
+                // keeps: whether one is in reach is a coin toss the branch predictor loses,
+                // and a branch on it cost more than the search's arithmetic.
+                let mut kept = out.entries.len();
+                out.entries
+                    .resize(kept + range.len(), Neighbor::new(0, Vec3::ZERO, false));
+                for (&j, &q) in candidates {
+                    let offset = p - (q + image);
+                    out.entries[kept] = Neighbor::new(j, offset.into(), across);
+                    kept += usize::from(offset.length_squared() < support * support);
+                }
+                out.entries.truncate(kept);
             }
             out.end_row();
         }

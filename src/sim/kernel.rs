@@ -120,6 +120,16 @@ impl CubicSpline {
     pub fn smoothing_length(&self) -> f32 {
         self.smoothing_length
     }
+
+    /// `(2 − q)₊` and `(1 − q)₊` at `q = r/s`: eq. (2) is `σ[(2 − q)₊³/4 − (1 − q)₊³]`, the
+    /// same spline as its two branches, without a branch, as the shaders write it: which
+    /// branch a neighbour falls in is a coin toss the branch predictor loses, and on it the
+    /// density pass took 60 % longer.
+    #[inline]
+    fn reaches(&self, r: f32) -> (f32, f32) {
+        let q = r / self.smoothing_length;
+        ((2.0 - q).max(0.0), (1.0 - q).max(0.0))
+    }
 }
 
 impl SmoothingKernel for CubicSpline {
@@ -128,39 +138,18 @@ impl SmoothingKernel for CubicSpline {
     }
 
     fn value(&self, r: f32) -> f32 {
-        let q = r / self.smoothing_length;
-        self.norm
-            * if q <= 1.0 {
-                1.0 - 1.5 * q * q + 0.75 * q * q * q
-            } else if q <= 2.0 {
-                0.25 * (2.0 - q).powi(3)
-            } else {
-                0.0
-            }
+        let (outer, inner) = self.reaches(r);
+        self.norm * (0.25 * outer * outer * outer - inner * inner * inner)
     }
 
     fn derivative(&self, r: f32) -> f32 {
-        let q = r / self.smoothing_length;
-        self.norm / self.smoothing_length
-            * if q <= 1.0 {
-                3.0 * q * (-1.0 + 0.75 * q)
-            } else if q <= 2.0 {
-                -0.75 * (2.0 - q).powi(2)
-            } else {
-                0.0
-            }
+        let (outer, inner) = self.reaches(r);
+        self.norm / self.smoothing_length * (3.0 * inner * inner - 0.75 * outer * outer)
     }
 
     fn second_derivative(&self, r: f32) -> f32 {
-        let q = r / self.smoothing_length;
-        self.norm / (self.smoothing_length * self.smoothing_length)
-            * if q <= 1.0 {
-                3.0 * (-1.0 + 1.5 * q)
-            } else if q <= 2.0 {
-                1.5 * (2.0 - q)
-            } else {
-                0.0
-            }
+        let (outer, inner) = self.reaches(r);
+        self.norm / (self.smoothing_length * self.smoothing_length) * (1.5 * outer - 6.0 * inner)
     }
 }
 
@@ -202,8 +191,11 @@ mod tests {
         assert!((k.value(0.0) - 1.0 / (PI * S * S * S)).abs() < 1e-6);
     }
 
+    /// The kernel is evaluated in f32, whose rounding (a few 1e-7 of `w'`) a step of 1e-4
+    /// amplified to about the test's tolerance; the spline is a cubic on each side of its
+    /// joins, so the step's own error, `h²/6·w'''`, is 1e-7 at this one.
     fn central_difference(f: impl Fn(f64) -> f64, x: f64) -> f64 {
-        let h = 1e-4;
+        let h = 1e-3;
         (f(x + h) - f(x - h)) / (2.0 * h)
     }
 

@@ -226,7 +226,13 @@ fn candle_at(fps: f32) -> (f32, f32) {
 #[test]
 fn the_candle_burns_the_same_flame_at_30_60_and_144_frames_a_second() {
     let rates = [30.0, 60.0, 144.0];
-    let flames = rates.map(candle_at);
+    // Three apps that share nothing, each on a thread of its own: the test's longest part
+    // would otherwise run on one core at the end of the suite.
+    let flames = std::thread::scope(|scope| {
+        rates
+            .map(|fps| scope.spawn(move || candle_at(fps)))
+            .map(|run| run.join().expect("a rate's run panicked"))
+    });
     for (fps, (height, count)) in rates.iter().zip(&flames) {
         println!(
             "{fps} fps: mean flame height {:.2} mm, {count:.1} flame particles",

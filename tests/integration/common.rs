@@ -9,9 +9,26 @@ use bevy_sph_fire::prelude::*;
 #[path = "../support/headless.rs"]
 mod headless;
 pub use headless::{
-    cpu_app as create_app, gpu_plugin, headless_app, headless_app_on, headless_gpu_app,
-    pipelined_gpu_app, read_particles, set_frame_time, settle, synchronous_render_plugin,
+    gpu_plugin, headless_app, headless_app_on, headless_gpu_app, pipelined_gpu_app, read_particles,
+    set_frame_time, settle, synchronous_render_plugin,
 };
+
+/// A headless app on the CPU backend ([`headless::cpu_app`]) whose fire and systems run on
+/// the test's own thread.
+///
+/// The harness runs two tests at a time on the machine's two cores. The apps' systems would
+/// otherwise queue on the one compute task pool the process shares, so two tests ran one after
+/// the other, and the solver's own threads cost a fifth more work than one thread for what
+/// they gained. A step is the same bit for bit on any thread count (a unit test), and the
+/// guards tests set other counts.
+pub fn create_app(settings: FireSettings) -> App {
+    let mut app = headless::cpu_app(settings);
+    app.insert_resource(FireCpuThreads(1));
+    for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {
+        schedule.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
+    }
+    app
+}
 
 /// A headless app with a real render device (`DefaultPlugins`, no window), the fire plugin on
 /// `settings`, and manual time stepping one simulation step per `update()`; finished and
