@@ -250,11 +250,11 @@ fn add_neighbor_forces(
     // Pair-symmetric (`laplacian_weights`): what me gains from j, j loses to me.
     let c = params.mass * (1.0 / me.density + inv_density) * (-r * dw) / (r2 + eta2);
     // Nothing crosses an open face with a neighbour found across it: for heat it stands in for
-    // the room's air, and it exchanges no momentum (`velocity_and_temperature_laplacians`).
+    // the room's air, and it exchanges no momentum (`fluid_laplacians`).
     let open_air = is_across_open_face(me.position, sorted[j].position, d);
     let t_j = select(sorted[j].temperature, params.ambient_temperature, open_air);
     let u_j = select(sorted[j].velocity, me.velocity, open_air);
-    // Fuel, oxygen and smoke mix as heat does (`composition_laplacian`).
+    // Fuel, oxygen and smoke mix as heat does (`Laplacians::composition`).
     let c_j = select(sorted[j].composition, fresh_air(), open_air);
     (*sums).temperature_laplacian += c * (t_j - me.temperature);
     (*sums).velocity_laplacian += c * (u_j - me.velocity);

@@ -136,18 +136,33 @@ pub fn laplacian_weights<'a>(
     })
 }
 
-/// Eq. (11)'s `∇²u_i` and the temperature's `∇²T_i`, with [`laplacian_weights`], in one pass
-/// over them (as the force shader takes them). The viscous acceleration is `ν ∇²u_i`, and
-/// thermal diffusion `dT_i/dt = κ ∇²T_i`, with the diffusivity `κ` in m²/s whatever the step
-/// and spacing (Cleary & Monaghan's form of the paper's eq. 12).
+/// Particle `i`'s Laplacians from the air around it, with [`laplacian_weights`] (the solids'
+/// share is [`boundary_laplacians`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Laplacians {
+    /// Eq. (11)'s `∇²u_i`: the viscous acceleration is `ν ∇²u_i`.
+    pub velocity: Vec3,
+    /// `∇²T_i`: thermal diffusion is `dT_i/dt = κ ∇²T_i`, with the diffusivity `κ` in m²/s
+    /// whatever the step and spacing (Cleary & Monaghan's form of the paper's eq. 12).
+    pub temperature: f32,
+    /// `∇²(Y_F, Y_O, Y_S)`, what the particle is made of: fuel, oxygen and smoke mix as heat
+    /// does, at the diffusivity `κ` (a Lewis number of 1, the usual assumption of fire
+    /// models). Zero where it is not asked for.
+    pub composition: Vec3,
+}
+
+/// [`Laplacians`] of velocity, temperature and, given `compositions`, what the gas is made of,
+/// in one pass over the [`laplacian_weights`], as the force shader takes them: each weight
+/// costs a square root and two divisions, which a pass per field would pay again.
 ///
 /// A neighbour found across an open face is the air at the box's other side, not the room's
 /// air beyond the face, so nothing crosses with it: for heat it stands in for the room's air
-/// at `open_air_temperature`, and it exchanges no momentum (the zero-gradient condition of an
-/// outflow, so a plume leaving through the top is not dragged by the air entering at the
-/// bottom, nor that air by the plume).
+/// at `open_air_temperature`, for what the gas is made of for the room's fresh air, and it
+/// exchanges no momentum (the zero-gradient condition of an outflow, so a plume leaving
+/// through the top is not dragged by the air entering at the bottom, nor that air by the
+/// plume).
 #[allow(clippy::too_many_arguments)]
-pub fn velocity_and_temperature_laplacians(
+pub fn fluid_laplacians(
     mass: f32,
     kernel: &impl SmoothingKernel,
     i: usize,
@@ -155,46 +170,38 @@ pub fn velocity_and_temperature_laplacians(
     densities: &[f32],
     velocities: &[Vec3],
     temperatures: &[f32],
+    compositions: Option<&[Composition]>,
     open_air_temperature: f32,
-) -> (Vec3, f32) {
+) -> Laplacians {
+    let own = compositions.map(|c| c[i].to_vec3());
     laplacian_weights(mass, kernel, i, neighbors, densities).fold(
-        (Vec3::ZERO, 0.0),
-        |(u, t), (n, c)| {
+        Laplacians::default(),
+        |sum, (n, c)| {
             let j = n.index();
-            let (u_j, t_j) = if n.across_open_face() {
+            let open = n.across_open_face();
+            let (u_j, t_j) = if open {
                 (velocities[i], open_air_temperature)
             } else {
                 (velocities[j], temperatures[j])
             };
-            (
-                u + c * (u_j - velocities[i]),
-                t + c * (t_j - temperatures[i]),
-            )
+            let composition = match (compositions, own) {
+                (Some(compositions), Some(own)) => {
+                    let other = if open {
+                        Composition::AIR
+                    } else {
+                        compositions[j]
+                    };
+                    sum.composition + c * (other.to_vec3() - own)
+                }
+                _ => sum.composition,
+            };
+            Laplacians {
+                velocity: sum.velocity + c * (u_j - velocities[i]),
+                temperature: sum.temperature + c * (t_j - temperatures[i]),
+                composition,
+            }
         },
     )
-}
-
-/// The Laplacian of what particle `i` is made of, `∇²(Y_F, Y_O, Y_S)`, with
-/// [`laplacian_weights`]: fuel, oxygen and smoke mix as heat does, at the diffusivity `κ`
-/// (a Lewis number of 1, the usual assumption of fire models). A neighbour found across an
-/// open face stands in for the room's fresh air, as it does for heat; solids exchange none.
-pub fn composition_laplacian(
-    mass: f32,
-    kernel: &impl SmoothingKernel,
-    i: usize,
-    neighbors: &[Neighbor],
-    densities: &[f32],
-    compositions: &[Composition],
-) -> Vec3 {
-    let own = compositions[i].to_vec3();
-    laplacian_weights(mass, kernel, i, neighbors, densities).fold(Vec3::ZERO, |sum, (n, c)| {
-        let other = if n.across_open_face() {
-            Composition::AIR
-        } else {
-            compositions[n.index()]
-        };
-        sum + c * (other.to_vec3() - own)
-    })
 }
 
 /// The push of boundary particles `b` on air particle `i` (Akinci et al. 2012, with pressure
@@ -218,7 +225,7 @@ pub fn boundary_pressure_acceleration(
             .sum::<Vec3>()
 }
 
-/// The boundary particles' terms of [`velocity_and_temperature_laplacians`]: each weighs `m`
+/// The boundary particles' terms of [`fluid_laplacians`]: each weighs `m`
 /// at the air's own density (as in [`boundary_pressure_acceleration`]) and moves with its
 /// solid, so viscosity drags the air along a moving solid; only those that `conduct` take
 /// part in the heat flow, so a solid that does not is insulating (no flux through its

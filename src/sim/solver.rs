@@ -326,19 +326,12 @@ impl FireSolver {
         let neighbors = self.neighbors.of(i);
         let solid = self.boundary_neighbors_of(i);
         let wind = WindAt::new(params, wind_zones, p.positions[i]);
-        let (velocity_laplacian, temperature_laplacian) = self.laplacians(i, params, kernel);
-        let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * temperature_laplacian;
+        let laplacians = self.laplacians(i, params, kernel, burning);
+        let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * laplacians.temperature;
         let (composition, mixed, heat_release) = if burning {
-            let laplacian = equations::composition_laplacian(
-                params.mass,
-                kernel,
-                i,
-                neighbors,
-                &p.densities,
-                &p.compositions,
-            );
             let composition = Composition::from_vec3(
-                p.compositions[i].to_vec3() + dt * params.thermal_diffusivity * laplacian,
+                p.compositions[i].to_vec3()
+                    + dt * params.thermal_diffusivity * laplacians.composition,
             );
             let burnt = combustion::burn(&params.combustion, composition, mixed, dt);
             (burnt.composition, burnt.temperature, burnt.heat_release)
@@ -369,7 +362,7 @@ impl FireSolver {
         } else {
             Vec3::ZERO
         };
-        let acceleration = params.viscosity * velocity_laplacian
+        let acceleration = params.viscosity * laplacians.velocity
             + equations::pressure_acceleration(
                 params.mass,
                 kernel,
@@ -409,13 +402,14 @@ impl FireSolver {
     }
 
     /// Particle `i`'s velocity and temperature Laplacians (eqs. 11, 12), the solids' share
-    /// included.
+    /// included, and with `burning` what its gas is made of (solids exchange none).
     fn laplacians(
         &self,
         i: usize,
         params: &SphParams,
         kernel: &impl SmoothingKernel,
-    ) -> (Vec3, f32) {
+        burning: bool,
+    ) -> equations::Laplacians {
         let p = &self.particles;
         let neighbors = self.neighbors.of(i);
         let solid = self.boundary_neighbors_of(i);
@@ -433,21 +427,22 @@ impl FireSolver {
             ),
             None => (Vec3::ZERO, 0.0),
         };
-        let (velocity_laplacian, temperature_laplacian) =
-            equations::velocity_and_temperature_laplacians(
-                params.mass,
-                kernel,
-                i,
-                neighbors,
-                &p.densities,
-                &p.velocities,
-                &p.temperatures,
-                params.ambient_temperature,
-            );
-        (
-            velocity_laplacian + solid_velocity,
-            temperature_laplacian + solid_temperature,
-        )
+        let fluid = equations::fluid_laplacians(
+            params.mass,
+            kernel,
+            i,
+            neighbors,
+            &p.densities,
+            &p.velocities,
+            &p.temperatures,
+            burning.then_some(&p.compositions[..]),
+            params.ambient_temperature,
+        );
+        equations::Laplacians {
+            velocity: fluid.velocity + solid_velocity,
+            temperature: fluid.temperature + solid_temperature,
+            ..fluid
+        }
     }
 
     /// Moves every particle by its new velocity (the end of the `compute_forces` pass): out of

@@ -99,9 +99,20 @@ fn viscosity_and_diffusion_conserve_momentum_and_heat_on_an_uneven_cloud() {
     let temperatures: Vec<f32> = (0..n as u32)
         .map(|i| 25.0 + 1000.0 * unit_hash(7 * i + 3))
         .collect();
-    let terms: Vec<(Vec3, f32)> = (0..n)
+    let compositions: Vec<Composition> = (0..n as u32)
         .map(|i| {
-            velocity_and_temperature_laplacians(
+            let fuel = 0.3 * unit_hash(7 * i + 4);
+            let smoke = 0.2 * unit_hash(7 * i + 5);
+            Composition {
+                fuel,
+                oxygen: (1.0 - fuel - smoke) * Composition::AIR.oxygen,
+                smoke,
+            }
+        })
+        .collect();
+    let terms: Vec<Laplacians> = (0..n)
+        .map(|i| {
+            fluid_laplacians(
                 M,
                 &k,
                 i,
@@ -109,22 +120,46 @@ fn viscosity_and_diffusion_conserve_momentum_and_heat_on_an_uneven_cloud() {
                 &densities,
                 &velocities,
                 &temperatures,
+                Some(&compositions),
                 25.0,
             )
         })
         .collect();
-    // Equal masses: the totals of m ∇²u and m ∇²T are the momentum and heat exchanged.
-    let momentum: Vec3 = terms.iter().map(|(u, _)| *u).sum();
-    let heat: f32 = terms.iter().map(|(_, t)| *t).sum();
-    let momentum_scale: f32 = terms.iter().map(|(u, _)| u.length()).sum();
-    let heat_scale: f32 = terms.iter().map(|(_, t)| t.abs()).sum();
+    // Equal masses: the totals of m ∇²u, m ∇²T and m ∇²Y are the momentum, heat and matter
+    // exchanged.
+    let momentum: Vec3 = terms.iter().map(|l| l.velocity).sum();
+    let heat: f32 = terms.iter().map(|l| l.temperature).sum();
+    let matter: Vec3 = terms.iter().map(|l| l.composition).sum();
+    let momentum_scale: f32 = terms.iter().map(|l| l.velocity.length()).sum();
+    let heat_scale: f32 = terms.iter().map(|l| l.temperature.abs()).sum();
+    let matter_scale: f32 = terms.iter().map(|l| l.composition.length()).sum();
     println!(
-        "net momentum {:.2e} of {momentum_scale:.3e}, net heat {:.2e} of {heat_scale:.3e}",
+        "net momentum {:.2e} of {momentum_scale:.3e}, net heat {:.2e} of {heat_scale:.3e}, \
+         net fuel, oxygen and smoke {:.2e} of {matter_scale:.3e}",
         momentum.length(),
-        heat.abs()
+        heat.abs(),
+        matter.length()
     );
     assert!(momentum.length() < 1e-5 * momentum_scale, "{momentum}");
     assert!(heat.abs() < 1e-5 * heat_scale, "{heat}");
+    assert!(matter.length() < 1e-5 * matter_scale, "{matter}");
+    // Asked for none, the composition's is zero and the rest is the same to the bit.
+    let without = fluid_laplacians(
+        M,
+        &k,
+        0,
+        list.of(0),
+        &densities,
+        &velocities,
+        &temperatures,
+        None,
+        25.0,
+    );
+    assert_eq!(without.composition, Vec3::ZERO);
+    assert_eq!(
+        (without.velocity, without.temperature),
+        (terms[0].velocity, terms[0].temperature)
+    );
     // Morris's weights by the neighbour's density alone exchange unequal amounts here.
     let eta2 = LAPLACIAN_SOFTENING * (0.5 * k.support()).powi(2);
     let one_sided: f32 = (0..n)
@@ -173,7 +208,7 @@ fn laplacian_of_a_quadratic_field_is_its_constant_second_derivative() {
         velocities[n.index()] = field(-n.offset);
     }
     let temperatures = vec![0.0; positions.len()];
-    let (lap, _) = velocity_and_temperature_laplacians(
+    let lap = fluid_laplacians(
         M,
         &k,
         i,
@@ -181,8 +216,10 @@ fn laplacian_of_a_quadratic_field_is_its_constant_second_derivative() {
         &densities,
         &velocities,
         &temperatures,
+        None,
         0.0,
-    );
+    )
+    .velocity;
     // Within 5 % (it is 2.7 % here: the lattice Shepard sum is not exactly 1).
     let expected = Vec3::new(2.0, 4.0, 0.0);
     assert!(
@@ -199,7 +236,7 @@ fn an_explicit_viscous_step_within_its_limit_stays_between_the_neighbours() {
         .collect();
     let neighbors = list.of(i);
     let temperatures = vec![0.0; positions.len()];
-    let (lap, _) = velocity_and_temperature_laplacians(
+    let lap = fluid_laplacians(
         M,
         &k,
         i,
@@ -207,8 +244,10 @@ fn an_explicit_viscous_step_within_its_limit_stays_between_the_neighbours() {
         &densities,
         &velocities,
         &temperatures,
+        None,
         0.0,
-    );
+    )
+    .velocity;
     let weight: f32 = laplacian_weights(M, &k, i, neighbors, &densities)
         .map(|(_, c)| c)
         .sum();
@@ -276,9 +315,10 @@ fn a_wall_of_boundary_particles_stands_in_for_the_air_beyond_it() {
         &ambient,
         &conducts,
     );
-    let (as_air, _) = velocity_and_temperature_laplacians(
-        M, &kernel, centre, &wall, &densities, &sliding, &ambient, 25.0,
-    );
+    let as_air = fluid_laplacians(
+        M, &kernel, centre, &wall, &densities, &sliding, &ambient, None, 25.0,
+    )
+    .velocity;
     assert!(
         drag.x > 0.0 && (drag - as_air).length() < 1e-5 * drag.x,
         "{drag} {as_air}"
@@ -314,7 +354,7 @@ fn diffusion_evens_out_a_pair() {
     let temperatures = [1000.0, 0.0];
     let still = [Vec3::ZERO; 2];
     let laplacian = |i: usize| {
-        velocity_and_temperature_laplacians(
+        fluid_laplacians(
             M,
             &k,
             i,
@@ -322,9 +362,10 @@ fn diffusion_evens_out_a_pair() {
             &densities,
             &still,
             &temperatures,
+            None,
             0.0,
         )
-        .1
+        .temperature
     };
     let (lap0, lap1) = (laplacian(0), laplacian(1));
     // c = 2 (m/ρ) (−s w'(s)) / (s² + η²), −s w'(s) = 3/(4π s³), η² = 0.01 s².
