@@ -407,6 +407,8 @@ impl UniformGrid {
     fn rows_of(&self, positions: &[Vec3], queries: &[u32], support: f32, out: &mut NeighborRows) {
         let n = self.cells.as_ivec3();
         let scanned_whole = n.cmplt(IVec3::splat(3));
+        // Then each candidate takes its own minimum image, and no cell is out of reach.
+        let any_scanned_whole = scanned_whole.any();
         let span = |cells: i32| if cells >= 3 { -1..=1 } else { 0..=cells - 1 };
         let size = Vec3A::from(self.domain.size);
         let mut visit: Vec<(u32, Vec3A, bool)> = Vec::with_capacity(27);
@@ -445,7 +447,7 @@ impl UniformGrid {
                 // About a quarter of the 27 cells, the corners and edges away from `p`, hold
                 // nothing in reach; the margin keeps a candidate that rounding puts on the
                 // edge of reach, so the rows are the same as without the skip.
-                if !scanned_whole.any() {
+                if !any_scanned_whole {
                     let [lo, hi] = self.cell_bounds[cell as usize];
                     let gap = (lo + image - p).max(p - hi - image).max(Vec3A::ZERO);
                     if gap.length_squared() > support * support * (1.0 + 1e-4) {
@@ -457,7 +459,7 @@ impl UniformGrid {
                 let candidates = self.sorted[range.clone()]
                     .iter()
                     .zip(&self.sorted_positions[range.clone()]);
-                if scanned_whole.any() {
+                if any_scanned_whole {
                     for (&j, &q) in candidates {
                         push_if_near(&self.domain, p, j, q, support, self.across_open_faces, out);
                     }
