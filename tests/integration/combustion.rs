@@ -523,21 +523,21 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
     app.world_mut().despawn(r#match);
     let later = run(app, volume, wick, 0.5);
     let lit_at = held.iter().chain(&later).position(|f| f.ignited);
+    // Each frame's figure is one step's burning, which flickers: the half second's mean.
+    let relit = mean(later.iter().map(|f| f.heat_release));
     println!(
         "a match held 0.5 s to the wick, out for 0.6 s: {}; over the half second after it, {:.1} W",
         lit_at.map_or("not lit".to_string(), |k| format!(
             "FuelIgnited {:.2} s after it was struck",
             k as f32 * FRAME
         )),
-        mean(later.iter().map(|f| f.heat_release))
+        relit
     );
     assert!(lit_at.is_some(), "the match did not light the wick");
     assert!(
         later.iter().all(|f| f.burning),
         "the relit candle went out again"
     );
-    // Each frame's figure is one step's burning, which flickers: the half second's mean.
-    let relit = mean(later.iter().map(|f| f.heat_release));
     assert!(relit > 40.0, "the relit candle burns at {relit} W");
 }
 

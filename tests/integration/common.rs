@@ -102,7 +102,6 @@ pub fn bench_scene_in(app: App, bench: TestBench) -> Scene {
     scene_in(app, FireVolume::for_bench(bench), wick, wick_size)
 }
 
-/// `volume` at the origin with a heat source of `wick_size` at `wick`, in `app`.
 /// The particles of the CPU volume `volume` of `app`.
 pub fn cpu_particles(app: &App, volume: Entity) -> &bevy_sph_fire::sim::Particles {
     app.world()
@@ -112,6 +111,7 @@ pub fn cpu_particles(app: &App, volume: Entity) -> &bevy_sph_fire::sim::Particle
         .particles()
 }
 
+/// `volume` at the origin with a heat source of `wick_size` at `wick`, in `app`.
 pub fn scene_in(mut app: App, volume: FireVolume, wick: Vec3, wick_size: Vec3) -> Scene {
     let volume = app.world_mut().spawn(volume).id();
     let source = app
