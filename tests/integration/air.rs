@@ -448,6 +448,26 @@ struct MeasuredFire {
 }
 
 impl MeasuredFire {
+    /// The candle room's fire, among the room's solids, the window shut.
+    fn candle_room() -> Self {
+        Self {
+            name: "candle room",
+            settings: crate::candle::candle_fire::candle_settings(),
+            scene: Box::new(|mut app| {
+                use crate::candle::candle_fire::{WICK, spawn_candle_fire, spawn_room_colliders};
+                set_frame_time(&mut app, FRAME);
+                let volume = spawn_candle_fire(app.world_mut()).volume;
+                spawn_room_colliders(app.world_mut());
+                Scene {
+                    app,
+                    volume,
+                    source: Entity::PLACEHOLDER,
+                    wick: WICK,
+                }
+            }),
+        }
+    }
+
     /// `preset`'s fire in its box open on every face, named `name`.
     fn open_preset(name: &'static str, preset: FirePreset) -> Self {
         Self {
@@ -551,51 +571,55 @@ fn air_report() {
         MeasuredFire::open_preset("candle preset", FirePreset::Candle),
         MeasuredFire::open_preset("torch preset", FirePreset::Torch),
         MeasuredFire::open_preset("campfire preset", FirePreset::Campfire),
-        MeasuredFire {
-            name: "candle room",
-            settings: crate::candle::candle_fire::candle_settings(),
-            scene: Box::new(|mut app| {
-                use crate::candle::candle_fire::{WICK, spawn_candle_fire, spawn_room_colliders};
-                set_frame_time(&mut app, FRAME);
-                let volume = spawn_candle_fire(app.world_mut()).volume;
-                spawn_room_colliders(app.world_mut());
-                Scene {
-                    app,
-                    volume,
-                    source: Entity::PLACEHOLDER,
-                    wick: WICK,
-                }
-            }),
-        },
+        MeasuredFire::candle_room(),
     ];
+    print_air_header();
+    for fire in &fires {
+        // At rest, in the 2 m/s of the issue's bounds, and the tilts it asks for.
+        for wind in [0.0, 0.5, 1.0, 2.0, 4.0] {
+            print_air_row(fire, wind, &measure_air(fire, wind, REPORT_SPAN));
+        }
+    }
+}
+
+/// The air report's row for the candle room at rest alone (about 75 s):
+/// `cargo test --test integration the_candle_rooms_air_at_rest -- --ignored --nocapture`.
+#[test]
+#[ignore = "a report: about a minute and a half; run with --ignored --nocapture"]
+fn the_candle_rooms_air_at_rest() {
+    let fire = MeasuredFire::candle_room();
+    print_air_header();
+    print_air_row(&fire, 0.0, &measure_air(&fire, 0.0, REPORT_SPAN));
+}
+
+/// The head of the air report's table.
+fn print_air_header() {
     println!(
         "| fire | speed limit m/s | sound speed m/s | wind m/s | clamp share | Mach p95 | \
          Mach p95 in the wind's frame | density error mean / p99 | height mm | width mm | tilt ° | \
          step / still air's |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for fire in &fires {
-        // At rest, in the 2 m/s of the issue's bounds, and the tilts it asks for.
-        for wind in [0.0, 0.5, 1.0, 2.0, 4.0] {
-            let f = measure_air(fire, wind, REPORT_SPAN);
-            println!(
-                "| {} | {:.2} | {:.2} | {wind} | {:.0} % | {:.2} | {:.2} | {:.1} / {:.1} % | \
-                 {:.1} | {:.1} | {:.1} | {:.3} |",
-                fire.name,
-                fire.settings.max_speed(),
-                fire.settings.pressure_stiffness.sqrt(),
-                100.0 * f.clamp_share,
-                f.mach_95,
-                f.relative_mach_95,
-                100.0 * f.density_error,
-                100.0 * f.density_error_99,
-                1000.0 * f.height,
-                1000.0 * f.width,
-                f.tilt,
-                f.step_share
-            );
-        }
-    }
+}
+
+/// One row of the air report: `fire` in a wind of `wind` m/s.
+fn print_air_row(fire: &MeasuredFire, wind: f32, f: &AirFigures) {
+    println!(
+        "| {} | {:.2} | {:.2} | {wind} | {:.0} % | {:.2} | {:.2} | {:.1} / {:.1} % | \
+         {:.1} | {:.1} | {:.1} | {:.3} |",
+        fire.name,
+        fire.settings.max_speed(),
+        fire.settings.pressure_stiffness.sqrt(),
+        100.0 * f.clamp_share,
+        f.mach_95,
+        f.relative_mach_95,
+        100.0 * f.density_error,
+        100.0 * f.density_error_99,
+        1000.0 * f.height,
+        1000.0 * f.width,
+        f.tilt,
+        f.step_share
+    );
 }
 
 /// A pool fire's burning rate and width, for the published correlations of its flame's tilt in

@@ -64,8 +64,8 @@ fn burn() -> Outcome {
     sample(&mut app, 24);
     let open = sample(&mut app, 36);
     assert!(open.iter().all(|s| s.is_lit()), "the flame stays lit");
-    // Of the room's solids only the candle's body (its domed top) reaches into the fire's
-    // box, which ends 1.92 cm below the wick; the air flows round it and none is inside it.
+    // Of the room's solids only the candle's body (its domed top) reaches the fire's box,
+    // whose floor is 2 mm above it (`FLOOR_CLEARANCE`); none of the air is inside it.
     let solver = app
         .world()
         .get::<bevy_sph_fire::CpuSimulation>(volume)

@@ -13,10 +13,18 @@ use bevy_sph_fire::prelude::*;
 /// the preset's heat source is.
 pub const FIRE: FirePreset = FirePreset::Candle;
 /// The wick: its box's centre, where the preset's 12 mm heat source's is, 15 mm above the
-/// top of the candle (0.93 m). The fire's box (4.8 cm wide) then ends 1.92 cm below the wick, so the
-/// candle's domed top reaches 4 mm into its floor but not its sides: air that wraps round
-/// from one side never comes back in inside the wax.
+/// top of the candle ([`CANDLE_TOP`]).
 pub const WICK: Vec3 = Vec3::new(0.0, 0.945, 0.0);
+/// How far above the candle's top the fire's box begins, m. The candle (7 cm across) is wider
+/// than the box (4.8 cm), so where the box's open floor cut its dome, the air that the plume
+/// carries out through the top came back in under the wick inside the wax, and the candle
+/// pushed it out onto its dome under the flame: air heaped on air, the fastest-closing pairs
+/// of the room. With the floor 2 mm clear of the dome, the candle room at rest (1 s after 2 s,
+/// the ignored test `the_candle_rooms_air_at_rest`) went from a density error of 0.9 % mean
+/// and 7.9 % at the 99th percentile to 0.4 % and 1.6 %, and from steps of 0.727 of still air's
+/// to 0.884. Letting that air in beside the dome instead, at spots stepped across the floor,
+/// was worse (1.4 % and 12.7 %): it lands where nothing has made room for it.
+pub const FLOOR_CLEARANCE: f32 = 0.002;
 /// The window is in the +x wall; air comes in through it towards −x.
 pub const DRAUGHT: Vec3 = Vec3::NEG_X;
 /// The draught's zone: the half metre of room inside the window's opening (x from 1.5 to
@@ -159,6 +167,8 @@ pub const ROOM_BLOCKS: [(Surface, Vec3, Vec3); 13] = [
 pub const CANDLE_RADIUS: f32 = 0.035;
 pub const CANDLE_HEIGHT: f32 = 0.155;
 pub const CANDLE_CENTRE: Vec3 = Vec3::new(0.0, 0.775 + 0.5 * CANDLE_HEIGHT, 0.0);
+/// The top of the candle's dome, m.
+pub const CANDLE_TOP: f32 = CANDLE_CENTRE.y + 0.5 * CANDLE_HEIGHT;
 
 /// The window pane: 2 cm of glass filling the opening, hinged on its −z edge.
 pub const PANE_SIZE: Vec3 = Vec3::new(0.02, 1.0, 1.0);
@@ -201,20 +211,20 @@ pub struct CandleFire {
 }
 
 /// Spawns the fire's volume (open to the room on every face, so the air the draught blows
-/// out of it comes back in as room air), the candle's wick (a [`FuelSource::candle_wick`],
+/// out of it comes back in as room air; its floor [`FLOOR_CLEARANCE`] above the candle's top,
+/// the wick 13 mm above it), the candle's wick (a [`FuelSource::candle_wick`],
 /// lit), and the window's draught, still until the window opens. The volume holds as many
 /// particles as the world's [`FireSettings`] ask for (more at a finer quality).
 pub fn spawn_candle_fire(world: &mut World) -> CandleFire {
-    let (wick_local, _) = FIRE.heat_source();
-    // The volume is placed so that its heat source sits on the candle's wick.
+    let size = FIRE.volume_size();
+    let centre = Vec3::new(WICK.x, CANDLE_TOP + FLOOR_CLEARANCE + 0.5 * size.y, WICK.z);
     let particle_budget = world
         .get_resource::<FireSettings>()
         .map_or(candle_settings().particle_count, |s| s.particle_count);
     let volume = world
         .spawn((
-            FireVolume::new(FIRE.volume_size(), particle_budget)
-                .with_boundary(VolumeBoundary::Open),
-            Transform::from_translation(WICK - wick_local),
+            FireVolume::new(size, particle_budget).with_boundary(VolumeBoundary::Open),
+            Transform::from_translation(centre),
         ))
         .id();
     let wick = world
