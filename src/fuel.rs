@@ -374,10 +374,16 @@ impl FuelSourceState {
 /// release is shared among.
 pub const BOX_COUNT_TIME: f32 = 0.1;
 
-/// The least share of the heat a [`FuelSource`]'s release could give that the gas in its box
-/// must be burning for it to have a flame there: a flame at a wick burns most of what it
-/// releases in the wick's box, where spent air burns nothing.
-pub const FLAME_SHARE: f32 = 0.01;
+/// The least share of the heat a [`FuelSource`]'s release could give that the gas within a
+/// kernel support of its box must be burning for it to have a flame there. A flame at a wick
+/// burns most of what it releases there: the candle preset's in still air 64.4 W of its
+/// wick's 81.7 W (79 %), never less than 18.5 W (23 %) in a frame. Below a tenth, most of the
+/// vapour escapes unburnt and the wick smokes: under a sealed jar the candle's flame at its
+/// wick fell from 30.9 W to 7.0 and 6.3 W in its fifth and sixth seconds, at 11 % oxygen. Spent
+/// air burns nothing. (At 1 %, with the heat release of a frame's last step alone, that
+/// candle seemed to gutter from its third second, at 27 W; measured over the frame's steps
+/// ([`HEAT_RELEASE_TIME`](crate::sim::combustion::HEAT_RELEASE_TIME)) it never went out.)
+pub const FLAME_SHARE: f32 = 0.1;
 
 /// How long a burning [`FuelSource`] can have no flame in its box before it counts as out, s:
 /// a guttering candle whose flame leaves its wick for a frame or two has not gone out.

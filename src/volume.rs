@@ -339,7 +339,9 @@ pub struct FireStats {
     pub max: Vec3,
     /// Highest particle temperature in the volume, °C.
     pub max_temperature: f32,
-    /// Heat the volume's burning releases, W (its last step's): what its
+    /// Heat the volume's burning releases, W, over the last
+    /// [`HEAT_RELEASE_TIME`](crate::sim::combustion::HEAT_RELEASE_TIME) (every step of a
+    /// 60 fps frame, the same mean at any frame rate): what its
     /// [`FuelSource`](crate::FuelSource)s' fuel gives as it burns. Heat sources hold their
     /// boxes hot and release none.
     pub heat_release_rate: f32,

@@ -13,7 +13,7 @@ struct GpuParticle {
     pressure: f32,
     // Mass fractions of fuel, oxygen and smoke (`sim::combustion::Composition`).
     composition: vec3<f32>,
-    // Heat its burning released in the last step, W/kg.
+    // Heat its burning released, W/kg, over the last `HEAT_RELEASE_TIME`.
     heat_release: f32,
 }
 
@@ -428,4 +428,13 @@ fn burn(p: GpuSimParams, composition: vec3<f32>, temperature: f32, dt: f32) -> B
         heat_release = burnt * p.heat_of_combustion / dt;
     }
     return Burnt(vec3<f32>(y_f, y_o, y_s), temperature + burnt * p.combustion_heat, heat_release);
+}
+
+// `combustion::HEAT_RELEASE_TIME`, s.
+const HEAT_RELEASE_TIME: f32 = 1.0 / 60.0;
+
+// A particle's heat release averaged over the last `HEAT_RELEASE_TIME`, after a step of `dt`
+// that released `step` (`combustion::mean_heat_release`).
+fn mean_heat_release(mean: f32, step: f32, dt: f32) -> f32 {
+    return mean + (step - mean) * (1.0 - exp(-dt / HEAT_RELEASE_TIME));
 }

@@ -36,7 +36,8 @@ pub struct GpuParticle {
     pub pressure: f32,
     /// Mass fractions of fuel, oxygen and smoke ([`Composition`]).
     pub composition: [f32; 3],
-    /// Heat its burning released in the last step, W per kg of it.
+    /// Heat its burning released, W per kg of it, over the last
+    /// [`HEAT_RELEASE_TIME`](crate::sim::combustion::HEAT_RELEASE_TIME).
     pub heat_release: f32,
 }
 
@@ -478,7 +479,8 @@ pub struct GpuFlameStats {
     pub max: [f32; 3],
     /// Particles reduced whose position, velocity and temperature are all finite.
     pub particle_count: u32,
-    /// Heat their burning released in the last step, W.
+    /// Heat their burning released, W, over the last
+    /// [`HEAT_RELEASE_TIME`](crate::sim::combustion::HEAT_RELEASE_TIME).
     pub heat_release: f32,
     /// Fuel vapour in them, kg.
     pub fuel_mass: f32,

@@ -18,7 +18,7 @@
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
     ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight, kelvin,
-    fresh_air, burn
+    fresh_air, burn, mean_heat_release
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -385,6 +385,6 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
         acceleration,
         me.pressure,
         select(burnt.composition, fresh_air(), recycled),
-        burnt.heat_release,
+        select(mean_heat_release(me.heat_release, burnt.heat_release, dt), 0.0, recycled),
     );
 }

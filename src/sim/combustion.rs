@@ -215,6 +215,22 @@ impl Default for Combustion {
     }
 }
 
+/// The time, s, over which each particle's heat release is averaged ([`mean_heat_release`]):
+/// a 60 fps frame's. A step burns its particles' fuel in a burst (a share `1 − e^(−k dt)`
+/// of what mixed in since the last, at [`Combustion::burn_rate`]), so one step's release, the
+/// last of a frame's, told the stats and the wicks little about the frame. The mean over this
+/// time takes in every step of a frame at 60 fps, and is the same mean at any frame rate.
+pub const HEAT_RELEASE_TIME: f32 = 1.0 / 60.0;
+
+/// A particle's heat release, W/kg, averaged over the last [`HEAT_RELEASE_TIME`]: `mean`,
+/// the average up to the step before, moved towards `step`, the release of the step `dt` just
+/// taken, by `1 − e^(−dt/τ)`. An exponential mean: steps of any length that cover the same
+/// time weigh a steady release the same. Its time integral is the heat that burnt, as the
+/// steps' is, only later, by `τ` on average.
+pub fn mean_heat_release(mean: f32, step: f32, dt: f32) -> f32 {
+    mean + (step - mean) * (1.0 - (-dt / HEAT_RELEASE_TIME).exp())
+}
+
 /// A particle after [`burn`]: its composition and temperature, and the heat it released,
 /// W per kg of it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -407,6 +423,41 @@ mod tests {
             out.composition.is_finite() && out.heat_release == 0.0,
             "{out:?}"
         );
+    }
+
+    #[test]
+    fn the_heat_release_is_the_mean_over_a_frames_time_whatever_the_steps() {
+        let tau = HEAT_RELEASE_TIME;
+        // A steady release: after one τ, 1 − 1/e of it, in one step or in 32.
+        let one = mean_heat_release(0.0, 1.0, tau);
+        let many = (0..32).fold(0.0, |q, _| mean_heat_release(q, 1.0, tau / 32.0));
+        assert!((one - (1.0 - (-1.0f32).exp())).abs() < 1e-6, "{one}");
+        assert!((many - one).abs() < 1e-5, "{many} against {one}");
+        // A release that comes every other step, as a particle's burning does when fuel mixes
+        // in between its bursts: the mean sits near half of it, where the last step alone
+        // reads all or nothing.
+        let dt = tau / 32.0;
+        let mut q = 0.0;
+        let mut last = [0.0; 2];
+        for k in 0..320 {
+            let step = if k % 2 == 0 { 2.0 } else { 0.0 };
+            q = mean_heat_release(q, step, dt);
+            last[k % 2] = q;
+        }
+        println!(
+            "every other step: mean {:.3} / {:.3} of the release's mean",
+            last[0], last[1]
+        );
+        assert!(last.iter().all(|q| (q - 1.0).abs() < 0.05), "{last:?}");
+        // Its integral is the heat that burnt: a burst of 1 J/kg over one step, then nothing,
+        // integrates to 1 J/kg.
+        let mut q = mean_heat_release(0.0, 1.0 / dt, dt);
+        let mut integral = q * dt;
+        for _ in 0..2_000 {
+            q = mean_heat_release(q, 0.0, dt);
+            integral += q * dt;
+        }
+        assert!((integral - 1.0).abs() < 0.02, "{integral}");
     }
 
     #[test]

@@ -261,7 +261,9 @@ pub struct Particles {
     pub accelerations: Vec<Vec3>,
     /// What each particle is made of: fuel, oxygen and smoke ([`combustion`]).
     pub compositions: Vec<Composition>,
-    /// Heat each particle's burning released in the last step, W per kg of it.
+    /// Heat each particle's burning released, W per kg of it: the mean over the last
+    /// [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME) of its steps' releases
+    /// ([`combustion::mean_heat_release`]); nothing in air just come in through an open face.
     pub heat_releases: Vec<f32>,
 }
 
@@ -299,7 +301,7 @@ impl Particles {
         }
     }
 
-    /// Total heat release of the last step, W: `Σ m q_i` for particles of mass `mass`.
+    /// Total heat release, W, over the last [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME): `Σ m q_i` for particles of mass `mass`.
     pub fn heat_release_rate(&self, mass: f32) -> f32 {
         mass * self.heat_releases.iter().sum::<f32>()
     }
@@ -393,7 +395,8 @@ pub struct FlameSummary {
     pub max: Vec3,
     /// Highest temperature of any particle, flame or not.
     pub max_temperature: f32,
-    /// Heat the volume's burning released in the last step, W.
+    /// Heat the volume's burning released, W: its particles' means over the last
+    /// [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME).
     pub heat_release: f32,
     /// Fuel vapour in the volume, kg.
     pub fuel_mass: f32,
@@ -420,8 +423,9 @@ pub struct SourceGas {
     pub particles: u32,
     /// The hottest of them, °C (meaningless where there are none).
     pub max_temperature: f32,
-    /// Heat released in the last step by the burning of the particles within a kernel support
-    /// of the box (those that touch its gas), W: whether there is a flame there.
+    /// Heat released by the burning of the particles within a kernel support of the box (those
+    /// that touch its gas), W, over the last
+    /// [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME): whether there is a flame there.
     pub heat_release: f32,
 }
 

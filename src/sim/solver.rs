@@ -328,7 +328,7 @@ impl FireSolver {
         let wind = WindAt::new(params, wind_zones, p.positions[i]);
         let laplacians = self.laplacians(i, params, kernel, burning);
         let mixed = p.temperatures[i] + dt * params.thermal_diffusivity * laplacians.temperature;
-        let (composition, mixed, heat_release) = if burning {
+        let (composition, mixed, step_release) = if burning {
             let composition = Composition::from_vec3(
                 p.compositions[i].to_vec3()
                     + dt * params.thermal_diffusivity * laplacians.composition,
@@ -338,6 +338,7 @@ impl FireSolver {
         } else {
             (p.compositions[i], mixed, 0.0)
         };
+        let heat_release = combustion::mean_heat_release(p.heat_releases[i], step_release, dt);
         // Cooling (the closed benches' knob and radiation) is a relaxation to ambient, taken
         // implicitly so that no rate can cool the air below it.
         let rate = params.cooling_rate
@@ -452,12 +453,13 @@ impl FireSolver {
     fn integrate(&mut self, params: &SphParams, wind_zones: &[VolumeWindZone]) {
         let dt = params.time_step;
         let p = &mut self.particles;
-        for (((x, u), t), c) in p
+        for ((((x, u), t), c), q) in p
             .positions
             .iter_mut()
             .zip(&mut p.velocities)
             .zip(&mut p.temperatures)
             .zip(&mut p.compositions)
+            .zip(&mut p.heat_releases)
         {
             let mut unwrapped = *x + *u * dt;
             // No air ends a step inside a solid: where it moved to, nor where it comes back
@@ -474,6 +476,7 @@ impl FireSolver {
                 *t = params.ambient_temperature;
                 *u = WindAt::new(params, wind_zones, *x).air;
                 *c = Composition::AIR;
+                *q = 0.0;
             }
             if let Some(boundary) = &self.boundary {
                 let (moved, v) = boundary.resolve(*x, *u);

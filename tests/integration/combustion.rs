@@ -56,6 +56,8 @@ fn spawn_lit_wick(world: &mut World, at: Vec3) -> Entity {
 #[derive(Clone, Copy, Debug)]
 struct Frame {
     heat_release: f32,
+    /// Heat released within a kernel support of the wick's box, W: its flame at the wick.
+    at_wick: f32,
     burning: bool,
     smoke: f32,
     wick: f32,
@@ -69,6 +71,7 @@ fn frame(app: &App, volume: Entity, wick: Entity) -> Frame {
     let state = app.world().get::<FuelSourceState>(wick).unwrap();
     Frame {
         heat_release: stats.heat_release_rate,
+        at_wick: state.box_heat_release().unwrap_or(0.0),
         burning: state.is_burning(),
         smoke: stats.smoke_mass,
         wick: state.wick_temperature().unwrap_or(f32::NAN),
@@ -245,10 +248,13 @@ fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
         .fold((f32::MAX, f32::MIN), |(l, h), &w| (l.min(w), h.max(w)));
     let full = Wick::CANDLE.rate * FireSettings::default().combustion.heat_of_combustion;
     let wick_temperature = mean(frames.iter().map(|f| f.wick));
+    let at_wick = mean(frames.iter().map(|f| f.at_wick));
+    let least_at_wick = frames.iter().map(|f| f.at_wick).fold(f32::MAX, f32::min);
     println!(
         "a candle in still air, {seconds} s after its flame formed: heat release {overall:.1} W \
          (its wick's fuel burnt in full is {full:.1} W), half-second means from {low:.1} to \
-         {high:.1} W; wick at {wick_temperature:.0} °C"
+         {high:.1} W, {at_wick:.1} W of it at the wick (the least in a frame {least_at_wick:.1} \
+         W); wick at {wick_temperature:.0} °C"
     );
     assert!(
         frames.iter().all(|f| f.burning),
@@ -366,18 +372,20 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
             oxygen_share(&app, volume),
             frames.iter().filter(|f| f.burning).count() as f32 / per_second as f32,
             frames.iter().filter(|f| f.went_out).count(),
+            mean(frames.iter().map(|f| f.at_wick)),
         ));
     }
     println!(
         "a candle under a sealed jar of {:.0} ml, {:.1} % oxygen by mass at the start; each \
-         second's mean heat release, the oxygen at its end, the share of its frames burning \
-         and its FuelWentOut:",
+         second's mean heat release (and at the wick), the oxygen at its end, the share of its \
+         frames burning and its FuelWentOut:",
         air.element_product() * 1e6,
         100.0 * fresh
     );
-    for (k, (heat, oxygen, burning, went_out)) in seconds.iter().enumerate() {
+    for (k, (heat, oxygen, burning, went_out, at_wick)) in seconds.iter().enumerate() {
         println!(
-            "  {}–{} s: {heat:.1} W, {:.1} % oxygen, {:.0} % burning, {went_out} went out",
+            "  {}–{} s: {heat:.1} W ({at_wick:.1} W), {:.1} % oxygen, {:.0} % burning, \
+             {went_out} went out",
             k,
             k + 1,
             100.0 * oxygen,

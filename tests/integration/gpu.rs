@@ -182,6 +182,10 @@ fn check_one_step_term_by_term(
             smoke: 0.01 * unit_hash(i as u32 * 11 + 3),
         };
     }
+    // Heat released in earlier steps, which each particle's mean carries on.
+    for (i, q) in matter.heat_releases.iter_mut().enumerate() {
+        *q = 1e6 * unit_hash(i as u32 * 11 + 4);
+    }
     let cases = [
         ("every term", full.clone(), still),
         ("pressure alone", only(true, false, false), still),
