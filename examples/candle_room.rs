@@ -21,7 +21,7 @@
 //! `--headless` renders off screen (no display needed) and writes `frame_NNNN.png` into `--out`
 //! for every frame, `--size WIDTHxHEIGHT` pixels (640x400 by default; in a window, the window's
 //! size, 1280x720 by default); the window opens at frame `--open-at` (and closes again at
-//! `--close-at`, if given), a gust bursts it open at `--gust-at` (and it shuts again a second
+//! `--close-at`, if given), a gust bursts it open at `--gust-at` (and it shuts again 0.6 s
 //! later), a match is struck at `--match-at` and the paper held over the flame at
 //! `--paper-at`. `--apng PATH` then writes an animation of every `--apng-every`th
 //! frame (4 by default) from `--apng-from` on, cropped to `--apng-crop WIDTHxHEIGHT` round the
@@ -228,8 +228,10 @@ struct WindowState {
     since_gust: Option<f32>,
 }
 
-/// How long the capture mode's script leaves the window open after a gust burst it open.
-const GUST_OPEN_FOR: f32 = 1.0;
+/// How long the capture mode's script leaves the window open after a gust burst it open: a
+/// tenth of a second past the gust, so that the blown-out wick's smoke rises in still air (in
+/// the draught of the open window it leaves the fire's box within a tenth of a second).
+const GUST_OPEN_FOR: f32 = 0.6;
 
 /// Whether a capture mode's script acts at this frame (`at`) or a key was pressed.
 fn triggered(

@@ -376,10 +376,10 @@ pub const BOX_COUNT_TIME: f32 = 0.1;
 
 /// The least share of the heat a [`FuelSource`]'s release could give that the gas within a
 /// kernel support of its box must be burning for it to have a flame there. A flame at a wick
-/// burns most of what it releases there: the candle preset's in still air 64.4 W of its
-/// wick's 81.7 W (79 %), never less than 18.5 W (23 %) in a frame. Below a tenth, most of the
+/// burns most of what it releases there: the candle preset's in still air 64.0 W of its
+/// wick's 81.7 W (78 %), never less than 18.4 W (23 %) in a frame. Below a tenth, most of the
 /// vapour escapes unburnt and the wick smokes: under a sealed jar the candle's flame at its
-/// wick fell from 30.9 W to 7.0 and 6.3 W in its fifth and sixth seconds, at 11 % oxygen. Spent
+/// wick fell from 30.8 W to 6.7 and 5.9 W in its fifth and sixth seconds, at 11 % oxygen. Spent
 /// air burns nothing. (At 1 %, with the heat release of a frame's last step alone, that
 /// candle seemed to gutter from its third second, at 27 W; measured over the frame's steps
 /// ([`HEAT_RELEASE_TIME`](crate::sim::combustion::HEAT_RELEASE_TIME)) it never went out.)

@@ -131,7 +131,12 @@ pub struct Combustion {
     pub soot_yield: f32,
     /// Temperature below which unburnt vapour condenses into smoke, °C.
     pub condensation_temperature: f32,
-    /// Rate, 1/s, at which cooled vapour condenses.
+    /// Rate, 1/s, at which cooled vapour condenses. Paraffin's, 200/s (a 5 ms time), is a
+    /// model constant, not a measurement: supersaturated vapour mixing into cold air fogs at
+    /// once, and the rate needs only to be fast against the rise of the vapour through a
+    /// candle's box. At 20/s the vapour of a blown-out wick in the candle room rose out of the
+    /// box's 77 mm above the wick before most of it had condensed: the most smoke any particle
+    /// held was 0.5 %, and the blown-out candle drew no smoke; at 200/s it is 1.4 %.
     pub condensation_rate: f32,
     /// The critical flame temperature, °C: gas burns only where burning it in stoichiometric
     /// proportion with its own oxidizer would heat it past this (see the
@@ -165,7 +170,7 @@ impl Combustion {
         burn_rate: 1000.0,
         soot_yield: 0.05,
         condensation_temperature: 250.0,
-        condensation_rate: 20.0,
+        condensation_rate: 200.0,
         critical_flame_temperature: 1_327.0,
         flame_temperature: 1_400.0,
     };
