@@ -53,10 +53,11 @@ use bevy::window::WindowResolution;
 use bevy_sph_fire::FIRE_GPU_STAGES;
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, HAND_LENGTH, HAND_RADIUS, HAND_SWEEP, MATCH_TIME,
-    Orbit, PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, PAPER_SIZE, ROOM_BLOCKS, Surface, WICK,
-    WindowDraught, block_collider, candle_camera, candle_collider, candle_settings, hand_at,
-    hand_collider, match_flame, paper_spill, spawn_candle_fire, window_air_speed, window_draught,
+    CANDLE_CENTRE, CANDLE_HEIGHT, CANDLE_RADIUS, GUST_OPEN_FOR, HAND_LENGTH, HAND_RADIUS,
+    HAND_SWEEP, MATCH_TIME, Orbit, PANE_FROM_HINGE, PANE_HINGE, PANE_SIZE, PAPER_SIZE, ROOM_BLOCKS,
+    Surface, WICK, WindowDraught, block_collider, candle_camera, candle_collider, candle_settings,
+    hand_at, hand_collider, match_flame, paper_spill, spawn_candle_fire, window_air_speed,
+    window_draught,
 };
 use std::path::PathBuf;
 
@@ -227,11 +228,6 @@ struct WindowState {
     /// the window shuts again.
     since_gust: Option<f32>,
 }
-
-/// How long the capture mode's script leaves the window open after a gust burst it open: a
-/// tenth of a second past the gust, so that the blown-out wick's smoke rises in still air (in
-/// the draught of the open window it leaves the fire's box within a tenth of a second).
-const GUST_OPEN_FOR: f32 = 0.6;
 
 /// Whether a capture mode's script acts at this frame (`at`) or a key was pressed.
 fn triggered(

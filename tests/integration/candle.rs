@@ -1,7 +1,8 @@
 //! The candle room's fire (`examples/candle_room.rs`, shared through
 //! `tests/support/candle_fire.rs`) headless on the CPU solver: with the window open the flame
 //! leans away from it and its edge on the window side draws back; a hand passed over it
-//! drags it along; it burns the same flame at any frame rate.
+//! drags it along; it burns the same flame at any frame rate; blown out, its wick smokes
+//! (a report).
 //!
 //! `cargo test --test integration candle -- --nocapture` prints the figures.
 
@@ -12,8 +13,8 @@ use crate::common::{create_app, mean, set_frame_time};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CandleFire, WICK, candle_settings, candle_wick_size, spawn_candle_fire, spawn_room_colliders,
-    window_air_speed, window_draught,
+    CandleFire, GUST_AIR_SPEED, GUST_OPEN_FOR, GUST_TIME, WICK, candle_settings, candle_wick_size,
+    spawn_candle_fire, spawn_room_colliders, window_air_speed, window_draught,
 };
 
 /// What the flame does with the window shut and then open.
@@ -252,4 +253,80 @@ fn the_candle_burns_the_same_flame_at_30_60_and_144_frames_a_second() {
             "{fps} fps: {c} flame particles against {count}"
         );
     }
+}
+
+/// The example's blow-out at 30 fps: a gust bursts the window open at 1.5 s (8 m/s at the
+/// window for half a second) and it shuts again `GUST_OPEN_FOR` later. Every 0.1 s it prints
+/// whether the candle burns, its wick's temperature and release, the smoke and vapour in the
+/// fire's box and the most smoke any particle holds: what the README's animation draws.
+/// `cargo test --test integration blown_out_candle_rooms -- --ignored --nocapture` (a minute).
+#[test]
+#[ignore = "a report: about a minute; run with --ignored --nocapture"]
+fn the_blown_out_candle_rooms_smoke_rises_in_still_air() {
+    let fps = 30.0;
+    let mut app = create_app(candle_settings());
+    set_frame_time(&mut app, 1.0 / fps);
+    let CandleFire {
+        volume,
+        window_zone,
+        wick,
+    } = spawn_candle_fire(app.world_mut());
+    spawn_room_colliders(app.world_mut());
+    let (gust, shut) = (1.5, 1.5 + GUST_OPEN_FOR);
+    let mut most_smoke_after_shutting = 0.0f32;
+    for frame in 0..(3.5 * fps) as u32 {
+        let t = frame as f32 / fps;
+        let open = (gust..shut).contains(&t);
+        if (t - gust).abs() < 0.5 / fps || (t - shut).abs() < 0.5 / fps {
+            app.world_mut()
+                .write_message(window_draught(open, window_zone));
+        }
+        let air = if (gust..gust + GUST_TIME).contains(&t) {
+            GUST_AIR_SPEED
+        } else {
+            window_air_speed(open, None)
+        };
+        app.world_mut()
+            .get_mut::<WindZone>(window_zone)
+            .unwrap()
+            .air_speed = air;
+        app.update();
+        let stats = app.world().get::<FireStats>(volume).unwrap();
+        let state = app.world().get::<FuelSourceState>(wick).unwrap();
+        let most = app
+            .world()
+            .get::<bevy_sph_fire::CpuSimulation>(volume)
+            .unwrap()
+            .solver()
+            .particles()
+            .compositions
+            .iter()
+            .map(|c| c.smoke)
+            .fold(0.0, f32::max);
+        if t >= shut {
+            most_smoke_after_shutting = most_smoke_after_shutting.max(most);
+        }
+        if frame % 3 == 0 {
+            println!(
+                "{t:.1} s: window air {air} m/s, burning {}, wick {:.0} °C releasing {:.2e} \
+                 kg/s; smoke {:.2e} kg, vapour {:.2e} kg, at most {:.2} % smoke in a particle",
+                state.is_burning(),
+                state.wick_temperature().unwrap_or(f32::NAN),
+                state.release_rate(),
+                stats.smoke_mass,
+                stats.fuel_mass,
+                100.0 * most
+            );
+        }
+        if t > gust + GUST_TIME + 0.2 {
+            assert!(
+                !state.is_burning(),
+                "the gust left the candle burning at {t:.2} s"
+            );
+        }
+    }
+    assert!(
+        most_smoke_after_shutting > 0.01,
+        "once the window shut no particle held 1 % smoke: at most {most_smoke_after_shutting}"
+    );
 }

@@ -285,6 +285,11 @@ pub fn window_draught(open: bool, window_zone: Entity) -> WindGust {
 pub const GUST_AIR_SPEED: f32 = 8.0;
 pub const GUST_TIME: f32 = 0.5;
 
+/// How long the example's script leaves the window open after a gust burst it open, s: a
+/// tenth of a second past the gust, so that the blown-out wick's smoke rises in still air (in
+/// the draught of the open window it leaves the fire's box within a tenth of a second).
+pub const GUST_OPEN_FOR: f32 = 0.6;
+
 /// The window's air speed, m/s, `since_gust` seconds after a gust burst it open (`None`: no
 /// gust blows), with the window `open` or shut.
 pub fn window_air_speed(open: bool, since_gust: Option<f32>) -> f32 {
