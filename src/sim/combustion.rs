@@ -137,7 +137,8 @@ pub struct Combustion {
     /// candle's box. At 20/s the vapour of a blown-out wick in the candle room rose out of the
     /// box's 77 mm above the wick before most of it had condensed: once the window had shut,
     /// the most smoke any particle held was 0.50 %, and the blown-out candle drew no smoke; at
-    /// 200/s it is 1.35 % (the ignored report `the_blown_out_candle_rooms_smoke_rises_in_still_air`).
+    /// 200/s it is 1.35 % (the ignored report
+    /// `the_blown_out_candle_rooms_smoke_rises_in_still_air`).
     pub condensation_rate: f32,
     /// The critical flame temperature, °C: gas burns only where burning it in stoichiometric
     /// proportion with its own oxidizer would heat it past this (see the
