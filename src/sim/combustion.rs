@@ -356,7 +356,8 @@ mod tests {
         );
         // Below condensation, vapour turns to smoke at the condensation rate, with no heat.
         let out = burn(&FUEL, gas, 25.0, 0.01);
-        let condensed = (1.0 - (-20.0f32 * 0.01).exp()) * 0.05;
+        // Paraffin's 200/s over 10 ms: 1 − e^−2 of the vapour.
+        let condensed = (1.0 - (-200.0f32 * 0.01).exp()) * 0.05;
         assert!((out.composition.smoke - condensed).abs() < 1e-7, "{out:?}");
         assert!((out.composition.fuel + out.composition.smoke - 0.05).abs() < 1e-7);
         assert_eq!((out.temperature, out.heat_release), (25.0, 0.0));
