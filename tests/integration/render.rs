@@ -631,12 +631,15 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         "90 % of the way up it is still {tip:.2} of its width"
     );
     // Narrowing as it rises, over the five frames: a frame in which a tongue breaks off the
-    // tip is wider above than below.
+    // tip is wider above than below. Widths are whole pixels, so two heights can be as wide
+    // as each other; their means then differ only by rounding (0.9694235 against 0.9694236
+    // in one run), which is no widening.
     let narrowing: Vec<f32> = (0..3)
         .map(|k| mean(flames.iter().map(|f| f.narrowing[k])))
         .collect();
+    let rounding = 1e-5;
     assert!(
-        narrowing[0] >= narrowing[1] && narrowing[1] >= narrowing[2],
+        narrowing[0] + rounding >= narrowing[1] && narrowing[1] + rounding >= narrowing[2],
         "the flame narrows as it rises: {narrowing:?} of its width half, 70 % and 90 % of the \
          way up"
     );
