@@ -538,13 +538,14 @@ fn drawn_flame(image: &Image) -> DrawnFlame {
     }
 }
 
-/// Five frames of `target` a sixth of a second apart, and their mean height for width.
+/// `frames` frames of `target` a sixth of a second apart, and their mean height for width.
 fn measure_drawn_flame(
     app: &mut App,
     target: &Handle<Image>,
     label: &str,
+    frames: usize,
 ) -> (Vec<DrawnFlame>, f32) {
-    let flames: Vec<DrawnFlame> = (0..5)
+    let flames: Vec<DrawnFlame> = (0..frames)
         .map(|_| {
             for _ in 0..5 {
                 app.update();
@@ -570,12 +571,19 @@ fn measure_drawn_flame(
 
 /// The candle room's fire, burning on its wick, at the quality CI draws (low, the one lavapipe
 /// gets), its room's solids, its candle and its camera: the drawn flame is at least twice as
-/// tall as it is wide and narrows to a tip (over the five frames), its width falling with
-/// height to under 70 % of its widest 90 % of the way up. Motion stretch (on by default) draws
-/// it taller for its width than round billboards do. Its colours are the palette's: a yellow
+/// tall as it is wide and narrows to a tip (over ten frames), its width falling with height
+/// to under 75 % of its widest 90 % of the way up. Motion stretch (on by default) draws it
+/// taller for its width than round billboards do. Its colours are the palette's: a yellow
 /// core, an orange-red tip, and a blue base (where its fuel burns, glowing by its heat
-/// release) in its bottom quarter (95 % of the blue pixels of its five frames). Each look is
-/// measured on five frames a sixth of a second apart, once the flame has formed (1 s).
+/// release) in its bottom quarter (95 % of the blue pixels of its frames). The round
+/// billboards are measured on five frames a sixth of a second apart, then the default look on
+/// ten, once the flame has formed (1 s).
+///
+/// The bound was 70 % over five frames until the candle room's box was raised clear of the
+/// candle's dome. Its flame is narrower since (5.6 mm wide, against 6.2 mm), its tip a larger
+/// share of that: three runs of five frames gave 0.65, 0.66 and 0.70, each frame from 0.53 to
+/// 0.81, so a five-frame mean passed 70 % about one run in five. Over ten frames the mean
+/// spreads by about 0.025, and 75 % is three of those above it.
 #[test]
 fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     use crate::candle::candle_fire::{
@@ -608,11 +616,11 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     app.world_mut()
         .resource_mut::<FireAppearance>()
         .velocity_stretch = 0.0;
-    let (_, round) = measure_drawn_flame(&mut app, &target, "round billboards");
+    let (_, round) = measure_drawn_flame(&mut app, &target, "round billboards", 5);
     app.world_mut()
         .resource_mut::<FireAppearance>()
         .velocity_stretch = default_stretch;
-    let (flames, aspect) = measure_drawn_flame(&mut app, &target, "the default look");
+    let (flames, aspect) = measure_drawn_flame(&mut app, &target, "the default look", 10);
     let tip = mean(flames.iter().map(|f| f.narrowing[2]));
     println!(
         "mean {aspect:.2} : 1 ({round:.2} : 1 with round billboards), 90 % of the way up \
@@ -627,7 +635,7 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         "the flame draws {aspect:.2} times taller than wide"
     );
     assert!(
-        tip < 0.7,
+        tip < 0.75,
         "90 % of the way up it is still {tip:.2} of its width"
     );
     // Narrowing as it rises, over the five frames: a frame in which a tongue breaks off the
