@@ -301,7 +301,9 @@ impl Particles {
         }
     }
 
-    /// Total heat release, W, over the last [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME): `Σ m q_i` for particles of mass `mass`.
+    /// Total heat release, W, over the last
+    /// [`HEAT_RELEASE_TIME`](combustion::HEAT_RELEASE_TIME): `Σ m q_i` for particles of mass
+    /// `mass`.
     pub fn heat_release_rate(&self, mass: f32) -> f32 {
         mass * self.heat_releases.iter().sum::<f32>()
     }

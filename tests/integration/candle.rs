@@ -13,7 +13,7 @@ use crate::common::{create_app, mean, set_frame_time};
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use candle_fire::{
-    CandleFire, GUST_AIR_SPEED, GUST_OPEN_FOR, GUST_TIME, WICK, candle_settings, candle_wick_size,
+    CandleFire, GUST_OPEN_FOR, GUST_TIME, WICK, candle_settings, candle_wick_size,
     spawn_candle_fire, spawn_room_colliders, window_air_speed, window_draught,
 };
 
@@ -281,11 +281,7 @@ fn the_blown_out_candle_rooms_smoke_rises_in_still_air() {
             app.world_mut()
                 .write_message(window_draught(open, window_zone));
         }
-        let air = if (gust..gust + GUST_TIME).contains(&t) {
-            GUST_AIR_SPEED
-        } else {
-            window_air_speed(open, None)
-        };
+        let air = window_air_speed(open, (t >= gust).then(|| t - gust));
         app.world_mut()
             .get_mut::<WindZone>(window_zone)
             .unwrap()
