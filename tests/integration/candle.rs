@@ -281,7 +281,7 @@ fn the_blown_out_candle_rooms_smoke_rises_in_still_air() {
             app.world_mut()
                 .write_message(window_draught(open, window_zone));
         }
-        let air = window_air_speed(open, (t >= gust).then(|| t - gust));
+        let air = window_air_speed(open, (t >= gust).then_some(t - gust));
         app.world_mut()
             .get_mut::<WindZone>(window_zone)
             .unwrap()
