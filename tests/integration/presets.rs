@@ -138,16 +138,24 @@ fn check_campfire_puffs(across: f32, sampled: f32) {
     );
 }
 
-/// At the preset's resolution (three particles across), the flame is about 22 particles, its
-/// top's spectrum is broadband with no puffing peak, and its strongest frequency was 3.82 Hz,
-/// 53 % over the law.
+/// At the preset's resolution (three particles across), the flame is about 40 particles and
+/// its top's spectrum is red noise with no puffing peak: its strongest frequency was 0.60 Hz,
+/// 76 % under the law (at `f626003`; an earlier stop measured 3.82 Hz). Under the
+/// presets' Froude scaling every preset's Reynolds number `U D / ν` is the candle's, about 3,
+/// where a real 0.36 m fire's is in the thousands: the campfire is a laminar flame magnified.
+/// A hundredth of its viscosity (2.1 × 10⁻³ m²/s, about a Smagorinsky eddy viscosity at its
+/// 12 cm spacing) did not make it puff either, at three or at five particles across, with or
+/// without a tenth of its diffusivity: the top, the flame's particle count, its centroid and
+/// the rising speed and temperature one bed width above the bed all had broadband spectra,
+/// their strongest frequencies scattered from 0.5 to 4.6 Hz (a scratch report, not kept).
 #[test]
-#[ignore = "fails at the preset's resolution (issue 26 keeps it open): 3.82 Hz against 2.50"]
+#[ignore = "fails at the preset's resolution (issue 26 keeps it open): 0.60 Hz against 2.50"]
 fn the_campfire_puffs_at_the_pool_fire_frequency() {
     check_campfire_puffs(3.0, 6.0);
 }
 
-/// The same at five particles across, 16,000 particles: a few minutes on two cores.
+/// The same at five particles across, 16,000 particles: a few minutes on two cores. It
+/// printed 0.64 Hz (−74 %).
 #[test]
 #[ignore = "a report: a few minutes on two cores"]
 fn a_finer_campfire_puffs_at_the_pool_fire_frequency() {
