@@ -115,6 +115,22 @@ impl Wick {
     /// kept too few particles to take its full heat (40 W).
     pub const CANDLE_BOX: Vec3 = Vec3::new(0.006, 0.010, 0.006);
 
+    /// This wick on a fire `scale` times the size, similar to this one in gravity (Froude
+    /// similarity, as the [`FirePreset`](crate::FirePreset)s are to the candle): its rate times
+    /// `scale^{5/2}` (a similar fire's heat release grows as `D^{5/2}`: its air flows through
+    /// an area `D²` at a speed `√(g D)`, so the fuel's share of that air is this wick's), its
+    /// response time times `√scale` and its heating rate divided by it (a similar fire's times
+    /// grow as `√D`), its temperatures unchanged.
+    pub fn froude_scaled(self, scale: f32) -> Wick {
+        let root = scale.sqrt();
+        Wick {
+            rate: self.rate * scale * scale * root,
+            response_time: self.response_time * root,
+            heating_rate: self.heating_rate / root,
+            ..self
+        }
+    }
+
     /// What it releases at `temperature` °C, kg/s: nothing below its ignition temperature, its
     /// full rate above its burning temperature, in proportion between.
     pub fn release_at(&self, temperature: f32) -> f32 {

@@ -2,6 +2,7 @@
 //! fire in SI units, and the settings, volume and heat source derived from it.
 
 use crate::description::{CANDLE_ABSORPTION, FireDescription};
+use crate::fuel::{FuelRelease, FuelSource, Wick};
 use crate::settings::FireSettings;
 use crate::volume::FireVolume;
 use bevy::prelude::*;
@@ -28,7 +29,8 @@ pub enum FirePreset {
     /// flame's radiation ([`FireDescription::default`]).
     Candle,
     /// A torch: a 6 cm head of burning rag, its gases rising at 0.67 m/s, radiating like the
-    /// candle (paraffin and kerosene soot alike).
+    /// candle (paraffin and kerosene soot alike). On its own fuel
+    /// ([`fuel_source`](Self::fuel_source)) it burns as a candle five times the size.
     Torch,
     /// A campfire: a 36 cm bed of embers 15 cm deep, its gases rising at 1.64 m/s, radiating
     /// as a wood fire ([`WOOD_FIRE_ABSORPTION`]).
@@ -87,6 +89,27 @@ impl FirePreset {
         self.description().volume_size()
     }
 
+    /// The fire burning on its own fuel, to spawn at its [heat source](Self::heat_source)'s
+    /// centre in place of the [`HeatSource`](crate::HeatSource): the candle's wick
+    /// ([`Wick::CANDLE`] releasing into [`Wick::CANDLE_BOX`]) for the candle, and for the torch
+    /// the same wick [Froude-scaled](Wick::froude_scaled) to its 6 cm head, a rag soaked in wax
+    /// (as tallow and pitch torches were) burning 0.11 g/s, 4.6 kW. The torch's rate is
+    /// not a measured torch's: it is the rate at which a head five times a candle's burns as a
+    /// candle does, with the same share of fuel in the air its plume draws. The head's kerosene
+    /// pool rate (26.6 mg/s, 1.1 kW, Babrauskas's `ṁ''∞ (1 − e^{−kβ D})` for a 6 cm pool)
+    /// mixed into the preset's 2 cm particles as 0.9 % of their air, too lean to burn past the
+    /// flame threshold. `None` for the campfire: its wood burns from its logs' surfaces
+    /// ([`Flammable`](crate::Flammable)), not from a wick, and the candle's wick scaled to its
+    /// 36 cm bed would burn 400 kW, a bonfire's heat.
+    pub fn fuel_source(self) -> Option<FuelSource> {
+        let scale = self.heat_source().1.x / FirePreset::Candle.heat_source().1.x;
+        (self != FirePreset::Campfire).then(|| FuelSource {
+            size: Wick::CANDLE_BOX * scale,
+            release: FuelRelease::Wick(Wick::CANDLE.froude_scaled(scale)),
+            ..FuelSource::candle_wick(Wick::CANDLE_BOX)
+        })
+    }
+
     /// Its heat source in the volume's frame: centre and full extents, m.
     pub fn heat_source(self) -> (Vec3, Vec3) {
         let description = self.description();
@@ -100,6 +123,30 @@ impl FirePreset {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The torch's head is the candle's wick five times the size: 5^{5/2} = 55.9 times its
+    /// fuel, 4.57 kW of paraffin, its times √5 = 2.24 times longer.
+    #[test]
+    fn the_torchs_head_is_a_froude_scaled_candle_wick() {
+        let torch = FirePreset::Torch.fuel_source().unwrap();
+        torch.validate().unwrap();
+        let FuelRelease::Wick(head) = torch.release else {
+            panic!("the torch's head is a wick: {torch:?}")
+        };
+        let watts = head.rate * crate::sim::combustion::Combustion::PARAFFIN.heat_of_combustion;
+        assert!((watts - 4_566.0).abs() < 5.0, "{watts} W");
+        assert!((head.response_time / Wick::CANDLE.response_time - 5f32.sqrt()).abs() < 1e-5);
+        assert!((head.heating_rate * 5f32.sqrt() - Wick::CANDLE.heating_rate).abs() < 1e-3);
+        assert_eq!(head.ignition_temperature, Wick::CANDLE.ignition_temperature);
+        assert!(
+            (torch.size - Vec3::new(0.03, 0.05, 0.03))
+                .abs()
+                .max_element()
+                < 1e-7
+        );
+        assert!(torch.size.x < FirePreset::Torch.heat_source().1.x);
+        assert_eq!(Wick::CANDLE.froude_scaled(1.0), Wick::CANDLE);
+    }
 
     #[test]
     fn every_preset_is_a_valid_description_of_its_size() {
@@ -121,6 +168,11 @@ mod tests {
             assert_eq!(preset.volume().particle_budget, s.particle_count);
         }
         let width = |p: FirePreset| p.heat_source().1.x;
+        assert_eq!(
+            FirePreset::Candle.fuel_source(),
+            Some(FuelSource::candle_wick(Wick::CANDLE_BOX))
+        );
+        assert_eq!(FirePreset::Campfire.fuel_source(), None);
         assert_eq!(width(FirePreset::Campfire), 0.36);
         assert!((width(FirePreset::Campfire) / width(FirePreset::Candle) - 30.0).abs() < 1e-4);
     }

@@ -11,19 +11,20 @@ use crate::common::{
     cpu_particles, create_app, create_gpu_app, mean, read_particles, set_frame_time,
 };
 use bevy::prelude::*;
+use bevy_sph_fire::FuelRelease;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::combustion::{Composition, GAS_SPECIFIC_HEAT};
 use bevy_sph_fire::sim::{Particles, lattice_fill};
-use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles, Wick};
+use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 use bevy_sph_fire::{Flammable, FlammableBurntOut, FlammableState};
 
-/// The candle preset's volume, cut to three quarters of its height (72 mm, as much air above
-/// the wick as the flame and its smoke need here, for three quarters of the cost), with a lit
-/// candle wick where its heat source would be, in `app` at 60 frames a second: the volume and
-/// the wick.
-fn wick_scene(mut app: App) -> (App, Entity, Entity) {
+/// `preset`'s volume, cut to three quarters of its height (for the candle 72 mm, as much air
+/// above the wick as the flame and its smoke need here, for three quarters of the cost), with
+/// its own fuel source lit where its heat source would be ([`FirePreset::fuel_source`]), at 60
+/// frames a second: the app, the volume and the fuel source.
+fn fuel_scene(preset: FirePreset) -> (App, Entity, Entity) {
+    let mut app = create_app(preset.settings());
     set_frame_time(&mut app, FRAME);
-    let preset = FirePreset::Candle;
     let (wick, _) = preset.heat_source();
     let full = preset.volume();
     let volume = FireVolume {
@@ -37,19 +38,31 @@ fn wick_scene(mut app: App) -> (App, Entity, Entity) {
         .world_mut()
         .spawn((volume, VolumeFireSettings(preset.settings())))
         .id();
-    let source = spawn_lit_wick(app.world_mut(), wick);
+    let source = spawn_lit(app.world_mut(), preset, wick);
     (app, volume, source)
 }
 
-/// A candle's wick (`Wick::CANDLE_BOX`) at `at`, lit as it spawns.
-fn spawn_lit_wick(world: &mut World, at: Vec3) -> Entity {
+/// `preset`'s own fuel source at `at`, lit as it spawns.
+fn spawn_lit(world: &mut World, preset: FirePreset, at: Vec3) -> Entity {
     world
         .spawn((
-            FuelSource::candle_wick(Wick::CANDLE_BOX),
+            preset
+                .fuel_source()
+                .expect("the preset burns on its own fuel"),
             FuelSourceState::lit(),
             Transform::from_translation(at),
         ))
         .id()
+}
+
+/// How many times the candle's `preset` is, across its heat source.
+fn scale_of(preset: FirePreset) -> f32 {
+    preset.heat_source().1.x / FirePreset::Candle.heat_source().1.x
+}
+
+/// `seconds` scaled from the candle's to `preset`'s by Froude similarity (times grow as `√D`).
+fn similar_time(preset: FirePreset, seconds: f32) -> f32 {
+    seconds * scale_of(preset).sqrt()
 }
 
 /// What a frame of a burning scene shows.
@@ -61,6 +74,8 @@ struct Frame {
     burning: bool,
     smoke: f32,
     wick: f32,
+    /// The height of the flame particles' centres' extents, m.
+    flame_height: f32,
     /// Whether the wick's [`FuelIgnited`] and [`FuelWentOut`] were sent this frame.
     ignited: bool,
     went_out: bool,
@@ -75,6 +90,7 @@ fn frame(app: &App, volume: Entity, wick: Entity) -> Frame {
         burning: state.is_burning(),
         smoke: stats.smoke_mass,
         wick: state.wick_temperature().unwrap_or(f32::NAN),
+        flame_height: stats.size().y,
         ignited: sent::<FuelIgnited>(app, |m| m.source == wick),
         went_out: sent::<FuelWentOut>(app, |m| m.source == wick),
     }
@@ -233,9 +249,9 @@ fn a_burner_releases_its_rate_in_kilograms_a_second() {
 /// A lit candle on its wick in still air, after its flame has formed (0.6 s): it burns on for
 /// `seconds`, never going out, and its heat release over each half second stays within 20 % of
 /// its mean, which is its wick's fuel burning. Returns the scene, burning.
-fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
-    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
-    run(&mut app, volume, wick, 0.6);
+fn check_burns_steadily(preset: FirePreset, seconds: f32) -> (App, Entity, Entity) {
+    let (mut app, volume, wick) = fuel_scene(preset);
+    run(&mut app, volume, wick, similar_time(preset, 0.6));
     let frames = run(&mut app, volume, wick, seconds);
     let per_half_second = (0.5 / FRAME).round() as usize;
     let windows: Vec<f32> = frames
@@ -246,19 +262,25 @@ fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
     let (low, high) = windows
         .iter()
         .fold((f32::MAX, f32::MIN), |(l, h), &w| (l.min(w), h.max(w)));
-    let full = Wick::CANDLE.rate * FireSettings::default().combustion.heat_of_combustion;
+    let FuelRelease::Wick(own) = preset.fuel_source().unwrap().release else {
+        panic!("{preset:?} burns on a wick")
+    };
+    let full = own.rate * preset.settings().combustion.heat_of_combustion;
+    // The extents of the flame particles' centres, plus a spacing, as the presets' tests take.
+    let height = mean(frames.iter().map(|f| f.flame_height)) + preset.settings().rest_spacing();
     let wick_temperature = mean(frames.iter().map(|f| f.wick));
     let at_wick = mean(frames.iter().map(|f| f.at_wick));
     let least_at_wick = frames.iter().map(|f| f.at_wick).fold(f32::MAX, f32::min);
     println!(
-        "a candle in still air, {seconds} s after its flame formed: heat release {overall:.1} W \
-         (its wick's fuel burnt in full is {full:.1} W), half-second means from {low:.1} to \
-         {high:.1} W, {at_wick:.1} W of it at the wick (the least in a frame {least_at_wick:.1} \
-         W); wick at {wick_temperature:.0} °C"
+        "{preset:?} on its own fuel in still air, {seconds} s after its flame formed: heat \
+         release {overall:.1} W (its fuel burnt in full is {full:.1} W), half-second means from \
+         {low:.1} to {high:.1} W, {at_wick:.1} W of it at the wick (the least in a frame \
+         {least_at_wick:.1} W); wick at {wick_temperature:.0} °C; flame {:.0} mm tall",
+        height * 1e3
     );
     assert!(
         frames.iter().all(|f| f.burning),
-        "the candle went out in still air"
+        "{preset:?} went out in still air"
     );
     assert!(
         !frames.iter().any(|f| f.went_out),
@@ -278,7 +300,7 @@ fn check_candle_burns_steadily(seconds: f32) -> (App, Entity, Entity) {
 /// stays out.
 #[test]
 fn a_candle_burns_steadily_survives_a_breeze_and_water_puts_it_out() {
-    let (mut app, volume, wick) = check_candle_burns_steadily(1.0);
+    let (mut app, volume, wick) = check_burns_steadily(FirePreset::Candle, 1.0);
     app.insert_resource(Wind::blowing(Vec3::X * 0.5));
     let breeze = run(&mut app, volume, wick, 0.5);
     app.insert_resource(Wind::default());
@@ -360,7 +382,7 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
         }
     }
     let wick_at = Vec3::Y * (0.016 - 0.5 * air.y);
-    let wick = spawn_lit_wick(app.world_mut(), wick_at);
+    let wick = spawn_lit(app.world_mut(), FirePreset::Candle, wick_at);
     app.update();
     let fresh = oxygen_share(&app, volume);
     let per_second = (1.0 / FRAME).round() as usize;
@@ -414,13 +436,13 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
 #[test]
 #[ignore = "a minute of simulated time: about 10 minutes on two cores"]
 fn a_candle_left_alone_in_still_air_burns_a_minute_steadily() {
-    let _burning = check_candle_burns_steadily(60.0);
+    let _burning = check_burns_steadily(FirePreset::Candle, 60.0);
 }
 
 /// A lit candle, then a gust of `speed` m/s across it for half a second, then still air: the
 /// frames before the gust (after the flame formed), during it, and for `after` seconds after.
 fn blow_at_candle(speed: f32, after: f32) -> (App, Entity, Entity, [Vec<Frame>; 3]) {
-    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
+    let (mut app, volume, wick) = fuel_scene(FirePreset::Candle);
     run(&mut app, volume, wick, 0.6);
     let before = run(&mut app, volume, wick, 0.3);
     app.insert_resource(Wind::blowing(Vec3::X * speed));
@@ -551,22 +573,45 @@ fn relight_with_a_match(app: &mut App, volume: Entity, wick: Entity) {
 
 /// A candle whose flame has formed (0.6 s after it was lit), then a sheet of paper (a 10 mm
 /// flammable box, 0.1 mg of fuel burning at up to 1 mg/s) held 14 mm above its wick, in its
-/// plume, and another beside it and below it, out of the plume: the one in the plume catches ([`FuelIgnited`]) within the time printed, burns its
-/// load and burns out ([`FlammableBurntOut`]); the one beside the candle never catches.
+/// plume, and another beside it and below it, out of the plume: the one in the plume catches
+/// ([`FuelIgnited`]) within the time printed, burns its load and burns out
+/// ([`FlammableBurntOut`]); the one beside the candle never catches.
 #[test]
 fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not() {
-    let (mut app, volume, wick) = wick_scene(create_app(FirePreset::Candle.settings()));
-    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
-    let paper = Flammable::paper(1e-7, 1e-6);
+    let (mut app, volume, wick) = fuel_scene(FirePreset::Candle);
     // The flame forms first: what catches the paper is the candle's own flame, not the
     // lighting's.
     run(&mut app, volume, wick, 0.6);
+    check_paper_in_the_plume(app, volume, wick, FirePreset::Candle);
+}
+
+/// The torch on its own head ([`FirePreset::fuel_source`], the candle's wick five times the
+/// size) burns steadily for a second after its flame has formed, and lights paper held in its
+/// plume, the candle's test five times the size ([`check_paper_in_the_plume`]).
+#[test]
+fn a_torch_burns_steadily_on_its_own_head_and_lights_paper_in_its_plume() {
+    let (app, volume, head) = check_burns_steadily(FirePreset::Torch, 1.0);
+    check_paper_in_the_plume(app, volume, head, FirePreset::Torch);
+}
+
+/// Paper by `preset`'s burning fuel source `wick`, whose flame has formed: the candle's sheet
+/// ([`paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not`]) scaled to
+/// the preset by Froude similarity, its size and places with the fire's width, its load as its
+/// volume, its surface as `Wick::froude_scaled` and the time it is watched for (2.1 s on the
+/// candle) as `√D`. The sheet above the wick catches and burns out; the one beside it never
+/// catches.
+fn check_paper_in_the_plume(mut app: App, volume: Entity, wick: Entity, preset: FirePreset) {
+    let scale = scale_of(preset);
+    let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
+    let load = 1e-7 * scale.powi(3);
+    let mut paper = Flammable::paper(load, 1e-6);
+    paper.surface = paper.surface.froude_scaled(scale);
     let mut spawn_paper = |offset: Vec3| {
         app.world_mut()
             .spawn((
-                FireCollider::cuboid(Vec3::splat(0.01)),
+                FireCollider::cuboid(Vec3::splat(0.01 * scale)),
                 paper,
-                Transform::from_translation(wick_at + offset),
+                Transform::from_translation(wick_at + offset * scale),
             ))
             .id()
     };
@@ -575,7 +620,7 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
     let mut caught = None;
     let mut burnt_out = None;
     let mut beside_caught = false;
-    let frames = (2.1 / FRAME).round() as u32;
+    let frames = (similar_time(preset, 2.1) / FRAME).round() as u32;
     for k in 0..frames {
         app.update();
         let t = (k + 1) as f32 * FRAME;
@@ -596,9 +641,10 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
     };
     let beside_state = app.world().get::<FuelSourceState>(beside).unwrap();
     println!(
-        "paper held 14 mm above a burning candle: caught {caught:?} s after it was put there, burnt out \
-         at {burnt_out:?} s, {:.2e} kg left; paper beside it: {}, its surface at {:.0} °C, \
-         {:.2e} kg left; the candle burns: {}",
+        "{preset:?}: paper held {:.0} mm above it: caught {caught:?} s after it was put there, \
+         burnt out at {burnt_out:?} s, {:.2e} kg left; paper beside it: {}, its surface at \
+         {:.0} °C, {:.2e} kg left; the fire burns: {}",
+        14.0 * scale,
         remaining(above),
         if beside_caught {
             "caught"
@@ -615,8 +661,8 @@ fn paper_in_a_candles_plume_catches_and_burns_out_and_paper_beside_it_does_not()
         "the paper in the plume never burnt out"
     );
     assert_eq!(remaining(above), 0.0);
-    assert!(!beside_caught, "the paper beside the candle caught");
-    assert_eq!(remaining(beside), 1e-7);
+    assert!(!beside_caught, "the paper beside the fire caught");
+    assert_eq!(remaining(beside), load);
 }
 
 /// A lit candle wick in the candle preset's whole volume with boxes of three sizes, 0.5 s
