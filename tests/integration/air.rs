@@ -263,28 +263,58 @@ fn the_step_shortens_where_air_runs_into_air_and_lengthens_again_on_the_gpu() {
     check_step_follows_the_flow("gpu", create_gpu_app(FireSettings::default()));
 }
 
-/// The torch preset's flame carried along +x at `speed` m/s for 1.5 s after 1.5 s at rest
-/// (its flame forms in about a second), then held still for 1.5 s: its mean lean against the
-/// direction of travel (degrees from upright, positive when it trails) at rest, carried and
-/// at rest again, each over the phase's last 0.75 s.
-fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
+/// How a torch is carried in [`carried_torch`].
+#[derive(Clone, Copy)]
+struct Carried {
+    /// Its walking speed, m/s.
+    speed: f32,
+    /// How long it takes to reach that speed from rest, and to stop again, s (0: at once).
+    setting_off: f32,
+    /// Whether it burns on its own head ([`FirePreset::fuel_source`], lit as the scene
+    /// starts) rather than on the preset's heat source.
+    on_fuel: bool,
+}
+
+/// The torch preset's flame carried along +x as `carried` says for 1.5 s after 1.5 s at rest
+/// (its flame forms in about a second), then brought to a stop and held still for 1.5 s: its
+/// mean lean against the direction of travel (degrees from upright, positive when it trails)
+/// at rest, carried and at rest again, each over the phase's last 0.75 s.
+fn carried_torch(app: App, carried: Carried) -> (f32, f32, f32) {
     let Scene {
         mut app,
         volume,
         source,
         ..
     } = preset_scene(app, FirePreset::Torch, VolumeBoundary::Periodic);
+    if carried.on_fuel {
+        app.world_mut()
+            .entity_mut(source)
+            .remove::<HeatSource>()
+            .insert((
+                FirePreset::Torch.fuel_source().unwrap(),
+                FuelSourceState::lit(),
+            ));
+    }
     // The heat source is carried with the volume.
     app.world_mut().entity_mut(volume).add_child(source);
-    // The flame's lean each frame, `None` while it is out.
-    let lean = |app: &mut App, frames: u32, speed: f32| -> Vec<Option<f32>> {
+    // The share of its speed the torch has reached `t` seconds after it sets off.
+    let reached = |t: f32| {
+        if carried.setting_off > 0.0 {
+            (t / carried.setting_off).min(1.0)
+        } else {
+            1.0
+        }
+    };
+    // The flame's lean each frame, `None` while it is out, with the torch at `speed(t)` m/s
+    // `t` seconds into the phase.
+    let lean = |app: &mut App, frames: u32, speed: &dyn Fn(f32) -> f32| -> Vec<Option<f32>> {
         (0..frames)
-            .map(|_| {
+            .map(|k| {
                 app.world_mut()
                     .get_mut::<Transform>(volume)
                     .unwrap()
                     .translation
-                    .x += speed * FRAME;
+                    .x += speed((k + 1) as f32 * FRAME) * FRAME;
                 app.update();
                 let stats = *app.world().get::<FireStats>(volume).unwrap();
                 let at = app
@@ -297,9 +327,12 @@ fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
             })
             .collect()
     };
-    let settled = lean(&mut app, 90, 0.0);
-    let carried = lean(&mut app, 90, speed);
-    let stopped = lean(&mut app, 90, 0.0);
+    let settled = lean(&mut app, 90, &|_| 0.0);
+    let walking = lean(&mut app, 90, &|t| carried.speed * reached(t));
+    let stopped = lean(&mut app, 90, &|t| carried.speed * (1.0 - reached(t)));
+    if let Some(head) = app.world().get::<FuelSourceState>(source) {
+        assert!(head.is_burning(), "the torch's head burns at the end");
+    }
     let last_part = |phase: &str, v: &[Option<f32>]| {
         let out = v.iter().filter(|lean| lean.is_none()).count();
         println!("{phase}: out in {out} of {} frames", v.len());
@@ -308,7 +341,7 @@ fn carried_torch(app: App, speed: f32) -> (f32, f32, f32) {
     };
     (
         last_part("settled", &settled[45..]),
-        last_part("carried", &carried),
+        last_part("carried", &walking),
         last_part("stopped", &stopped),
     )
 }
@@ -317,7 +350,14 @@ fn check_carried_torch(backend: &str, app: Option<App>) {
     let Some(app) = app else {
         return;
     };
-    let (settled, carried, stopped) = carried_torch(app, 1.4);
+    let (settled, carried, stopped) = carried_torch(
+        app,
+        Carried {
+            speed: 1.4,
+            setting_off: 0.0,
+            on_fuel: false,
+        },
+    );
     println!(
         "{backend}: the torch leans {settled:.1}° at rest, trails {carried:.1}° carried at \
          1.4 m/s, {stopped:.1}° stopped again"
@@ -338,6 +378,30 @@ fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_sto
 #[test]
 fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_gpu() {
     check_carried_torch("gpu", create_gpu_app(FireSettings::default()));
+}
+
+/// The torch on its own head carried as a walker sets off and stops, at 2 m/s² (1.4 m/s
+/// reached in 0.7 s): it burns on throughout and trails its flame. Swung from rest to
+/// 1.4 m/s in one frame (84 m/s²), it is blown out, as a hard gust blows out a candle: its
+/// flame was gone in 54 of the walk's 90 frames, and its head cooled below its ignition
+/// temperature.
+#[test]
+fn a_torch_on_its_own_fuel_carried_as_a_walker_sets_off_stays_lit_and_trails_its_flame() {
+    let (settled, carried, stopped) = carried_torch(
+        create_app(FireSettings::default()),
+        Carried {
+            speed: 1.4,
+            setting_off: 0.7,
+            on_fuel: true,
+        },
+    );
+    println!(
+        "the torch on its own head leans {settled:.1}° at rest, trails {carried:.1}° carried at \
+         1.4 m/s (reached in 0.7 s), {stopped:.1}° stopped again"
+    );
+    assert!(settled.abs() < 5.0, "upright at rest, {settled}°");
+    assert!(carried > 20.0, "trails, {carried}°");
+    assert!(stopped.abs() < 8.0, "stands again, {stopped}°");
 }
 
 /// What the air crossing the top face of a box open on `boundary`'s faces carries round:
