@@ -102,12 +102,18 @@ impl FirePreset {
     /// ([`Flammable`](crate::Flammable)), not from a wick, and the candle's wick scaled to its
     /// 36 cm bed would burn 400 kW, a bonfire's heat.
     pub fn fuel_source(self) -> Option<FuelSource> {
-        let scale = self.heat_source().1.x / FirePreset::Candle.heat_source().1.x;
+        let scale = self.scale();
         (self != FirePreset::Campfire).then(|| FuelSource {
             size: Wick::CANDLE_BOX * scale,
             release: FuelRelease::Wick(Wick::CANDLE.froude_scaled(scale)),
             ..FuelSource::candle_wick(Wick::CANDLE_BOX)
         })
+    }
+
+    /// How many times the candle's size it is: its heat source's width over the candle's (1,
+    /// 5 and 30), the factor its description is Froude-scaled from the candle's by.
+    pub fn scale(self) -> f32 {
+        self.heat_source().1.x / FirePreset::Candle.heat_source().1.x
     }
 
     /// Its heat source in the volume's frame: centre and full extents, m.

@@ -55,14 +55,9 @@ fn spawn_lit(world: &mut World, preset: FirePreset, at: Vec3) -> Entity {
         .id()
 }
 
-/// How many times the candle's `preset` is, across its heat source.
-fn scale_of(preset: FirePreset) -> f32 {
-    preset.heat_source().1.x / FirePreset::Candle.heat_source().1.x
-}
-
 /// `seconds` scaled from the candle's to `preset`'s by Froude similarity (times grow as `√D`).
 fn similar_time(preset: FirePreset, seconds: f32) -> f32 {
-    seconds * scale_of(preset).sqrt()
+    seconds * preset.scale().sqrt()
 }
 
 /// What a frame of a burning scene shows.
@@ -246,9 +241,10 @@ fn a_burner_releases_its_rate_in_kilograms_a_second() {
     );
 }
 
-/// A lit candle on its wick in still air, after its flame has formed (0.6 s): it burns on for
-/// `seconds`, never going out, and its heat release over each half second stays within 20 % of
-/// its mean, which is its wick's fuel burning. Returns the scene, burning.
+/// `preset` lit on its own fuel in still air ([`fuel_scene`]), after its flame has formed (the
+/// candle's 0.6 s, [`similar_time`] for a larger fire): it burns on for `seconds`, never going
+/// out, and its heat release over each half second stays within 20 % of its mean, which is its
+/// fuel burning. Returns the scene, burning.
 fn check_burns_steadily(preset: FirePreset, seconds: f32) -> (App, Entity, Entity) {
     let (mut app, volume, wick) = fuel_scene(preset);
     run(&mut app, volume, wick, similar_time(preset, 0.6));
@@ -601,7 +597,7 @@ fn a_torch_burns_steadily_on_its_own_head_and_lights_paper_in_its_plume() {
 /// candle) as `√D`. The sheet above the wick catches and burns out; the one beside it never
 /// catches.
 fn check_paper_in_the_plume(mut app: App, volume: Entity, wick: Entity, preset: FirePreset) {
-    let scale = scale_of(preset);
+    let scale = preset.scale();
     let wick_at = app.world().get::<Transform>(wick).unwrap().translation;
     let load = 1e-7 * scale.powi(3);
     let mut paper = Flammable::paper(load, 1e-6);

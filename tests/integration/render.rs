@@ -646,7 +646,7 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         tip < 0.75,
         "90 % of the way up it is still {tip:.2} of its width"
     );
-    // Narrowing as it rises, over the five frames: a frame in which a tongue breaks off the
+    // Narrowing as it rises, over the ten frames: a frame in which a tongue breaks off the
     // tip is wider above than below. Widths are whole pixels, so two heights can be as wide
     // as each other; their means then differ only by rounding (0.9694235 against 0.9694236
     // in one run), which is no widening.
@@ -671,12 +671,12 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
         );
     }
     // The reaction zone: blue only at the flame's base. Judged by the 95th percentile of the
-    // five frames' blue pixels together: one frame's, which a few stray pixels decide, has
+    // ten frames' blue pixels together: one frame's, which a few stray pixels decide, has
     // been 0.27 of the way up while the flame's blue was otherwise all at its base.
     let mut blue: Vec<f32> = flames.iter().flat_map(|f| f.blue.iter().copied()).collect();
     assert!(
         blue.len() > 100,
-        "a blue base is drawn: {} blue pixels in five frames",
+        "a blue base is drawn: {} blue pixels in ten frames",
         blue.len()
     );
     blue.sort_by(f32::total_cmp);
