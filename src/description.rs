@@ -33,6 +33,11 @@ pub const DESCRIPTION_FRAME_TIME: f32 = 1.0 / 30.0;
 /// after lighting.
 pub const CANDLE_ABSORPTION: f32 = 3.0;
 
+/// Particles across a described fire's heat source at which its look is tuned
+/// ([`FireSettings::tuned_spacing`]): the default resolution, so a described fire at a finer
+/// one is drawn as bright as at this one.
+pub const LOOK_PARTICLES_ACROSS: f32 = 3.0;
+
 /// How finely a [`FireDescription`] is resolved: the one knob that trades detail for cost.
 /// The flame is the same at any resolution; a finer one shows more of its shape. Halving the
 /// spacing costs about 16× per simulated second (8× the particles, twice the steps).
@@ -72,6 +77,9 @@ pub enum FireResolution {
 ///   forces are stronger.
 /// - **speed limit** (eq. 15's clamp): the speed of sound `c`, past which weakly compressible
 ///   SPH is no longer a good model of air; the particle diameter is set so that `0.4 D / Δt = c`.
+/// - **tuned spacing** ([`FireSettings::tuned_spacing`]): the spacing of
+///   [`LOOK_PARTICLES_ACROSS`] particles across the heat source, whatever the resolution, so
+///   the fire is drawn as bright at any resolution.
 ///
 /// The volume ([`volume`](Self::volume)) is 4 heat-source widths across and 8 tall, the heat
 /// source a fifth of the way up ([`heat_source_position`](Self::heat_source_position)), as in
@@ -146,7 +154,7 @@ impl Default for FireDescription {
             gravity: Vec3::new(0.0, -9.81, 0.0),
             flow_speed: 0.3,
             sound_speed_ratio: 10.0,
-            resolution: FireResolution::AcrossHeatSource(3.0),
+            resolution: FireResolution::AcrossHeatSource(LOOK_PARTICLES_ACROSS),
             flame_threshold: 800.0,
             cooling_rate: 0.0,
             radiative_absorption: CANDLE_ABSORPTION,
@@ -230,10 +238,13 @@ impl FireDescription {
     pub fn spacing(&self) -> f32 {
         match self.resolution {
             FireResolution::Spacing(h) => h,
-            FireResolution::AcrossHeatSource(n) => {
-                self.heat_source_size.x.min(self.heat_source_size.z) / n
-            }
+            FireResolution::AcrossHeatSource(n) => self.narrower_side() / n,
         }
+    }
+
+    /// The heat source's narrower horizontal side, m.
+    fn narrower_side(&self) -> f32 {
+        self.heat_source_size.x.min(self.heat_source_size.z)
     }
 
     /// The speed of sound `c`, m/s.
@@ -329,6 +340,7 @@ impl FireDescription {
             air_drag: self.air_drag,
             vorticity_confinement: self.vorticity_confinement,
             combustion: Combustion::PARAFFIN,
+            tuned_spacing: self.narrower_side() / LOOK_PARTICLES_ACROSS,
         };
         settings.validate()?;
         Ok(settings)
@@ -358,6 +370,12 @@ mod tests {
         // 12 mm across in three spacings.
         let h = 0.004;
         assert!(close(s.rest_spacing(), h, 1e-5), "{}", s.rest_spacing());
+        // Its look is tuned at three particles across the hot zone, at any resolution.
+        assert!(close(s.tuned_spacing, h, 1e-5), "{}", s.tuned_spacing);
+        let fine = d
+            .clone()
+            .with_resolution(FireResolution::AcrossHeatSource(6.0));
+        assert_eq!(fine.settings().unwrap().tuned_spacing, s.tuned_spacing);
         assert!(close(s.particle_mass, 1.2 * 0.004f32.powi(3), 1e-5));
         assert!(close(s.smoothing_length, 0.0048, 1e-5));
         // c = 10 · 0.3 m/s, k = c².

@@ -150,7 +150,7 @@ pub mod wind;
 pub use clock::FireClock;
 pub use collider::{ColliderShape, FireCollider, MAX_FIRE_COLLIDERS, VolumeSolids};
 pub use cpu::{CpuSimulation, FireCpuThreads};
-pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution};
+pub use description::{CANDLE_ABSORPTION, FireDescription, FireResolution, LOOK_PARTICLES_ACROSS};
 pub use flammable::{Flammable, FlammableBurntOut, FlammableState};
 pub use fuel::{
     Combustion, FLAME_SHARE, FuelIgnited, FuelRelease, FuelSource, FuelSourceState, FuelWentOut,

@@ -115,6 +115,7 @@ impl TestBench {
             air_drag: 1.5,
             vorticity_confinement: 0.0,
             combustion: Combustion::PARAFFIN,
+            tuned_spacing: spacing,
         }
     }
 

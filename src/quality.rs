@@ -16,7 +16,8 @@ use bevy::prelude::*;
 /// Each level is a particle spacing relative to the fire's own: [`Low`](Self::Low) keeps it,
 /// [`Medium`](Self::Medium) is [`MEDIUM_SPACING`] of it (about 2.9 times the particles),
 /// [`High`](Self::High) [`HIGH_SPACING`] (8 times). Billboards are sized in spacings, so a
-/// finer fire also draws finer.
+/// finer fire also draws finer, and as bright: each of its particles draws its share of the
+/// light of one at the spacing the fire was tuned at ([`FireSettings::tuned_spacing`]).
 #[derive(Resource, Reflect, Clone, Copy, Debug, Default, PartialEq)]
 #[reflect(Resource, Debug, PartialEq, Default)]
 pub enum FireQuality {
@@ -134,6 +135,8 @@ mod tests {
         assert_eq!(high.viscosity, candle.viscosity);
         assert_eq!(high.gravity, candle.gravity);
         assert_eq!(high.heat_source_temperature, candle.heat_source_temperature);
+        // And drawn as bright: its look is still tuned at the candle's own spacing.
+        assert_eq!(high.tuned_spacing, candle.tuned_spacing);
         let medium = FireQuality::Medium.apply(&candle).unwrap();
         let ratio = candle.rest_spacing() / medium.rest_spacing();
         assert!((ratio - 1.0 / MEDIUM_SPACING).abs() < 1e-4);

@@ -170,6 +170,15 @@ pub struct FireSettings {
     /// burns ([`Combustion`], paraffin by default). Not in the paper, whose heat sources are
     /// boxes held hot; a volume with no fuel source burns nothing.
     pub combustion: Combustion,
+    /// The rest spacing, m, this fire's look is tuned at: the renderer gives each particle
+    /// `rest_spacing / tuned_spacing` of a tuned particle's light and smoke, because the
+    /// billboards of a fire at a finer spacing overlap that many times deeper along a line of
+    /// sight (billboards are sized in spacings). The fire is then as bright and as smoky at any
+    /// resolution. [`with_spacing`](Self::with_spacing) and the quality levels keep it;
+    /// [`at_length_scale`](Self::at_length_scale) scales it with the fire. A described fire's
+    /// is the spacing of [`LOOK_PARTICLES_ACROSS`](crate::LOOK_PARTICLES_ACROSS) particles
+    /// across its heat source, whatever its resolution; a bench's, its own spacing.
+    pub tuned_spacing: f32,
 }
 
 /// How long each frame's steps are ([`FireSettings::step_for_flow`]).
@@ -232,7 +241,7 @@ impl FireSettings {
         use Rule::{AboveAbsoluteZero, NonNegative, Positive};
         let s = self;
         #[rustfmt::skip]
-        let fields: [(&'static str, f32, Rule); 19] = [
+        let fields: [(&'static str, f32, Rule); 20] = [
             ("particle_mass", s.particle_mass, Positive),
             ("particle_diameter", s.particle_diameter, Positive),
             ("pressure_stiffness", s.pressure_stiffness, NonNegative),
@@ -252,6 +261,7 @@ impl FireSettings {
             ("air_drag", s.air_drag, NonNegative),
             ("vorticity_confinement", s.vorticity_confinement, Rule::Range(0.0, MAX_ACCELERATION)),
             ("particle_count", s.particle_count as f32, Positive),
+            ("tuned_spacing", s.tuned_spacing, Positive),
         ];
         for (field, value, rule) in fields {
             check(OWNER, field, value, rule)?;
@@ -423,6 +433,7 @@ impl FireSettings {
             radiative_absorption: self.radiative_absorption / root,
             air_drag: self.air_drag / root,
             vorticity_confinement: self.vorticity_confinement / root,
+            tuned_spacing: self.tuned_spacing * scale,
             ..self.clone()
         }
     }

@@ -128,6 +128,8 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.radiative_absorption" => |w, r| float!(w.resource_mut::<FireSettings>().radiative_absorption, r),
         "FireSettings.thermal_expansion" => |w, r| float!(w.resource_mut::<FireSettings>().thermal_expansion, r),
         "FireSettings.air_drag" => |w, r| float!(w.resource_mut::<FireSettings>().air_drag, r),
+        "FireSettings.vorticity_confinement" => |w, r| float!(w.resource_mut::<FireSettings>().vorticity_confinement, r),
+        "FireSettings.tuned_spacing" => |w, r| float!(w.resource_mut::<FireSettings>().tuned_spacing, r),
         "FireSettings.combustion" => |w, r| {
             let mut s = w.resource_mut::<FireSettings>();
             let c = &mut s.combustion;

@@ -59,17 +59,22 @@ fn add_camera_looking(
     let camera = world.spawn((
         Camera3d::default(),
         RenderTarget::from(target.clone()),
-        Projection::Orthographic(OrthographicProjection {
-            scaling_mode: ScalingMode::Fixed {
-                width: VIEW.x,
-                height: VIEW.y,
-            },
-            ..OrthographicProjection::default_3d()
-        }),
+        orthographic(VIEW),
         Transform::from_translation(from).looking_at(at, Vec3::Y),
         extra,
     ));
     (target, camera.id())
+}
+
+/// An orthographic projection showing `view` world units.
+fn orthographic(view: Vec2) -> Projection {
+    Projection::Orthographic(OrthographicProjection {
+        scaling_mode: ScalingMode::Fixed {
+            width: view.x,
+            height: view.y,
+        },
+        ..OrthographicProjection::default_3d()
+    })
 }
 
 /// Captures the next frame of `target`.
@@ -813,5 +818,90 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
     assert!(
         red > 3.0 * white,
         "the smoke is lit by the red lamp: red over blue {red} against {white}"
+    );
+}
+
+/// The candle preset at low quality and at medium (0.7 of its spacing, 2.9 times the
+/// particles), side by side in one frame, drawn dim enough that no pixel saturates and with
+/// no tone mapping: the medium candle's drawn light is within a fifth of the low one's, over
+/// four frames from the fourth on, while the hot gas is still mostly in and just above its
+/// heat source, so the two draw the same gas rather than two flames that have had time to
+/// differ. A finer fire's billboards overlap 1/0.7 times as deep along a line of sight; each
+/// particle draws its share of a tuned one's light ([`FireSettings::tuned_spacing`]). One run:
+/// 1.12 of the low candle's light; with the medium candle's tuned spacing set to its own
+/// spacing (each billboard a tuned one's light, the drawing before), 1.60.
+#[test]
+fn a_fire_draws_as_bright_at_medium_quality_as_at_low() {
+    const FRAMES: usize = 4;
+    let candle = FirePreset::Candle.settings();
+    let qualities = [FireQuality::Low, FireQuality::Medium];
+    let frame_time = 1.0 / 30.0;
+    let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(candle.clone()), frame_time)) else {
+        return;
+    };
+    let world = app.world_mut();
+    world.insert_resource(ClearColor(Color::BLACK));
+    // A thirtieth of the default opacity: the core stays below white, so pixels add up as
+    // light.
+    world.resource_mut::<FireAppearance>().flame_opacity /= 30.0;
+    let (wick, wick_size) = FirePreset::Candle.heat_source();
+    let apart = 1.5 * FirePreset::Candle.volume_size().x;
+    for (k, quality) in qualities.iter().enumerate() {
+        let settings = quality
+            .apply(&candle)
+            .expect("the candle is valid at every quality");
+        let at = Vec3::new((k as f32 - 0.5) * apart, 0.0, 0.0);
+        world.spawn((
+            FireVolume {
+                particle_budget: settings.particle_count,
+                ..FirePreset::Candle.volume()
+            },
+            VolumeFireSettings(settings),
+            Transform::from_translation(at),
+        ));
+        world.spawn((
+            HeatSource::new(wick_size),
+            Transform::from_translation(at + wick),
+        ));
+    }
+    let (width, height) = (240, 160);
+    let view = Vec2::new(2.0 * apart, 2.0 * apart * height as f32 / width as f32);
+    let target = add_target(world, width, height);
+    world.spawn((
+        Camera3d::default(),
+        bevy::core_pipeline::tonemapping::Tonemapping::None,
+        RenderTarget::from(target.clone()),
+        orthographic(view),
+        Transform::from_xyz(0.0, wick.y + 0.2 * view.y, 1.0).looking_to(-Vec3::Z, Vec3::Y),
+    ));
+    for _ in 0..3 {
+        app.update();
+    }
+    let mut light = [0.0_f32; 2];
+    let mut brightest = 0.0_f32;
+    for _ in 0..FRAMES {
+        let image = capture(&mut app, &target);
+        for py in 0..height {
+            for px in 0..width {
+                let c = image.get_color_at(px, py).unwrap().to_linear();
+                brightest = brightest.max(c.red.max(c.green).max(c.blue));
+                light[usize::from(px >= width / 2)] += c.red + c.green + c.blue;
+            }
+        }
+    }
+    let ratio = light[1] / light[0];
+    println!(
+        "drawn light over {FRAMES} frames: low {:.1}, medium {:.1} ({ratio:.3} of low); the \
+         brightest channel {brightest:.2}",
+        light[0], light[1]
+    );
+    assert!(light[0] > 50.0, "the low candle draws: {}", light[0]);
+    assert!(
+        brightest < 0.95,
+        "a pixel saturates ({brightest:.2}): the sums are not light"
+    );
+    assert!(
+        (0.8..1.25).contains(&ratio),
+        "the medium candle draws {ratio:.3} times the low one's light"
     );
 }

@@ -281,7 +281,8 @@ pub(super) fn palette_temperatures(volume: &ExtractedFireVolume) -> PaletteTempe
     }
 }
 
-/// A volume's billboard uniform: its frame, the look's colours scaled by its opacity, the
+/// A volume's billboard uniform: its frame, the look's colours scaled by its opacity and its
+/// share of a tuned particle's light ([`FireSettings::tuned_spacing`]), the
 /// reaction zones over its heat sources (their up is against its buoyancy), the lights on its
 /// smoke, and the billboards' sizes in its spacings.
 pub(super) fn billboard_params(
@@ -292,7 +293,9 @@ pub(super) fn billboard_params(
 ) -> GpuBillboardParams {
     let (smoke_lights, smoke_light_count) =
         lights.brightest_at(volume.world_from_volume.transform_point3(Vec3::ZERO));
-    let opacity = look.flame_opacity;
+    // A finer fire's billboards overlap more deeply: each draws its share of a tuned one.
+    let depth_share = volume.settings.rest_spacing() / volume.settings.tuned_spacing;
+    let opacity = look.flame_opacity * depth_share;
     let up = -Vec3::from_array(volume.params.buoyancy);
     let up = up.try_normalize().unwrap_or(Vec3::Y);
     let mut reaction_zones = [GpuReactionZone::default(); MAX_REACTION_ZONES];
@@ -320,7 +323,7 @@ pub(super) fn billboard_params(
         smoke_uniform_light: lights.uniform.extend(0.0).to_array(),
         smoke_lights,
         smoke_light_count,
-        smoke_absorption: look.smoke_absorption(),
+        smoke_absorption: look.smoke_absorption() * depth_share,
         full_glow_heat_release: volume.settings.combustion.heat_of_combustion * FULL_GLOW_BURN_RATE,
         padding: 0.0,
     }
