@@ -821,40 +821,41 @@ fn a_blown_out_candle_draws_smoke_above_its_wick_and_no_flame() {
     );
 }
 
-/// The candle preset at low quality and at medium (0.7 of its spacing, 2.9 times the
-/// particles), side by side in one frame, drawn dim enough that no pixel saturates and with
-/// no tone mapping: the medium candle's drawn light is within a fifth of the low one's, over
-/// four frames from the fourth on, while the hot gas is still mostly in and just above its
-/// heat source, so the two draw the same gas rather than two flames that have had time to
-/// differ. A finer fire's billboards overlap 1/0.7 times as deep along a line of sight; each
-/// particle draws its share of a tuned one's light ([`FireSettings::tuned_spacing`]). One run:
-/// 1.12 of the low candle's light; with the medium candle's tuned spacing set to its own
-/// spacing (each billboard a tuned one's light, the drawing before), 1.60.
+/// Bench 2's fire at low quality and at medium (0.7 of its spacing, 2.9 times the particles),
+/// side by side in one frame, drawn dim enough that no pixel saturates and with no tone
+/// mapping: the medium fire's drawn light is within a fifth of the low one's, over four frames
+/// from the fourth on, while the hot gas is still in and just above its heat source, so the
+/// two draw the same gas rather than two flames that have had time to differ. A finer fire's
+/// billboards overlap 1/0.7 times as deep along a line of sight; each particle draws its share
+/// of a tuned one's light ([`FireSettings::tuned_spacing`]). One run: 1.11 of the low fire's
+/// light; with the medium fire's tuned spacing set to its own spacing (each billboard a tuned
+/// one's light, the drawing before), 1.57. The candle preset gave 1.12 and 1.60, in 26 s
+/// where the bench takes 2.
 #[test]
 fn a_fire_draws_as_bright_at_medium_quality_as_at_low() {
     const FRAMES: usize = 4;
-    let candle = FirePreset::Candle.settings();
+    let bench = FireSettings::default();
     let qualities = [FireQuality::Low, FireQuality::Medium];
-    let frame_time = 1.0 / 30.0;
-    let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(candle.clone()), frame_time)) else {
+    let frame_time = bench.time_step;
+    let Some(mut app) = gpu_or_skip(headless_app(gpu_plugin(bench.clone()), frame_time)) else {
         return;
     };
     let world = app.world_mut();
     world.insert_resource(ClearColor(Color::BLACK));
-    // A thirtieth of the default opacity: the core stays below white, so pixels add up as
+    // A fifteenth of the default opacity: the core stays below white, so pixels add up as
     // light.
-    world.resource_mut::<FireAppearance>().flame_opacity /= 30.0;
-    let (wick, wick_size) = FirePreset::Candle.heat_source();
-    let apart = 1.5 * FirePreset::Candle.volume_size().x;
+    world.resource_mut::<FireAppearance>().flame_opacity /= 15.0;
+    let (wick, wick_size) = TestBench::Bench2.heat_source();
+    let apart = 1.5 * TestBench::Bench2.volume_size().x;
     for (k, quality) in qualities.iter().enumerate() {
         let settings = quality
-            .apply(&candle)
-            .expect("the candle is valid at every quality");
+            .apply(&bench)
+            .expect("bench 2 is valid at every quality");
         let at = Vec3::new((k as f32 - 0.5) * apart, 0.0, 0.0);
         world.spawn((
             FireVolume {
                 particle_budget: settings.particle_count,
-                ..FirePreset::Candle.volume()
+                ..FireVolume::for_bench(TestBench::Bench2)
             },
             VolumeFireSettings(settings),
             Transform::from_translation(at),
