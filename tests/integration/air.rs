@@ -11,7 +11,7 @@ use crate::common::{
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::equations;
-use bevy_sph_fire::{FireResolution, TimeStepControl};
+use bevy_sph_fire::{FireResolution, FuelRelease, TimeStepControl};
 
 pub(crate) const FRAME: f32 = 1.0 / 60.0;
 
@@ -699,23 +699,23 @@ struct PoolFire {
 }
 
 impl PoolFire {
-    /// The candle preset's 12 mm hot zone burning a candle's 0.1 g of wax a minute (Hamins,
-    /// Bundy and Dillon 2005, the figure `Wick::CANDLE` is built on).
-    fn candle() -> Self {
-        let width = FirePreset::Candle.heat_source().1.x;
+    /// `preset`'s fire burning on its own fuel ([`FirePreset::fuel_source`]): its wick's full
+    /// rate over its heat source's floor. For the candle a candle's wick (1.9 mg/s, about what
+    /// Hamins, Bundy and Dillon 2005 measured), for the torch that wick Froude-scaled to the
+    /// 6 cm head (0.11 g/s, 0.029 kg/(m² s)). The tilt report gave the torch a 6 cm pool of
+    /// kerosene's rate (Babrauskas's `ṁ''∞ (1 − e^{−kβ D})`, 0.0074 kg/(m² s)) until the torch
+    /// had a fuel of its own.
+    fn on_its_fuel(preset: FirePreset) -> Self {
+        let Some(FuelSource {
+            release: FuelRelease::Wick(wick),
+            ..
+        }) = preset.fuel_source()
+        else {
+            panic!("{preset:?} burns on a wick");
+        };
+        let width = preset.heat_source().1.x;
         Self {
-            burning_rate: 0.1e-3 / 60.0 / (width * width),
-            width,
-        }
-    }
-
-    /// The torch preset's 6 cm head as a pool of kerosene that wide: Babrauskas's
-    /// `ṁ''∞ (1 − e^{−kβ D})` with kerosene's `ṁ''∞` = 0.039 kg/(m² s) and `kβ` = 3.5/m
-    /// (Babrauskas 1983, "Estimating large pool fire burning rates", *Fire Technology* 19).
-    fn torch() -> Self {
-        let width = FirePreset::Torch.heat_source().1.x;
-        Self {
-            burning_rate: 0.039 * (1.0 - (-3.5 * width).exp()),
+            burning_rate: wick.rate / (width * width),
             width,
         }
     }
@@ -751,7 +751,7 @@ fn cosine_factor(measured: f32, predicted: f32) -> f32 {
 }
 
 /// The worst [`cosine_factor`] against the AGA correlation that the tilt report measured
-/// (`flame_tilt_report`: 3.22, the candle in 4 m/s), with a margin.
+/// (`flame_tilt_report`: 3.15, the candle in 4 m/s), with a margin.
 const AGA_COSINE_FACTOR: f32 = 3.5;
 
 /// The torch preset's flame (in its open box) in cross winds of 0.5 and 2 m/s, each measured
@@ -762,7 +762,7 @@ const AGA_COSINE_FACTOR: f32 = 3.5;
 fn the_torchs_flame_leans_further_in_a_stronger_wind_in_line_with_the_aga_correlation() {
     let fire = MeasuredFire::open_preset("torch preset", FirePreset::Torch);
     let settings = &fire.settings;
-    let pool = PoolFire::torch();
+    let pool = PoolFire::on_its_fuel(FirePreset::Torch);
     let tilts = [0.5, 2.0].map(|wind| {
         let tilt = measure_air(&fire, wind, [1.5, 0.5]).base_tilt;
         let aga = pool.aga_tilt(wind, settings);
@@ -801,9 +801,13 @@ fn flame_tilt_report() {
         (
             FirePreset::Candle,
             "candle preset",
-            Some(PoolFire::candle()),
+            Some(PoolFire::on_its_fuel(FirePreset::Candle)),
         ),
-        (FirePreset::Torch, "torch preset", Some(PoolFire::torch())),
+        (
+            FirePreset::Torch,
+            "torch preset",
+            Some(PoolFire::on_its_fuel(FirePreset::Torch)),
+        ),
         (FirePreset::Campfire, "campfire preset", None),
     ];
     println!(
