@@ -429,6 +429,80 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
     );
 }
 
+/// How cleanly the candle burns: the candle lit on its wick in still air for four seconds,
+/// every 0.3 s its heat release against its wick's (its combustion efficiency), the smoke and
+/// the unburnt vapour in its box and its wick's temperature; then where the smoke is, in
+/// 10 mm bands of height round the wick. One run (a minute here): 93 to 97 % of the wick's
+/// heat from 0.9 to 1.2 s, 76 to 91 % after 1.5 s, as the smoke grew from 2.0 to about
+/// 8 × 10⁻⁸ kg and the wick heated from 1,140 to 1,400 °C; at 3.9 s the smoke was hot within
+/// the flame (670 °C 0 to 10 mm above the wick, 4 mm from its axis; 490 °C 10 to 20 mm up) and
+/// a cool sheath above it (160 to 220 °C, 9 to 11 mm out, up to 60 mm): what the candle room's
+/// light draws as a glowing column.
+#[test]
+#[ignore = "a report: about a minute"]
+fn the_burning_candles_smoke_and_efficiency() {
+    let preset = FirePreset::Candle;
+    let (mut app, volume, wick) = fuel_scene(preset);
+    let settings = preset.settings();
+    let Some(FuelSource {
+        release: FuelRelease::Wick(own),
+        ..
+    }) = preset.fuel_source()
+    else {
+        panic!("the candle burns on a wick");
+    };
+    let full = own.rate * settings.combustion.heat_of_combustion;
+    for k in 1..=13 {
+        let frames = run(&mut app, volume, wick, 0.3);
+        let f = frames[frames.len() - 1];
+        let heat = mean(frames.iter().map(|f| f.heat_release));
+        let stats = app.world().get::<FireStats>(volume).unwrap();
+        println!(
+            "{:.1} s: {heat:.1} W over the last 0.3 s, {:.0} % of the wick's {full:.1} W; smoke \
+             {:.2e} kg, vapour {:.2e} kg; wick {:.0} °C",
+            0.3 * k as f32,
+            100.0 * heat / full,
+            f.smoke,
+            stats.fuel_mass,
+            f.wick
+        );
+    }
+    let particles = cpu_particles(&app, volume);
+    let at = app
+        .world()
+        .get::<GlobalTransform>(wick)
+        .unwrap()
+        .translation();
+    // (smoke, smoke × temperature, smoke × distance from the axis) in 10 mm bands from 10 mm
+    // below the wick.
+    let mut bands = [[0.0_f32; 3]; 8];
+    for ((x, c), t) in particles
+        .positions
+        .iter()
+        .zip(&particles.compositions)
+        .zip(&particles.temperatures)
+    {
+        let d = *x - at;
+        let band = ((d.y + 0.01) / 0.01).floor().clamp(0.0, 7.0) as usize;
+        let axis = Vec2::new(d.x, d.z).length();
+        for (sum, value) in bands[band].iter_mut().zip([1.0, *t, axis]) {
+            *sum += c.smoke * value;
+        }
+    }
+    for (k, [smoke, heat, axis]) in bands.iter().enumerate() {
+        if *smoke > 0.0 {
+            println!(
+                "  {:>3} to {:>3} mm above the wick: smoke fractions summing to {smoke:.3}, at \
+                 {:.0} °C, {:.1} mm from the axis",
+                10 * k as i32 - 10,
+                10 * k as i32,
+                heat / smoke,
+                1e3 * axis / smoke
+            );
+        }
+    }
+}
+
 #[test]
 #[ignore = "a minute of simulated time: about 10 minutes on two cores"]
 fn a_candle_left_alone_in_still_air_burns_a_minute_steadily() {
