@@ -110,7 +110,9 @@ pub struct FireAppearance {
     /// zone's bottom and fading out towards its top, where the hot gas leaves it and glows by
     /// the palette. Linear; black leaves the zone to the palette.
     pub reaction_color: LinearRgba,
-    /// Opacity of one flame billboard, `[0, 1]`: every colour is scaled by it.
+    /// Opacity of one flame billboard at the fire's tuned spacing, `[0, 1]`: every colour is
+    /// scaled by it (and a billboard of a fire refined past its tuned spacing by its share,
+    /// [`FireSettings::tuned_spacing`](crate::FireSettings::tuned_spacing)).
     pub flame_opacity: f32,
     /// Edge length of a billboard, in rest spacings of the fire's particles
     /// ([`FireSettings::rest_spacing`](crate::FireSettings::rest_spacing)), so that a billboard
@@ -138,7 +140,8 @@ pub struct FireAppearance {
     /// facing each light would be, so it looks orange beside a candle and vanishes in the dark.
     /// The default is a pale grey: the trail of a blown-out candle is mostly condensed wax.
     pub smoke_color: LinearRgba,
-    /// Opacity of one billboard of gas that is [`SMOKE_REFERENCE_FRACTION`] smoke, `[0, 1)`:
+    /// Opacity of one billboard, at the fire's tuned spacing, of gas that is
+    /// [`SMOKE_REFERENCE_FRACTION`] smoke, `[0, 1)`:
     /// gas of smoke fraction `Y` is `1 − (1 − opacity)^(Y / 1 %)` opaque (Beer–Lambert), and 0
     /// draws no smoke.
     pub smoke_opacity: f32,
