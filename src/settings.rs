@@ -178,8 +178,15 @@ pub struct FireSettings {
     /// [`at_length_scale`](Self::at_length_scale) scales it with the fire. A described fire's
     /// is the spacing of [`LOOK_PARTICLES_ACROSS`](crate::LOOK_PARTICLES_ACROSS) particles
     /// across its heat source, whatever its resolution; a bench's, its own spacing.
+    /// Within [`MAX_TUNED_SPACING_RATIO`] of the rest spacing either way, so no particle's
+    /// light is scaled past what a colour can hold.
     pub tuned_spacing: f32,
 }
+
+/// How far [`FireSettings::tuned_spacing`] may be from the rest spacing, as a ratio either
+/// way: a fire a thousand times finer than its look was tuned at has a billion times the
+/// particles.
+pub const MAX_TUNED_SPACING_RATIO: f32 = 1000.0;
 
 /// How long each frame's steps are ([`FireSettings::step_for_flow`]).
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -230,7 +237,8 @@ impl FireSettings {
     /// - the flame threshold between the ambient and the heat source temperatures (outside it
     ///   every particle, or none, is flame);
     /// - viscosity and diffusion within what [`MAX_SUBSTEPS_PER_STEP`] explicit steps can take,
-    ///   and `max_steps_per_frame` within [`MAX_SOLVER_STEPS_PER_FRAME`].
+    ///   and `max_steps_per_frame` within [`MAX_SOLVER_STEPS_PER_FRAME`];
+    /// - the tuned spacing within [`MAX_TUNED_SPACING_RATIO`] of the rest spacing either way.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.check_each_field()?;
         self.check_bounds()
@@ -317,7 +325,7 @@ impl FireSettings {
         let explicit = MAX_SUBSTEPS_PER_STEP as f32 / (s.time_step * s.laplacian_weight_sum());
         let steps = (MAX_SOLVER_STEPS_PER_FRAME / s.solver_steps_per_step()).max(1) as f32;
         #[rustfmt::skip]
-        let bounds: [(&'static str, f32, f32, f32); 9] = [
+        let bounds: [(&'static str, f32, f32, f32); 10] = [
             ("smoothing_length", s.smoothing_length, 0.0, MAX_SMOOTHING_PER_SPACING * s.rest_spacing()),
             ("particle_diameter", s.particle_diameter, 0.0, MAX_DIAMETER_PER_SMOOTHING * s.smoothing_length),
             ("pressure_stiffness", s.pressure_stiffness, 0.0, sound * sound),
@@ -327,6 +335,7 @@ impl FireSettings {
             ("viscosity", s.viscosity, 0.0, explicit),
             ("thermal_diffusivity", s.thermal_diffusivity, 0.0, explicit),
             ("max_steps_per_frame", s.max_steps_per_frame as f32, 1.0, steps),
+            ("tuned_spacing", s.tuned_spacing, s.rest_spacing() / MAX_TUNED_SPACING_RATIO, s.rest_spacing() * MAX_TUNED_SPACING_RATIO),
         ];
         for (field, value, min, max) in bounds {
             check(OWNER, field, value, Rule::Range(min, max))?;

@@ -211,6 +211,16 @@ fn values_past_what_the_step_can_take_are_rejected_with_the_bound_that_holds() {
         );
         error
     };
+    // A look tuned a million times finer or coarser than the fire would scale its light past
+    // what a colour holds.
+    reject(
+        &|s| s.tuned_spacing = 1e-6 * s.rest_spacing(),
+        "tuned_spacing",
+    );
+    reject(
+        &|s| s.tuned_spacing = 1e6 * s.rest_spacing(),
+        "tuned_spacing",
+    );
     for huge in [1.0e30, 1.0e12] {
         reject(&|s| s.buoyancy_scale = huge, "buoyancy_scale");
         reject(&|s| s.background_pressure = huge, "background_pressure");
