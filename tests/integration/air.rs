@@ -11,7 +11,7 @@ use crate::common::{
 use bevy::prelude::*;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::equations;
-use bevy_sph_fire::{FireResolution, FuelRelease, TimeStepControl};
+use bevy_sph_fire::{FireResolution, TimeStepControl};
 
 pub(crate) const FRAME: f32 = 1.0 / 60.0;
 
@@ -706,16 +706,9 @@ impl PoolFire {
     /// kerosene's rate (Babrauskas's `ṁ''∞ (1 − e^{−kβ D})`, 0.0074 kg/(m² s)) until the torch
     /// had a fuel of its own.
     fn on_its_fuel(preset: FirePreset) -> Self {
-        let Some(FuelSource {
-            release: FuelRelease::Wick(wick),
-            ..
-        }) = preset.fuel_source()
-        else {
-            panic!("{preset:?} burns on a wick");
-        };
         let width = preset.heat_source().1.x;
         Self {
-            burning_rate: wick.rate / (width * width),
+            burning_rate: crate::combustion::own_wick(preset).rate / (width * width),
             width,
         }
     }

@@ -11,12 +11,12 @@ use crate::common::{
     cpu_particles, create_app, create_gpu_app, mean, read_particles, set_frame_time,
 };
 use bevy::prelude::*;
-use bevy_sph_fire::FuelRelease;
 use bevy_sph_fire::prelude::*;
 use bevy_sph_fire::sim::combustion::{Composition, GAS_SPECIFIC_HEAT};
 use bevy_sph_fire::sim::{Particles, lattice_fill};
 use bevy_sph_fire::{FireParticleUpload, GpuParticle, ReadbackFireParticles};
 use bevy_sph_fire::{Flammable, FlammableBurntOut, FlammableState};
+use bevy_sph_fire::{FuelRelease, Wick};
 
 /// `preset`'s volume, cut to three quarters of its height (for the candle 72 mm, as much air
 /// above the wick as the flame and its smoke need here, for three quarters of the cost), with
@@ -53,6 +53,19 @@ fn spawn_lit(world: &mut World, preset: FirePreset, at: Vec3) -> Entity {
             Transform::from_translation(at),
         ))
         .id()
+}
+
+/// The wick `preset` burns on ([`FirePreset::fuel_source`]).
+pub(crate) fn own_wick(preset: FirePreset) -> Wick {
+    match preset.fuel_source().map(|source| source.release) {
+        Some(FuelRelease::Wick(wick)) => wick,
+        _ => panic!("{preset:?} burns on a wick"),
+    }
+}
+
+/// The heat `preset`'s own wick releases at full heat, W.
+fn full_heat(preset: FirePreset) -> f32 {
+    own_wick(preset).rate * preset.settings().combustion.heat_of_combustion
 }
 
 /// `seconds` scaled from the candle's to `preset`'s by Froude similarity (times grow as `√D`).
@@ -258,10 +271,7 @@ fn check_burns_steadily(preset: FirePreset, seconds: f32) -> (App, Entity, Entit
     let (low, high) = windows
         .iter()
         .fold((f32::MAX, f32::MIN), |(l, h), &w| (l.min(w), h.max(w)));
-    let FuelRelease::Wick(own) = preset.fuel_source().unwrap().release else {
-        panic!("{preset:?} burns on a wick")
-    };
-    let full = own.rate * preset.settings().combustion.heat_of_combustion;
+    let full = full_heat(preset);
     // The extents of the flame particles' centres, plus a spacing, as the presets' tests take.
     let height = mean(frames.iter().map(|f| f.flame_height)) + preset.settings().rest_spacing();
     let wick_temperature = mean(frames.iter().map(|f| f.wick));
@@ -443,15 +453,7 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
 fn the_burning_candles_smoke_and_efficiency() {
     let preset = FirePreset::Candle;
     let (mut app, volume, wick) = fuel_scene(preset);
-    let settings = preset.settings();
-    let Some(FuelSource {
-        release: FuelRelease::Wick(own),
-        ..
-    }) = preset.fuel_source()
-    else {
-        panic!("the candle burns on a wick");
-    };
-    let full = own.rate * settings.combustion.heat_of_combustion;
+    let full = full_heat(preset);
     for k in 1..=13 {
         let frames = run(&mut app, volume, wick, 0.3);
         let f = frames[frames.len() - 1];

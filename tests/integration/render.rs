@@ -896,13 +896,13 @@ fn a_fire_draws_as_bright_at_medium_quality_as_at_low() {
          brightest channel {brightest:.2}",
         light[0], light[1]
     );
-    assert!(light[0] > 50.0, "the low candle draws: {}", light[0]);
+    assert!(light[0] > 50.0, "the low fire draws: {}", light[0]);
     assert!(
         brightest < 0.95,
         "a pixel saturates ({brightest:.2}): the sums are not light"
     );
     assert!(
         (0.8..1.25).contains(&ratio),
-        "the medium candle draws {ratio:.3} times the low one's light"
+        "the medium fire draws {ratio:.3} times the low one's light"
     );
 }
