@@ -287,15 +287,17 @@ impl FireSettings {
 
     /// The fuel's properties: a heat of combustion no larger than can heat pure fuel to
     /// [`MAX_TEMPERATURE_CELSIUS`], a share of soot from 0 to 1, rates bounded as the
-    /// accelerations are, temperatures above absolute zero.
+    /// accelerations are, temperatures above absolute zero, and a Lewis number of at least 1
+    /// (the step is chosen for heat's diffusion, so nothing may diffuse faster).
     fn check_combustion(&self) -> Result<(), ConfigError> {
         use Rule::{AboveAbsoluteZero, Range};
         let c = &self.combustion;
         let most_heat = MAX_TEMPERATURE_CELSIUS * crate::sim::combustion::GAS_SPECIFIC_HEAT;
         #[rustfmt::skip]
-        let fields: [(&'static str, f32, Rule); 9] = [
+        let fields: [(&'static str, f32, Rule); 10] = [
             ("combustion.heat_of_combustion", c.heat_of_combustion, Range(0.0, most_heat)),
             ("combustion.stoichiometric_oxygen", c.stoichiometric_oxygen, Range(f32::MIN_POSITIVE, 1.0e3)),
+            ("combustion.fuel_lewis_number", c.fuel_lewis_number, Range(1.0, 1.0e3)),
             ("combustion.ignition_temperature", c.ignition_temperature, AboveAbsoluteZero),
             ("combustion.burn_rate", c.burn_rate, Range(0.0, MAX_ACCELERATION)),
             ("combustion.soot_yield", c.soot_yield, Range(0.0, 1.0)),

@@ -70,6 +70,10 @@ struct GpuSimParams {
     condensation_rate: f32,
     heat_of_combustion: f32,
     critical_flame_temperature: f32,
+    fuel_lewis_number: f32,
+    _padding_a: u32,
+    _padding_b: u32,
+    _padding_c: u32,
 }
 
 // A heat or fuel source (`sim::SourceBox`): where `holds_temperature` is 1 the air inside
@@ -376,6 +380,12 @@ const AIR_OXYGEN: f32 = 0.232;
 // Fresh air's composition: no fuel, air's oxygen, no smoke.
 fn fresh_air() -> vec3<f32> {
     return vec3<f32>(0.0, AIR_OXYGEN, 0.0);
+}
+
+// What fuel, oxygen and smoke each diffuse at, as a share of the thermal diffusivity
+// (`Combustion::mixing`).
+fn mixing(p: GpuSimParams) -> vec3<f32> {
+    return vec3<f32>(1.0 / p.fuel_lewis_number, 1.0, 0.0);
 }
 
 // A particle after `burn`: its composition, temperature, and heat released, W/kg.

@@ -197,6 +197,14 @@ pub struct GpuSimParams {
     pub heat_of_combustion: f32,
     /// The critical flame temperature, °C.
     pub critical_flame_temperature: f32,
+    /// The fuel vapour's Lewis number: it diffuses at `κ/Le`.
+    pub fuel_lewis_number: f32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding_a: u32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding_b: u32,
+    /// Uniforms are padded to 16 bytes.
+    pub _padding_c: u32,
 }
 
 impl GpuSimParams {
@@ -246,6 +254,10 @@ impl GpuSimParams {
             condensation_rate: params.combustion.condensation_rate,
             heat_of_combustion: params.combustion.heat_of_combustion,
             critical_flame_temperature: params.combustion.critical_flame_temperature,
+            fuel_lewis_number: params.combustion.fuel_lewis_number,
+            _padding_a: 0,
+            _padding_b: 0,
+            _padding_c: 0,
         }
     }
 

@@ -18,7 +18,7 @@
     neighbor_row, periodic_offset, wrap_position, kernel_value, kernel_derivative,
     kernel_gradient, gradient_from_derivative, wind_zone_weight, resolve_collider,
     ResolvedAir, expanded_rest_density, radiative_cooling_rate, sponge_weight, kelvin,
-    fresh_air, burn, mean_heat_release
+    fresh_air, burn, mixing, mean_heat_release
 }
 
 @group(0) @binding(#{BINDING_PARAMS}) var<uniform> params: GpuSimParams;
@@ -342,7 +342,7 @@ fn compute_forces(@builtin(global_invocation_id) id: vec3<u32>) {
     let diffused = me.temperature + dt * params.thermal_diffusivity * sums.temperature_laplacian;
     let burnt = burn(
         params,
-        me.composition + dt * params.thermal_diffusivity * sums.composition_laplacian,
+        me.composition + dt * params.thermal_diffusivity * (sums.composition_laplacian * mixing(params)),
         diffused,
         dt,
     );

@@ -11,9 +11,18 @@
 //!   oxygen) burns, using `s` times its mass of oxygen, and raises the temperature by
 //!   `ΔY ΔH_c / c_p` (the heat of combustion over the gas's specific heat
 //!   [`GAS_SPECIFIC_HEAT`]). Gas colder than the ignition temperature does not burn, so a flame
-//!   lives only where its own heat keeps the fresh fuel above it: the particles' diffusion (the
-//!   settings' `κ`, for heat and matter alike) mixes heat into new fuel and oxygen into the
-//!   fuel.
+//!   lives only where its own heat keeps the fresh fuel above it: the particles' diffusion
+//!   mixes heat into new fuel and oxygen into the fuel.
+//! - **Mixing.** Heat and oxygen diffuse at the settings' `κ`, fuel vapour at `κ/Le` (its
+//!   [Lewis number](Combustion::fuel_lewis_number): a heavy vapour spreads more slowly than
+//!   heat), and smoke not at all: soot and droplets are particles, carried by the gas, with a
+//!   Brownian diffusivity thousands of times below its own ([`Combustion::mixing`]). With
+//!   everything mixing at `κ`, the candle's vapour spread out of its flame's base into the
+//!   cold air drawn in under it faster than the flame's heat did, rose unburnt beside the
+//!   flame and condensed, and the soot of its rich core spread outwards with it: it released
+//!   76 to 97 % of its wick's heat, and its smoke stood as a cool sheath round the flame. Now
+//!   it releases 87 to 108 % (means over 0.3 s), and its smoke is mostly soot glowing in the
+//!   flame, where it burns (the ignored report `the_burning_candles_smoke_and_efficiency`).
 //! - **Extinction.** Gas burns only where it could hold a flame: where burning it in
 //!   stoichiometric proportion with its own oxidizer (the gas besides its fuel and smoke)
 //!   would take it past the [critical flame temperature](Combustion::critical_flame_temperature),
@@ -117,6 +126,16 @@ pub struct Combustion {
     /// Kilograms of oxygen a kilogram of fuel burns with, `s`. Paraffin, `C₂₅H₅₂` (352 g/mol),
     /// takes `25 + 52/4 = 38` mol of `O₂` (1,216 g) per mole: 3.45.
     pub stoichiometric_oxygen: f32,
+    /// The fuel vapour's Lewis number `Le = κ/D`, 1 or more: how many times more slowly it
+    /// diffuses through the gas than heat does, so that it mixes at `κ/Le` (see
+    /// [`mixing`](Self::mixing)). Paraffin's, 6, is an estimate from Fuller's correlation
+    /// (Fuller, Schettler and Giddings 1966, as given in Poling, Prausnitz and O'Connell, *The
+    /// Properties of Gases and Liquids*, with its atomic diffusion volumes): pentacosane
+    /// (`C₂₅H₅₂`) diffuses through air at about 3.6 × 10⁻⁶ m²/s at 300 K, against air's
+    /// thermal diffusivity of 2.2 × 10⁻⁵ m²/s, both growing about alike with temperature. At 1,
+    /// as heat, the candle burnt 76 to 97 % of its wick's heat from 0.6 to 3.9 s; at 6, 93 to
+    /// 108 % (each a mean over 0.3 s; at 4, 86 to 106 %).
+    pub fuel_lewis_number: f32,
     /// Temperature above which fuel burns, °C: the one-step model's stand-in for chemistry
     /// fast enough to outrun the flow. Above the wick vapour's (paraffin boils at about
     /// 400 °C) so that vapour lights only from a flame, a match or a spark.
@@ -168,6 +187,7 @@ impl Combustion {
     pub const PARAFFIN: Combustion = Combustion {
         heat_of_combustion: 43.0e6,
         stoichiometric_oxygen: 3.45,
+        fuel_lewis_number: 6.0,
         ignition_temperature: 600.0,
         burn_rate: 1000.0,
         soot_yield: 0.05,
@@ -176,6 +196,13 @@ impl Combustion {
         critical_flame_temperature: 1_327.0,
         flame_temperature: 1_400.0,
     };
+
+    /// What each of a particle's fractions `(fuel, oxygen, smoke)` diffuses at, as a share of
+    /// the thermal diffusivity `κ`: `1/Le` for the fuel, 1 for oxygen (its Lewis number in air
+    /// is about 1), 0 for smoke (see the [module docs](self)).
+    pub fn mixing(&self) -> glam::Vec3 {
+        glam::Vec3::new(1.0 / self.fuel_lewis_number, 1.0, 0.0)
+    }
 
     /// The temperature rise of gas that burns a mass fraction `burnt` of itself, K.
     pub fn temperature_rise(&self, burnt: f32) -> f32 {

@@ -331,7 +331,8 @@ impl FireSolver {
         let (composition, mixed, step_release) = if burning {
             let composition = Composition::from_vec3(
                 p.compositions[i].to_vec3()
-                    + dt * params.thermal_diffusivity * laplacians.composition,
+                    + dt * params.thermal_diffusivity
+                        * (laplacians.composition * params.combustion.mixing()),
             );
             let burnt = combustion::burn(&params.combustion, composition, mixed, dt);
             (burnt.composition, burnt.temperature, burnt.heat_release)
@@ -591,6 +592,53 @@ mod tests {
         assert!(open_sides.positions[0].y < -1.9);
         assert!(open_sides.temperatures[0] > 500.0);
         assert!(open_sides.velocities[0].y > 0.9);
+    }
+
+    #[test]
+    fn fuel_vapour_mixes_at_its_lewis_number_share_of_oxygens_rate_and_smoke_not_at_all() {
+        let settings = crate::FireSettings::default();
+        let params = SphParams {
+            gravity: Vec3::ZERO,
+            ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
+        };
+        let spacing = settings.rest_spacing();
+        let domain = Domain::periodic(Vec3::splat(8.0 * spacing));
+        let (positions, _) = lattice_fill(&domain, spacing, 512);
+        // Between condensation and ignition, where nothing burns or condenses: one particle
+        // holds fuel and smoke, and as much less oxygen than air as it holds fuel.
+        let mut particles = Particles::at_rest(positions, 400.0);
+        let own = Composition {
+            fuel: 0.1,
+            oxygen: combustion::AIR_OXYGEN - 0.1,
+            smoke: 0.1,
+        };
+        particles.compositions[0] = own;
+        let mut solver = FireSolver::new(domain, particles);
+        solver.step(&params, &settings.kernel(), &[], &[]);
+        let after = &solver.particles().compositions;
+        let centre = after
+            .iter()
+            .copied()
+            .max_by(|a, b| a.fuel.total_cmp(&b.fuel))
+            .unwrap();
+        let (fuel_out, oxygen_in) = (own.fuel - centre.fuel, centre.oxygen - own.oxygen);
+        println!("fuel out {fuel_out:.3e}, oxygen in {oxygen_in:.3e}");
+        assert!(oxygen_in > 1e-4, "oxygen mixed in: {oxygen_in}");
+        let lewis = settings.combustion.fuel_lewis_number;
+        assert!(
+            (fuel_out / oxygen_in * lewis - 1.0).abs() < 1e-3,
+            "fuel out {fuel_out} against oxygen in {oxygen_in} at Le {lewis}"
+        );
+        // Each fraction's total is kept; the smoke stays where it was.
+        let total: Vec3 = after.iter().map(|c| c.to_vec3()).sum();
+        let air = combustion::AIR_OXYGEN * (after.len() - 1) as f32;
+        let kept = Vec3::new(0.1, air + own.oxygen, 0.1);
+        assert!(
+            ((total - kept) / kept).abs().max_element() < 1e-5,
+            "{total} against {kept}"
+        );
+        assert_eq!(centre.smoke, own.smoke);
+        assert_eq!(after.iter().filter(|c| c.smoke != 0.0).count(), 1);
     }
 
     #[test]

@@ -354,9 +354,12 @@ fn oxygen_share(app: &App, volume: Entity) -> f32 {
 
 /// A lit candle under a sealed jar of cold glass (a support-thick slab on every face at room
 /// temperature, 32 × 56 × 32 mm of air inside, 57 ml), its wick 16 mm above the floor, for
-/// 6 s: it burns the jar's oxygen down and starves, its heat release in the last second under
-/// a third of its strongest second's, guttering (out and in again) as it dies, where in open air it burns on (the steady test). Air whose oxygen the
-/// flame has spent no longer burns ([`Combustion::can_burn`](bevy_sph_fire::Combustion::can_burn)).
+/// 8 s: it burns the jar's oxygen down and starves, its heat release in the last second under
+/// a third of its strongest second's, guttering (out and in again) as it dies, where in open
+/// air it burns on (the steady test). Air whose oxygen the flame has spent no longer burns
+/// ([`Combustion::can_burn`](bevy_sph_fire::Combustion::can_burn)). With the fuel vapour
+/// mixing at `κ/6` the flame burns the hotter and leaner: it went out between 6 and 7 s, at
+/// 8.9 % oxygen by mass (12.5 % when the vapour mixed as heat does).
 #[test]
 fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
     let settings = FirePreset::Candle.settings();
@@ -393,7 +396,7 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
     let fresh = oxygen_share(&app, volume);
     let per_second = (1.0 / FRAME).round() as usize;
     let mut seconds = Vec::new();
-    for _ in 0..6 {
+    for _ in 0..8 {
         let frames = run(&mut app, volume, wick, 1.0);
         seconds.push((
             mean(frames.iter().map(|f| f.heat_release)),
@@ -442,12 +445,15 @@ fn a_candle_under_a_sealed_jar_starves_as_it_burns_the_jars_oxygen() {
 /// How cleanly the candle burns: the candle lit on its wick in still air for four seconds,
 /// every 0.3 s its heat release against its wick's (its combustion efficiency), the smoke and
 /// the unburnt vapour in its box and its wick's temperature; then where the smoke is, in
-/// 10 mm bands of height round the wick. One run (a minute here): 93 to 97 % of the wick's
-/// heat from 0.9 to 1.2 s, 76 to 91 % after 1.5 s, as the smoke grew from 2.0 to about
-/// 8 × 10⁻⁸ kg and the wick heated from 1,140 to 1,400 °C; at 3.9 s the smoke was hot within
-/// the flame (670 °C 0 to 10 mm above the wick, 4 mm from its axis; 490 °C 10 to 20 mm up) and
-/// a cool sheath above it (160 to 220 °C, 9 to 11 mm out, up to 60 mm): what the candle room's
-/// light draws as a glowing column.
+/// 10 mm bands of height round the wick. One run (46 s here): 87 to 108 % of the wick's heat
+/// from 0.6 to 3.9 s (each a mean over 0.3 s, so the vapour a step left burns in the next
+/// mean), the smoke from 0.7 to 4.9 × 10⁻⁸ kg, and at 3.9 s most of it soot glowing in the
+/// flame (1,020 to 1,270 °C, 2 to 3 mm from the axis, up to 30 mm above the wick), 0.024 of
+/// its fractions above 40 mm. With the fuel vapour and the smoke mixing as heat does (before
+/// `Combustion::fuel_lewis_number`), 76 to 97 %, up to 8.6 × 10⁻⁸ kg, and 0.28 of the
+/// fractions above 40 mm, in a cool sheath (160 to 220 °C, 9 to 11 mm out): vapour that had
+/// spread out of the flame's base unburnt, and had condensed, and soot spread out of its
+/// core, which the candle room's light drew as a glowing column.
 #[test]
 #[ignore = "a report: about a minute"]
 fn the_burning_candles_smoke_and_efficiency() {

@@ -133,8 +133,9 @@ fn write_random(world: &mut World, rng: &mut Rng) -> &'static str {
         "FireSettings.combustion" => |w, r| {
             let mut s = w.resource_mut::<FireSettings>();
             let c = &mut s.combustion;
-            match r.below(9) {
+            match r.below(10) {
                 0 => float!(c.heat_of_combustion, r),
+                9 => float!(c.fuel_lewis_number, r),
                 1 => float!(c.stoichiometric_oxygen, r),
                 2 => float!(c.ignition_temperature, r),
                 3 => float!(c.burn_rate, r),

@@ -2,7 +2,9 @@
 //! nowhere else, move downwind in a gust, and are hidden by a wall; the CPU backend draws
 //! through the same pipeline.
 
-use crate::common::{Scene, bench_scene_in, gpu_or_skip, gpu_plugin, headless_app, mean};
+use crate::common::{
+    Scene, bench_scene_in, gpu_or_skip, gpu_plugin, headless_app, mean, set_frame_time,
+};
 use bevy::camera::{RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
@@ -498,6 +500,13 @@ struct DrawnFlame {
 /// 0.08 to 0.22 at its median.
 const BLUE_MARGIN: f32 = 0.02;
 
+impl DrawnFlame {
+    /// Its height over its width.
+    fn aspect(&self) -> f32 {
+        self.height as f32 / self.width as f32
+    }
+}
+
 fn drawn_flame(image: &Image) -> DrawnFlame {
     let size = image.size();
     let rgb = |px: u32, py: u32| {
@@ -551,35 +560,49 @@ fn drawn_flame(image: &Image) -> DrawnFlame {
     }
 }
 
-/// `frames` frames of `target` a sixth of a second apart, and their mean height for width.
+/// `frames` pairs of frames of `target` a sixth of a second apart (five frames of
+/// `frame_time`), each pair the same gas drawn with round billboards and with the default
+/// look's motion stretch: the fire is held still (frames of no simulated time) while the two
+/// are captured, so the pair differs in the drawing alone, and the captures take no simulated
+/// time from the flame.
 fn measure_drawn_flame(
     app: &mut App,
     target: &Handle<Image>,
-    label: &str,
     frames: usize,
-) -> (Vec<DrawnFlame>, f32) {
-    let flames: Vec<DrawnFlame> = (0..frames)
+    frame_time: f32,
+) -> Vec<[DrawnFlame; 2]> {
+    let stretch = FireAppearance::default().velocity_stretch;
+    (0..frames)
         .map(|_| {
             for _ in 0..5 {
                 app.update();
             }
-            let flame = drawn_flame(&capture(app, target));
-            println!(
-                "{label}: drawn flame {} px tall, {} px wide ({:.2} : 1); half, 70 % and 90 % \
-                 of the way up {:.2?} of that; {} blue pixels, core {:.2}, tip {:.2}",
-                flame.height,
-                flame.width,
-                flame.height as f32 / flame.width as f32,
-                flame.narrowing,
-                flame.blue.len(),
-                flame.core,
-                flame.tip
+            set_frame_time(app, 0.0);
+            let pair = [(0.0, "round billboards"), (stretch, "the default look")].map(
+                |(velocity_stretch, label)| {
+                    app.world_mut()
+                        .resource_mut::<FireAppearance>()
+                        .velocity_stretch = velocity_stretch;
+                    let flame = drawn_flame(&capture(app, target));
+                    println!(
+                        "{label}: drawn flame {} px tall, {} px wide ({:.2} : 1); half, 70 % \
+                         and 90 % of the way up {:.2?} of that; {} blue pixels, core {:.2}, \
+                         tip {:.2}",
+                        flame.height,
+                        flame.width,
+                        flame.aspect(),
+                        flame.narrowing,
+                        flame.blue.len(),
+                        flame.core,
+                        flame.tip
+                    );
+                    flame
+                },
             );
-            flame
+            set_frame_time(app, frame_time);
+            pair
         })
-        .collect();
-    let aspect = mean(flames.iter().map(|f| f.height as f32 / f.width as f32));
-    (flames, aspect)
+        .collect()
 }
 
 /// The candle room's fire, burning on its wick, at the quality CI draws (low, the one lavapipe
@@ -588,9 +611,10 @@ fn measure_drawn_flame(
 /// to under 75 % of its widest 90 % of the way up. Motion stretch (on by default) draws it
 /// taller for its width than round billboards do. Its colours are the palette's: a yellow
 /// core, an orange-red tip, and a blue base (where its fuel burns, glowing by its heat
-/// release) in its bottom quarter (95 % of the blue pixels of its frames). The round
-/// billboards are measured on five frames a sixth of a second apart, then the default look on
-/// ten, once the flame has formed (1 s).
+/// release) in its bottom quarter (95 % of the blue pixels of its frames). Ten frames a sixth
+/// of a second apart once the flame has formed (1 s), each drawn with round billboards too
+/// from the same gas. (Before that pairing, the round billboards were five frames of their own
+/// before the ten, 40 % of the test's simulated time.)
 ///
 /// The bound was 70 % over five frames until the candle room's box was raised clear of the
 /// candle's dome. Its flame is narrower since (5.6 mm wide, against 6.2 mm), its tip a larger
@@ -625,15 +649,10 @@ fn the_candle_rooms_flame_draws_twice_as_tall_as_wide_narrowing_to_a_tip() {
     for _ in 0..30 {
         app.update();
     }
-    let default_stretch = FireAppearance::default().velocity_stretch;
-    app.world_mut()
-        .resource_mut::<FireAppearance>()
-        .velocity_stretch = 0.0;
-    let (_, round) = measure_drawn_flame(&mut app, &target, "round billboards", 5);
-    app.world_mut()
-        .resource_mut::<FireAppearance>()
-        .velocity_stretch = default_stretch;
-    let (flames, aspect) = measure_drawn_flame(&mut app, &target, "the default look", 10);
+    let pairs = measure_drawn_flame(&mut app, &target, 10, frame_time);
+    let round = mean(pairs.iter().map(|[round, _]| round.aspect()));
+    let flames: Vec<DrawnFlame> = pairs.into_iter().map(|[_, drawn]| drawn).collect();
+    let aspect = mean(flames.iter().map(DrawnFlame::aspect));
     let tip = mean(flames.iter().map(|f| f.narrowing[2]));
     println!(
         "mean {aspect:.2} : 1 ({round:.2} : 1 with round billboards), 90 % of the way up \

@@ -307,6 +307,7 @@ fn rust_structs_match_their_wgsl_layout() {
             condensation_rate,
             heat_of_combustion,
             critical_flame_temperature,
+            fuel_lewis_number,
         ]
     );
     assert_layout!(
