@@ -597,10 +597,7 @@ mod tests {
     #[test]
     fn fuel_vapour_mixes_at_its_lewis_number_share_of_oxygens_rate_and_smoke_not_at_all() {
         let settings = crate::FireSettings::default();
-        let params = SphParams {
-            gravity: Vec3::ZERO,
-            ..settings.sph_params(Vec3::ZERO, Vec3::ZERO)
-        };
+        let params = settings.sph_params(Vec3::ZERO, Vec3::ZERO);
         let spacing = settings.rest_spacing();
         let domain = Domain::periodic(Vec3::splat(8.0 * spacing));
         let (positions, _) = lattice_fill(&domain, spacing, 512);
