@@ -7,7 +7,7 @@
 //! flickers with it. The candle's and the paper's events are printed as they happen.
 //!
 //! ```text
-//! cargo run --example candle_room                      # in a window: Space opens the window
+//! cargo run --example candle_room --features window    # in a window: Space opens the window
 //! cargo run --example candle_room -- --headless --frames 150 --open-at 60 --out frames
 //! cargo run --example candle_room -- --headless --frames 210 --gust-at 45 --match-at 120
 //! ```
@@ -262,6 +262,14 @@ struct Offscreen(Handle<Image>);
 
 fn main() -> AppExit {
     let options = Options::from_args();
+    if !options.headless && !cfg!(feature = "window") {
+        eprintln!(
+            "candle_room: built without the `window` feature, so there is no window to open: \
+             run `cargo run --example candle_room --features window`, or pass --headless to \
+             render frames off screen"
+        );
+        return AppExit::from_code(2);
+    }
     let mut app = App::new();
     if options.headless {
         app.add_plugins(headless::windowless_plugins());

@@ -1,7 +1,7 @@
 //! The fewest lines that put a flame on screen.
 //!
 //! ```text
-//! cargo run --example minimal
+//! cargo run --example minimal --features window
 //! ```
 
 use bevy::prelude::*;

@@ -14,4 +14,5 @@ if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ] && [ $# -eq 0 ]; then
   echo "no display: rendering 150 frames off screen into ./frames (window opens at frame 60)"
   set -- --headless --frames 150 --open-at 60 --out frames
 fi
-cargo run --example candle_room -- "$@"
+# With a window to draw in: the tests' build has none (see Cargo.toml's `window` feature).
+cargo run --features window --example candle_room -- "$@"

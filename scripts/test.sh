@@ -32,7 +32,9 @@ cargo test --doc
 cargo run --example candle_room -- --headless --frames 8 --open-at 2 --gust-at 3 \
   --match-at 5 --paper-at 6 --out "$CARGO_TARGET_DIR/candle_room_frames"
 cargo fmt --check
-cargo clippy --all-targets -- -D warnings
-# With the examples, rustdoc resolves the dev-dependencies' features too, so it reuses the
-# check build clippy just made instead of checking Bevy again with the library's features.
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --examples
+# With the examples' `window` feature, so that the code a window runs is checked too (the
+# tests' build above leaves the windowing stack out).
+cargo clippy --all-targets --features window -- -D warnings
+# With the examples and the same feature, rustdoc resolves the dependencies' features as
+# clippy did, so it reuses the check build clippy just made instead of checking Bevy again.
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib --examples --features window

@@ -95,14 +95,16 @@ pub fn windowless_plugins() -> PluginGroupBuilder {
 
 /// [`windowless_plugins`] with pipelined rendering left on.
 fn windowless_plugins_with_pipelining() -> PluginGroupBuilder {
-    DefaultPlugins
-        .set(WindowPlugin {
-            primary_window: None,
-            exit_condition: ExitCondition::DontExit,
-            ..default()
-        })
-        .set(synchronous_render_plugin())
-        .disable::<bevy::winit::WinitPlugin>()
+    let plugins = DefaultPlugins.set(WindowPlugin {
+        primary_window: None,
+        exit_condition: ExitCondition::DontExit,
+        ..default()
+    });
+    // Built with the examples' `window` feature, winit is in the group and would take over
+    // the app's loop; without it there is none to leave out.
+    #[cfg(feature = "window")]
+    let plugins = plugins.disable::<bevy::winit::WinitPlugin>();
+    plugins.set(synchronous_render_plugin())
 }
 
 /// A render plugin whose pipelines are ready on the frame they are asked for.
