@@ -346,8 +346,12 @@ fn carried_torch(app: App, carried: Carried) -> (f32, f32, f32) {
     )
 }
 
-fn check_carried_torch(backend: &str, app: Option<App>) {
-    let Some(app) = app else {
+/// On the GPU only: on the CPU the same carrying is tested on the torch's own fuel (below),
+/// where it must also stay lit, and a second CPU run of this one cost the suite 34 s.
+#[test]
+fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_gpu() {
+    let backend = "gpu";
+    let Some(app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
     let (settled, carried, stopped) = carried_torch(
@@ -368,16 +372,6 @@ fn check_carried_torch(backend: &str, app: Option<App>) {
     );
     assert!(carried > 20.0, "{backend}: trails, {carried}°");
     assert!(stopped.abs() < 8.0, "{backend}: stands again, {stopped}°");
-}
-
-#[test]
-fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_cpu() {
-    check_carried_torch("cpu", Some(create_app(FireSettings::default())));
-}
-
-#[test]
-fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_gpu() {
-    check_carried_torch("gpu", create_gpu_app(FireSettings::default()));
 }
 
 /// The torch on its own head carried as a walker sets off and stops, at 2 m/s² (1.4 m/s

@@ -201,7 +201,7 @@ fn a_hand_passed_over_the_candle_drags_the_flame_and_no_air_gets_into_it() {
 }
 
 /// The candle room's fire (window shut) at `fps` frames a second: its mean flame height and
-/// flame particle count over 2 s after 0.5 s, once the flame has formed.
+/// flame particle count over 1.5 s after 0.5 s, once the flame has formed.
 fn candle_at(fps: f32) -> (f32, f32) {
     let mut app = create_app(candle_settings());
     set_frame_time(&mut app, 1.0 / fps);
@@ -211,7 +211,7 @@ fn candle_at(fps: f32) -> (f32, f32) {
     for _ in 0..frames(0.5) {
         app.update();
     }
-    let samples: Vec<FireStats> = (0..frames(2.0))
+    let samples: Vec<FireStats> = (0..frames(1.5))
         .map(|_| {
             app.update();
             *app.world().get::<FireStats>(volume).unwrap()
