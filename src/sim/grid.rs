@@ -560,32 +560,59 @@ mod tests {
             .collect()
     }
 
-    fn pair_set(list: &NeighborList) -> BTreeSet<(usize, u32)> {
+    /// Every pair of `list` with whether it is across an open face.
+    fn pairs_with_faces(list: &NeighborList) -> BTreeSet<(usize, u32, bool)> {
         (0..list.len())
-            .flat_map(|i| list.of(i).iter().map(move |n| (i, n.index() as u32)))
+            .flat_map(|i| {
+                list.of(i)
+                    .iter()
+                    .map(move |n| (i, n.index() as u32, n.across_open_face()))
+            })
             .collect()
     }
 
     #[test]
     fn grid_finds_exactly_the_all_pairs_neighbours() {
-        for (size, support) in [
-            (Vec3::new(3.0, 5.0, 2.0), 0.45),
-            (Vec3::splat(2.0), 0.7), // two cells per axis: scanned whole
-            (Vec3::new(1.0, 4.0, 1.0), 0.5), // two cells on x and z
+        for (size, support, open) in [
+            (Vec3::new(3.0, 5.0, 2.0), 0.45, BVec3::FALSE),
+            (Vec3::splat(2.0), 0.7, BVec3::FALSE), // two cells per axis: scanned whole
+            (Vec3::new(1.0, 4.0, 1.0), 0.5, BVec3::FALSE), // two cells on x and z
+            (
+                Vec3::new(3.0, 5.0, 2.0),
+                0.45,
+                BVec3::new(true, true, false),
+            ),
+            // Three cells on x and z, open on y.
+            (
+                Vec3::new(1.6, 2.2, 1.9),
+                0.5,
+                BVec3::new(false, true, false),
+            ),
         ] {
-            let domain = Domain::periodic(size);
+            let domain = Domain::periodic(size).with_open_faces(open);
             let positions = pseudo_random_positions(&domain, 600, 7);
             let mut grid = UniformGrid::new(domain, support);
             grid.build(&positions);
             let (mut by_grid, mut by_pairs) = (NeighborList::default(), NeighborList::default());
             grid.neighbors(&positions, support, &mut by_grid);
             all_pairs(&domain, &positions, support, &mut by_pairs);
+            let pairs = pairs_with_faces(&by_pairs);
             assert_eq!(
-                pair_set(&by_grid),
-                pair_set(&by_pairs),
-                "size {size}, support {support}"
+                pairs_with_faces(&by_grid),
+                pairs,
+                "size {size}, support {support}, open {open}"
             );
             assert_eq!(by_grid.total(), by_pairs.total(), "no pair found twice");
+            // Without images across open faces: the same pairs less those across one.
+            let mut grid = grid.without_images_across_open_faces();
+            grid.build(&positions);
+            grid.neighbors(&positions, support, &mut by_grid);
+            let inside: BTreeSet<_> = pairs.into_iter().filter(|p| !p.2).collect();
+            assert_eq!(
+                pairs_with_faces(&by_grid),
+                inside,
+                "size {size}, open {open}"
+            );
         }
     }
 
