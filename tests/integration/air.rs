@@ -350,7 +350,6 @@ fn carried_torch(app: App, carried: Carried) -> (f32, f32, f32) {
 /// where it must also stay lit, and a second CPU run of this one cost the suite 34 s.
 #[test]
 fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_stops_on_the_gpu() {
-    let backend = "gpu";
     let Some(app) = create_gpu_app(FireSettings::default()) else {
         return;
     };
@@ -363,15 +362,12 @@ fn a_torch_carried_at_walking_pace_trails_its_flame_and_stands_again_when_it_sto
         },
     );
     println!(
-        "{backend}: the torch leans {settled:.1}° at rest, trails {carried:.1}° carried at \
+        "gpu: the torch leans {settled:.1}° at rest, trails {carried:.1}° carried at \
          1.4 m/s, {stopped:.1}° stopped again"
     );
-    assert!(
-        settled.abs() < 5.0,
-        "{backend}: upright at rest, {settled}°"
-    );
-    assert!(carried > 20.0, "{backend}: trails, {carried}°");
-    assert!(stopped.abs() < 8.0, "{backend}: stands again, {stopped}°");
+    assert!(settled.abs() < 5.0, "gpu: upright at rest, {settled}°");
+    assert!(carried > 20.0, "gpu: trails, {carried}°");
+    assert!(stopped.abs() < 8.0, "gpu: stands again, {stopped}°");
 }
 
 /// The torch on its own head carried as a walker sets off and stops, at 2 m/s² (1.4 m/s
